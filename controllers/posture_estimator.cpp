@@ -1,0 +1,127 @@
+#include "controllers/posture_estimator.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace armscye {
+
+EstimatorState initEstimator(const ArmModel& model, const ArmPosture& initial) {
+  EstimatorState s;
+  s.q = inverseKinematics(model, initial);
+  s.posture = forwardKinematics(model, s.q);
+  s.p_h_prev = initial.p_h;
+  return s;
+}
+
+ArmAngles minNormStepClosedForm(const HandJacobian& J, const Eigen::Vector4d& Q_diag,
+                                const Eigen::Vector3d& dp) {
+  Eigen::JacobiSVD<HandJacobian> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = svd.singularValues();
+  Eigen::Vector4d dq_h = Eigen::Vector4d::Zero();  // J+ dp
+  for (int i = 0; i < 3; ++i) {
+    if (sv[i] > 1e-12) {
+      dq_h += svd.matrixV().col(i) * (svd.matrixU().col(i).dot(dp) / sv[i]);
+    }
+  }
+  const Eigen::Vector4d mu = svd.matrixV().col(3);  // J mu = 0
+  const Eigen::Vector4d Q_mu = Q_diag.cwiseProduct(mu);
+  return dq_h - (Q_mu.dot(dq_h) / Q_mu.dot(mu)) * mu;
+}
+
+ArmAngles minNormStep(const HandJacobian& J, const EstimatorConfig& config,
+                      const Eigen::Vector3d& dp, double* min_singular_value) {
+  // Weighted coordinates z = Q^1/2 dq turn (9) into a plain minimum-norm problem.
+  const Eigen::Vector4d w = config.Q_diag.cwiseSqrt().cwiseInverse();  // Q^-1/2
+  const HandJacobian Jw = J * w.asDiagonal();
+  Eigen::JacobiSVD<HandJacobian> svd(Jw, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = svd.singularValues();
+  const double s_min = sv[2];
+  if (min_singular_value) {
+    *min_singular_value = s_min;
+  }
+  // Damping only below the threshold, growing smoothly to max_damping at rank loss.
+  double lambda2 = 0.0;
+  if (s_min < config.singular_threshold) {
+    const double r = s_min / config.singular_threshold;
+    lambda2 = (1.0 - r * r) * config.max_damping * config.max_damping;
+  }
+  Eigen::Vector4d z = Eigen::Vector4d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const double denom = sv[i] * sv[i] + lambda2;
+    if (denom > 0.0) {
+      z += svd.matrixV().col(i) * (sv[i] * svd.matrixU().col(i).dot(dp) / denom);
+    }
+  }
+  return w.cwiseProduct(z);
+}
+
+void estimateStep(const ArmModel& model, const EstimatorConfig& config, EstimatorState& state,
+                  const Eigen::Vector3d& p_h) {
+  const Eigen::Vector3d dp = config.feedback ? Eigen::Vector3d(p_h - state.posture.p_h)
+                                             : Eigen::Vector3d(p_h - state.p_h_prev);
+  const HandJacobian J = handJacobian(model, state.q);
+  ArmAngles dq = minNormStep(J, config, dp, &state.min_singular_value);
+  // A non-finite measurement must not poison the recursion: skip the step.
+  if (dq.allFinite()) {
+    const double n = dq.cwiseAbs().maxCoeff();
+    if (n > config.max_step) {
+      dq *= config.max_step / n;
+    }
+    state.q += dq;  // (10)
+    if (config.no_hyperextension && state.q[2] < 0.0) {
+      state.q[2] = 0.0;
+    }
+  }
+  if (p_h.allFinite()) {
+    state.p_h_prev = p_h;
+  }
+  state.posture = forwardKinematics(model, state.q);
+  ++state.steps;
+}
+
+Eigen::Vector4d fitQ(const std::vector<ArmAngles>& angles, double still_factor) {
+  if (angles.size() < 2) {
+    throw std::invalid_argument("fitQ: need at least two samples of the movement");
+  }
+  Eigen::Vector4d sum_sq = Eigen::Vector4d::Zero();
+  for (std::size_t i = 1; i < angles.size(); ++i) {
+    sum_sq += (angles[i] - angles[i - 1]).cwiseAbs2();  // (17)-(18)
+  }
+  Eigen::Vector4d Q = Eigen::Vector4d::Zero();
+  double q_max = 0.0;
+  for (int j = 0; j < 4; ++j) {
+    if (sum_sq[j] > 1e-18) {
+      Q[j] = 1.0 / sum_sq[j];  // (19)
+      q_max = std::max(q_max, Q[j]);
+    }
+  }
+  if (q_max == 0.0) {
+    throw std::invalid_argument("fitQ: the movement has no joint motion");
+  }
+  for (int j = 0; j < 4; ++j) {
+    if (Q[j] == 0.0) {
+      Q[j] = q_max * still_factor;
+    }
+  }
+  return Q;
+}
+
+std::vector<ArmAngles> anglesOf(const ArmModel& model, const std::vector<ArmPosture>& postures) {
+  std::vector<ArmAngles> q;
+  q.reserve(postures.size());
+  for (const auto& p : postures) {
+    q.push_back(inverseKinematics(model, p));
+  }
+  return q;
+}
+
+Eigen::Vector3d handInDressingFrame(const Calibration& calibration,
+                                    const std::array<double, 16>& I_T_EE) {
+  const Eigen::Vector3d x_I(I_T_EE[12], I_T_EE[13], I_T_EE[14]);
+  return calibration.D_T_I * x_I;
+}
+
+}  // namespace armscye

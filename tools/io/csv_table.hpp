@@ -1,0 +1,42 @@
+// Numeric CSV tables with errors that name the file, the line and the column.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace armscye {
+
+/// Bad input file: the message names the file, line/key and what was expected.
+/// Command-line tools print it and exit with status 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// A CSV file with a header row and finite numeric cells.
+struct CsvTable {
+  std::string path;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  std::vector<int> lines;  ///< 1-based file line of each row
+
+  /// Index of a column, -1 when absent.
+  int columnIndex(std::string_view name) const;
+  /// Index of a column; throws InputError naming the file and the missing column.
+  int requireColumn(std::string_view name) const;
+};
+
+/// Reads `path`. Every cell must be a finite number (no NaN, no inf); every row must have as many
+/// cells as the header; `required_columns` must all be present. Blank lines are skipped.
+CsvTable readCsv(const std::string& path, const std::vector<std::string>& required_columns = {});
+
+/// Writes a table with full precision (round-trips doubles) via a temporary file and a rename,
+/// so a killed run never leaves a truncated file.
+void writeCsvAtomic(const std::string& path, const std::vector<std::string>& columns,
+                    const std::vector<std::vector<double>>& rows);
+
+/// Writes `content` to `path` through a temporary file and a rename.
+void writeFileAtomic(const std::string& path, const std::string& content);
+
+}  // namespace armscye

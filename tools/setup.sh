@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# armscye set-up and entry point.
+#   tools/setup.sh main   install what is missing, build, run the main job (default scenario)
+#   tools/setup.sh test   install what is missing, build, run the whole test suite
+#   tools/setup.sh build  install what is missing and build
+# Idempotent: packages already installed are not touched, build folders are reused.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode=${1:-build}
+jobs=$(nproc)
+
+packages=(build-essential cmake pkg-config git clang clang-format clang-tidy
+  libeigen3-dev libbullet-dev libassimp-dev libfcl-dev libopencv-dev libyaml-cpp-dev
+  libcli11-dev nlohmann-json3-dev liburdfdom-dev liborocos-kdl-dev
+  libgtest-dev libgmock-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "armscye: installing ${missing[*]}"
+  if [ "$(id -u)" != 0 ]; then
+    echo "armscye: run as root (or install these packages) first" >&2
+    exit 1
+  fi
+  apt-get update
+  DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+build() {  # build DIR [cmake args...]
+  local dir=$1
+  shift
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DARMSCYE_WERROR=ON "$@" >/dev/null
+  cmake --build "$dir" -j "$jobs"
+}
+
+case "$mode" in
+  build)
+    build build
+    ;;
+  main)
+    build build
+    ./build/experiments/armscye-main --out out/main
+    ;;
+  test)
+    build build
+    echo "== format check"
+    bash tools/format.sh --check
+    echo "== test suite"
+    ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
+    echo "== test suite under AddressSanitizer + UndefinedBehaviorSanitizer"
+    build build-asan -DARMSCYE_SANITIZE=ON -DARMSCYE_BUILD_BENCHMARKS=OFF \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+      ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900 -LE no_sanitize
+    echo "== installed package consumed by a separate project"
+    rm -rf build/install build/consumer
+    cmake --install build --prefix build/install >/dev/null
+    cmake -S test/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
+    cmake --build build/consumer -j "$jobs"
+    ./build/consumer/armscye-consumer
+    echo "== all checks passed"
+    ;;
+  *)
+    echo "usage: tools/setup.sh main|test|build" >&2
+    exit 2
+    ;;
+esac
