@@ -29,8 +29,8 @@ Eigen::Vector3d normalTo(const Eigen::Vector3d& a, const Eigen::Vector3d& hint) 
 }
 
 struct Frames {
-  Eigen::Matrix3d R_u;   // upper-arm frame, column 0 = u
-  Eigen::Matrix3d R_f;   // forearm frame, column 0 = f
+  Eigen::Matrix3d R_u;  // upper-arm frame, column 0 = u
+  Eigen::Matrix3d R_f;  // forearm frame, column 0 = f
 };
 
 Frames frames(const ArmModel& m, const ArmAngles& q) {
@@ -50,8 +50,9 @@ ArmModel makeArmModel(const ArmPosture& initial, const Eigen::Vector3d& normal_h
   m.l_upper = upperArmLength(initial);
   m.l_fore = forearmLength(initial);
   if (m.l_upper < 1e-6 || m.l_fore < 1e-6) {
-    throw std::invalid_argument("makeArmModel: zero-length arm segment (shoulder, elbow and hand "
-                                "must be distinct points)");
+    throw std::invalid_argument(
+        "makeArmModel: zero-length arm segment (shoulder, elbow and hand "
+        "must be distinct points)");
   }
   m.p_s = initial.p_s;
   const Eigen::Vector3d x = (initial.p_e - initial.p_s).normalized();
@@ -83,7 +84,7 @@ HandJacobian handJacobian(const ArmModel& m, const ArmAngles& q) {
   const Eigen::Vector3d u = fr.R_u.col(0);
   const Eigen::Vector3d f = fr.R_f.col(0);
   const Eigen::Vector3d sh = m.l_upper * u + m.l_fore * f;  // p_h - p_s
-  const Eigen::Vector3d eh = m.l_fore * f;                   // p_h - p_e
+  const Eigen::Vector3d eh = m.l_fore * f;                  // p_h - p_e
   const Eigen::Vector3d w_alpha = m.R_ref.col(2);
   const Eigen::Vector3d w_beta = -(m.R_ref * rotZ(q[0])).col(1);
   const Eigen::Vector3d w_phi = fr.R_u.col(2);
@@ -122,8 +123,12 @@ double elbowAngle(const ArmAngles& q) {
   return std::atan2(s, -c);
 }
 
-double upperArmLength(const ArmPosture& p) { return (p.p_e - p.p_s).norm(); }
-double forearmLength(const ArmPosture& p) { return (p.p_h - p.p_e).norm(); }
+double upperArmLength(const ArmPosture& p) {
+  return (p.p_e - p.p_s).norm();
+}
+double forearmLength(const ArmPosture& p) {
+  return (p.p_h - p.p_e).norm();
+}
 
 Eigen::Vector3d armPlaneNormal(const ArmPosture& p, const Eigen::Vector3d& hint, double min_sin) {
   const Eigen::Vector3d u = (p.p_e - p.p_s).normalized();

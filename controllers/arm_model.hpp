@@ -35,9 +35,9 @@ using HandJacobian = Eigen::Matrix<double, 3, 4>;
 
 /// Constant description of one person's arm: segment lengths and the chart's reference frame.
 struct ArmModel {
-  double l_upper = 0.253;                              ///< |p_e - p_s| [m] (mannequin, Table III)
-  double l_fore = 0.264;                               ///< |p_h - p_e| [m] (mannequin, Table III)
-  Eigen::Vector3d p_s = Eigen::Vector3d::Zero();       ///< shoulder, fixed [m]
+  double l_upper = 0.253;                               ///< |p_e - p_s| [m] (mannequin, Table III)
+  double l_fore = 0.264;                                ///< |p_h - p_e| [m] (mannequin, Table III)
+  Eigen::Vector3d p_s = Eigen::Vector3d::Zero();        ///< shoulder, fixed [m]
   Eigen::Matrix3d R_ref = Eigen::Matrix3d::Identity();  ///< columns x_ref, y_ref, z_ref
 };
 

@@ -69,19 +69,25 @@ Eigen::Vector3d curvePoint(const DressingFrame& f, double s, Eigen::Vector3d* ta
   const double sigma = s * f.length;  // arc length from the hand [m]
   const double arc_len = f.r * f.arc_angle;
   if (sigma <= f.d1) {
-    if (tangent) *tangent = f.e_fore;
-    if (segment) *segment = CurveSegment::kForearm;
+    if (tangent)
+      *tangent = f.e_fore;
+    if (segment)
+      *segment = CurveSegment::kForearm;
     return f.posture.p_h + sigma * f.e_fore;
   }
   if (sigma >= f.d1 + arc_len) {
-    if (tangent) *tangent = f.e_upper;
-    if (segment) *segment = CurveSegment::kUpperArm;
+    if (tangent)
+      *tangent = f.e_upper;
+    if (segment)
+      *segment = CurveSegment::kUpperArm;
     return f.p_es + (sigma - f.d1 - arc_len) * f.e_upper;
   }
   const double omega = (sigma - f.d1) / f.r;
   const Eigen::Vector3d a0 = arcStart(f);
-  if (tangent) *tangent = -std::sin(omega) * a0 + std::cos(omega) * f.e_fore;
-  if (segment) *segment = CurveSegment::kElbow;
+  if (tangent)
+    *tangent = -std::sin(omega) * a0 + std::cos(omega) * f.e_fore;
+  if (segment)
+    *segment = CurveSegment::kElbow;
   return f.c + f.r * (std::cos(omega) * a0 + std::sin(omega) * f.e_fore);
 }
 

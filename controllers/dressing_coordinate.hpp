@@ -38,18 +38,18 @@ struct DressingCurveConfig {
 /// The progress curve of one posture, precomputed once per tick (allocation free).
 struct DressingFrame {
   ArmPosture posture;
-  Eigen::Vector3d v = Eigen::Vector3d::UnitZ();  ///< unit arm-plane normal (towards the body)
+  Eigen::Vector3d v = Eigen::Vector3d::UnitZ();        ///< unit arm-plane normal (towards the body)
   Eigen::Vector3d e_fore = Eigen::Vector3d::UnitX();   ///< unit p_h -> p_e
   Eigen::Vector3d e_upper = Eigen::Vector3d::UnitX();  ///< unit p_e -> p_s
   Eigen::Vector3d c = Eigen::Vector3d::Zero();         ///< arc centre (torus centre) [m]
   Eigen::Vector3d p_he = Eigen::Vector3d::Zero();      ///< forearm -> arc transition [m]
   Eigen::Vector3d p_es = Eigen::Vector3d::Zero();      ///< arc -> upper-arm transition [m]
-  double psi = 0.0;         ///< elbow angle [rad]
-  double r = 0.0;           ///< arc radius used [m]
-  double arc_angle = 0.0;   ///< pi - psi [rad]
-  double d1 = 0.0;          ///< |p_h p_he| [m]
-  double d2 = 0.0;          ///< |p_s p_es| [m]
-  double length = 0.0;      ///< |d_curve| = d1 + r * arc_angle + d2 [m]
+  double psi = 0.0;                                    ///< elbow angle [rad]
+  double r = 0.0;                                      ///< arc radius used [m]
+  double arc_angle = 0.0;                              ///< pi - psi [rad]
+  double d1 = 0.0;                                     ///< |p_h p_he| [m]
+  double d2 = 0.0;                                     ///< |p_s p_es| [m]
+  double length = 0.0;                                 ///< |d_curve| = d1 + r * arc_angle + d2 [m]
 };
 
 struct DressingCoordinate {

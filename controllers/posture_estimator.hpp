@@ -42,9 +42,9 @@ struct EstimatorConfig {
 
 /// Mutable estimator state; q_hat(0) = q_0 from the known initial posture.
 struct EstimatorState {
-  ArmAngles q = ArmAngles::Zero();                 ///< q_hat [rad]
+  ArmAngles q = ArmAngles::Zero();                     ///< q_hat [rad]
   Eigen::Vector3d p_h_prev = Eigen::Vector3d::Zero();  ///< last measured hand [m]
-  ArmPosture posture;                                ///< f(q_hat) [m]
+  ArmPosture posture;                                  ///< f(q_hat) [m]
   double min_singular_value = 0.0;  ///< of J Q^-1/2 at the last step (rank diagnostic)
   long steps = 0;
 };

@@ -40,7 +40,7 @@ case "$mode" in
     ;;
   main)
     build build
-    ./build/experiments/armscye-main --out out/main
+    ./build/experiments/armscye-posture-demo --out out/main
     ;;
   test)
     build build

@@ -67,10 +67,9 @@ TEST(DressingCoordinate, RoundTripNearTheArm) {
   for (int i = 0; i < 4000; ++i) {
     ArmPosture p = posture(psi_d(rng));
     // tilt the arm plane so the test is not axis aligned
-    const Eigen::Matrix3d R =
-        (Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) *
-         Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()))
-            .toRotationMatrix();
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(tilt(rng), Eigen::Vector3d::UnitY()))
+                                  .toRotationMatrix();
     p.p_e = p.p_s + R * (p.p_e - p.p_s);
     p.p_h = p.p_s + R * (p.p_h - p.p_s);
     const DressingFrame f = makeDressingFrame(p, kUp);

@@ -57,8 +57,8 @@ void expectRecovery(bool feedback) {
   Eigen::Vector3d p_cmd = start.p_h;  // hand path as commanded (paper mode feeds these)
   const Eigen::Vector3d dir = (start.p_h - start.p_s).normalized();
   for (int k = 0; k < 1500; ++k) {
-    const Eigen::Vector3d dp = 1e-4 * dir + 2e-5 * Eigen::Vector3d(std::sin(k * 0.01), 0.0,
-                                                                     std::cos(k * 0.013));
+    const Eigen::Vector3d dp =
+        1e-4 * dir + 2e-5 * Eigen::Vector3d(std::sin(k * 0.01), 0.0, std::cos(k * 0.013));
     // generator: same rule, from the true angles
     const Eigen::Vector3d p_true = handPosition(m, q_true);
     const Eigen::Vector3d dp_gen = feedback ? Eigen::Vector3d(p_cmd + dp - p_true) : dp;
@@ -70,8 +70,12 @@ void expectRecovery(bool feedback) {
   EXPECT_GT(elbowAngle(est.posture), 85.0 * kPi / 180.0 + 0.1);  // it did stretch
 }
 
-TEST(PostureEstimator, RecoversItsOwnRulePaperMode) { expectRecovery(false); }
-TEST(PostureEstimator, RecoversItsOwnRuleFeedbackMode) { expectRecovery(true); }
+TEST(PostureEstimator, RecoversItsOwnRulePaperMode) {
+  expectRecovery(false);
+}
+TEST(PostureEstimator, RecoversItsOwnRuleFeedbackMode) {
+  expectRecovery(true);
+}
 
 TEST(PostureEstimator, FeedbackKeepsTheHandOnTheMeasurement) {
   const ArmPosture start = posture(90.0);
@@ -153,7 +157,8 @@ TEST(PostureEstimator, FitQHandlesAStillJoint) {
 
 TEST(PostureEstimator, CalibrationMapsTheHand) {
   Calibration cal;
-  cal.D_T_I = Eigen::Translation3d(1.0, 0.2, 0.0) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ());
+  cal.D_T_I =
+      Eigen::Translation3d(1.0, 0.2, 0.0) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ());
   std::array<double, 16> T{};
   T[0] = T[5] = T[10] = T[15] = 1.0;
   T[12] = 0.3;

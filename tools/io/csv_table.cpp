@@ -55,8 +55,8 @@ int CsvTable::requireColumn(std::string_view name) const {
     for (const auto& c : columns) {
       header += (header.empty() ? "" : ",") + c;
     }
-    throw InputError(where(path, 1) + "missing column '" + std::string(name) +
-                     "' (header is '" + header + "')");
+    throw InputError(where(path, 1) + "missing column '" + std::string(name) + "' (header is '" +
+                     header + "')");
   }
   return i;
 }
@@ -85,8 +85,7 @@ CsvTable readCsv(const std::string& path, const std::vector<std::string>& requir
         }
         for (std::size_t j = 0; j < i; ++j) {
           if (cells[j] == cells[i]) {
-            throw InputError(where(path, line_no) + "header names column '" + cells[i] +
-                             "' twice");
+            throw InputError(where(path, line_no) + "header names column '" + cells[i] + "' twice");
           }
         }
       }

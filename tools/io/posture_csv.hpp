@@ -14,8 +14,8 @@ namespace armscye {
 const std::vector<std::string>& postureColumns();
 
 struct PostureSequence {
-  std::vector<double> t;              ///< [s]
-  std::vector<ArmPosture> postures;   ///< [m]
+  std::vector<double> t;             ///< [s]
+  std::vector<ArmPosture> postures;  ///< [m]
 };
 
 /// Reads the posture columns of row `row` of a table; a zero-length segment (shoulder, elbow and

@@ -1,0 +1,95 @@
+// Gaussian mixture models: k-means++ seeded EM with a diagonal regulariser, log-sum-exp
+// likelihoods, and model selection by BIC (method.md section 6).
+//
+// Data are N x D matrices, one sample per row. Log-likelihoods are natural logs [nats].
+// Degenerate data never give NaN: fewer distinct points than K reduces K to the number of
+// distinct points, a component that loses all its responsibility is re-seeded at the worst
+// explained sample, and every such event is counted and described in GmmFitResult.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace armscye {
+
+/// A mixture of K full-covariance Gaussians in D dimensions.
+struct Gmm {
+  Eigen::VectorXd weights;                   ///< K mixing weights, >= 0, sum 1
+  Eigen::MatrixXd means;                     ///< K x D, row k is the mean of component k
+  std::vector<Eigen::MatrixXd> covariances;  ///< K symmetric positive-definite D x D matrices
+
+  int numComponents() const { return static_cast<int>(weights.size()); }
+  int dimension() const { return static_cast<int>(means.cols()); }
+};
+
+/// Throws std::invalid_argument naming the problem (shape, weight sum, non-finite value, a
+/// covariance that is not symmetric positive definite) and the component.
+void validateGmm(const Gmm& gmm);
+
+struct GmmFitConfig {
+  int k = 3;                 ///< number of components K
+  int max_iter = 100;        ///< EM iterations per initialisation (scikit-learn default)
+  double tol = 1e-3;         ///< stop when the mean log-likelihood changes less [nats/sample]
+                             ///< (as scikit-learn: its default, on the same quantity)
+  double reg_covar = 1e-6;   ///< added to every covariance diagonal [data units^2]
+  /// Optional extra per-column regulariser (empty or D entries) [data units^2]: a floor on the
+  /// spread along a column sampled at a few values only (the elbow angle of a few postures).
+  std::vector<double> reg_covar_dims;
+  std::uint64_t seed = 0;    ///< k-means++ seed; same seed, same data -> identical model
+  int n_init = 1;            ///< initialisations; the best final log-likelihood wins
+  int kmeans_iter = 20;      ///< Lloyd iterations after k-means++ seeding
+};
+
+struct GmmFitResult {
+  Gmm model;
+  std::vector<double> log_likelihood_history;  ///< mean LL per sample at each E-step (best init)
+  double log_likelihood = 0.0;                 ///< total LL of `model` on the data [nats]
+  bool converged = false;                      ///< tol reached before max_iter (best init)
+  int iterations = 0;                          ///< EM iterations of the best init
+  int k_requested = 0;
+  int k_used = 0;              ///< < k_requested when there were fewer distinct points
+  int duplicate_points = 0;    ///< samples equal to an earlier sample
+  int reseeded_components = 0; ///< empty components re-seeded, all inits together
+  std::vector<std::string> events;  ///< one sentence per degenerate event
+};
+
+/// Fits a GMM by EM. Throws std::invalid_argument on empty or non-finite data or a bad config.
+GmmFitResult fitGmm(const Eigen::MatrixXd& data, const GmmFitConfig& config = {});
+
+/// log p(x_n) for each row of `data` (N). The model must be valid.
+Eigen::VectorXd logDensity(const Gmm& gmm, const Eigen::MatrixXd& data);
+
+/// Sum of logDensity [nats].
+double logLikelihood(const Gmm& gmm, const Eigen::MatrixXd& data);
+
+/// Free parameters of a full-covariance GMM: K D(D+1)/2 + K D + K - 1.
+int gmmParameterCount(int k, int d);
+
+/// BIC = -2 LL + p ln N.
+double bic(double log_likelihood, int parameter_count, int n);
+
+struct BicSelection {
+  std::vector<int> k;                  ///< K tried, ascending
+  std::vector<double> bic;             ///< BIC of each (of the K actually used)
+  std::vector<double> log_likelihood;  ///< total LL of each [nats]
+  int best_index = 0;                  ///< index of the lowest BIC
+  GmmFitResult best;                   ///< the chosen fit
+};
+
+/// Fits K = k_min..k_max (config.k ignored) and keeps the lowest BIC.
+BicSelection selectByBic(const Eigen::MatrixXd& data, int k_min, int k_max,
+                         const GmmFitConfig& config = {});
+
+namespace detail {
+/// EM with block-diagonal covariances: `block_sizes` partitions the D columns into consecutive
+/// blocks whose cross-covariances are zero (the likelihood is the product over blocks). One
+/// block of size D is the ordinary full-covariance GMM; TP-GMM uses one block per task frame.
+/// `init_column` >= 0 replaces k-means++ by K equal bins of that column (one init only).
+GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& block_sizes,
+                         const GmmFitConfig& config, int init_column = -1);
+}  // namespace detail
+
+}  // namespace armscye

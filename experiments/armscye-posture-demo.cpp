@@ -1,0 +1,107 @@
+// armscye-posture-demo: the vision-free posture estimator on synthetic stretches.
+// A stretch is synthesised from each starting posture by a joint-stiffness arm that is *not*
+// the estimator's rule (engine/synthetic_stretch.hpp); Q is fitted on a separate training
+// stretch, and the estimated elbow is compared with the ground truth (Table II's metric).
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "controllers/posture_estimator.hpp"
+#include "engine/synthetic_stretch.hpp"
+#include "tools/io/cli_support.hpp"
+#include "tools/io/posture_csv.hpp"
+
+namespace {
+
+armscye::ArmPosture startPosture(double psi_deg, double elevation_deg) {
+  // Shoulder at the origin, x forward, z up; upper arm raised forward, forearm bent inwards.
+  const double e = elevation_deg * M_PI / 180.0;
+  armscye::ArmPosture p;
+  p.p_e = 0.253 * Eigen::Vector3d(std::cos(e), 0.0, std::sin(e));
+  const Eigen::Vector3d u = p.p_e.normalized();
+  const Eigen::Vector3d side = Eigen::Vector3d::UnitZ().cross(u).normalized();  // inwards
+  const double bend = M_PI - psi_deg * M_PI / 180.0;
+  p.p_h = p.p_e + 0.264 * (std::cos(bend) * u + std::sin(bend) * side);
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace armscye;
+  CLI::App app("Posture estimation on synthetic stretches", "armscye-posture-demo");
+  std::string out = "out/posture-demo";
+  std::uint64_t seed = 1;
+  app.add_option("--out", out, "output folder")->capture_default_str();
+  app.add_option("--seed", seed, "tremor seed")->capture_default_str();
+  return runCli(app, argc, argv, [&]() -> int {
+    SyntheticStretchConfig cfg;
+    cfg.seed = seed;
+    // Q from a training stretch
+    const SyntheticStretch train = synthesizeStretch(startPosture(95.0, 10.0), cfg);
+    const ArmModel train_model = makeArmModel(train.postures.front());
+    EstimatorConfig est_cfg;
+    est_cfg.Q_diag = fitQ(anglesOf(train_model, train.postures));
+    std::printf("Q fitted on the training stretch = diag(%.2f, %.2f, %.2f, %.2f)\n",
+                est_cfg.Q_diag[0], est_cfg.Q_diag[1], est_cfg.Q_diag[2], est_cfg.Q_diag[3]);
+    std::printf("%-8s %8s %8s %14s %14s %14s %14s\n", "case", "psi0", "psi_end", "err_max_mm",
+                "err_avg_mm", "paperQ_max_mm", "paperQ_avg_mm");
+
+    nlohmann::json results;
+    results["Q_fitted"] = {est_cfg.Q_diag[0], est_cfg.Q_diag[1], est_cfg.Q_diag[2],
+                           est_cfg.Q_diag[3]};
+    const std::vector<std::pair<double, double>> cases = {
+        {80.0, 0.0}, {90.0, 20.0}, {105.0, -10.0}, {120.0, 15.0}, {70.0, 5.0}};
+    int idx = 0;
+    for (const auto& [psi0, elev] : cases) {
+      ++idx;
+      SyntheticStretchConfig c = cfg;
+      c.seed = seed + static_cast<std::uint64_t>(idx);
+      const SyntheticStretch s = synthesizeStretch(startPosture(psi0, elev), c);
+      const ArmModel model = makeArmModel(s.postures.front());
+      double err[2][2] = {{0, 0}, {0, 0}};
+      const Eigen::Vector4d Qs[2] = {est_cfg.Q_diag, EstimatorConfig{}.Q_diag};
+      std::vector<std::vector<double>> rows;
+      for (int v = 0; v < 2; ++v) {
+        EstimatorConfig ec = est_cfg;
+        ec.Q_diag = Qs[v];
+        EstimatorState est = initEstimator(model, s.postures.front());
+        for (std::size_t i = 0; i < s.postures.size(); ++i) {
+          if (i > 0) {
+            estimateStep(model, ec, est, s.postures[i].p_h);
+          }
+          const double e = (est.posture.p_e - s.postures[i].p_e).norm();
+          err[v][0] = std::max(err[v][0], e);
+          err[v][1] += e / static_cast<double>(s.postures.size());
+          if (v == 0) {
+            const auto& g = s.postures[i].p_e;
+            rows.push_back({s.t[i], g.x(), g.y(), g.z(), est.posture.p_e.x(), est.posture.p_e.y(),
+                            est.posture.p_e.z(), e * 1e3});
+          }
+        }
+      }
+      const std::string name = "case" + std::to_string(idx);
+      writeCsvAtomic(out + "/" + name + ".csv",
+                     {"t", "true_elbow_x", "true_elbow_y", "true_elbow_z", "est_elbow_x",
+                      "est_elbow_y", "est_elbow_z", "error_mm"},
+                     rows);
+      const double psi_end = elbowAngle(s.postures.back()) * 180.0 / M_PI;
+      std::printf("%-8s %8.1f %8.1f %14.1f %14.1f %14.1f %14.1f\n", name.c_str(), psi0, psi_end,
+                  err[0][0] * 1e3, err[0][1] * 1e3, err[1][0] * 1e3, err[1][1] * 1e3);
+      results["cases"].push_back({{"name", name},
+                                  {"psi_start_deg", psi0},
+                                  {"psi_end_deg", psi_end},
+                                  {"error_max_mm", err[0][0] * 1e3},
+                                  {"error_avg_mm", err[0][1] * 1e3},
+                                  {"paper_Q_error_max_mm", err[1][0] * 1e3},
+                                  {"paper_Q_error_avg_mm", err[1][1] * 1e3}});
+    }
+    results["paper_table_II"] = {{"error_max_mm", {28, 26, 32, 28}},
+                                 {"error_avg_mm", {17, 14, 23, 15}}};
+    writeFileAtomic(out + "/results.json", results.dump(2) + "\n");
+    std::printf("wrote %s/results.json and case*.csv\n", out.c_str());
+    return 0;
+  });
+}

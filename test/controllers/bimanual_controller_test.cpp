@@ -1,0 +1,114 @@
+// The full 1 kHz tick: no heap allocation inside it (counted by replacing operator new), finite
+// torques, and an estimate that follows the interactive robot's end effector.
+#include "controllers/bimanual_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace armscye {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A plausible Panda state: random full-rank Jacobian, SPD mass matrix, EE at `p`.
+RobotState makeState(std::mt19937_64& rng, const Eigen::Vector3d& p) {
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  RobotState s;
+  for (auto& v : s.zero_jacobian)
+    v = u(rng);
+  Eigen::Matrix<double, 7, 7> A;
+  for (int i = 0; i < 49; ++i)
+    A.data()[i] = u(rng);
+  const Eigen::Matrix<double, 7, 7> M = A * A.transpose() + Eigen::Matrix<double, 7, 7>::Identity();
+  std::copy(M.data(), M.data() + 49, s.mass.begin());
+  for (int i = 0; i < 7; ++i) {
+    s.q[i] = u(rng);
+    s.dq[i] = 0.1 * u(rng);
+    s.coriolis[i] = 0.01 * u(rng);
+  }
+  s.O_T_EE = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x(), p.y(), p.z(), 1};
+  return s;
+}
+
+ArmPosture initialPosture() {
+  ArmPosture p;
+  p.p_s = {0.6, 0.4, 0.5};
+  p.p_e = p.p_s + Eigen::Vector3d(0.0, -0.253, 0.0);
+  const double bend = kPi - 100.0 * kPi / 180.0;
+  p.p_h = p.p_e + 0.264 * Eigen::Vector3d(-std::sin(bend), -std::cos(bend), 0.0);
+  return p;
+}
+
+TEST(BimanualController, TickAllocatesNothingAndFollowsTheHand) {
+  std::mt19937_64 rng(3);
+  BimanualConfig cfg;
+  cfg.calibration.D_T_I =
+      Eigen::Translation3d(1.2, 0.0, 0.0) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ());
+  const ArmPosture start = initialPosture();
+  const Eigen::Vector3d hand_I = cfg.calibration.D_T_I.inverse() * start.p_h;
+  RobotState I = makeState(rng, hand_I);
+  RobotState D = makeState(rng, start.p_h + Eigen::Vector3d(0.0, 0.0, 0.1));
+  BimanualController ctrl(cfg, start, I);
+  ctrl.setDressingTarget(toCartesianTarget(D));
+
+  // the hand moves outward along shoulder->hand by 2 cm over 200 ticks
+  const Eigen::Vector3d dir_I =
+      cfg.calibration.D_T_I.linear().transpose() * (start.p_h - start.p_s).normalized();
+  const long before = g_allocations.load();
+  BimanualCommand cmd;
+  for (int k = 1; k <= 200; ++k) {
+    const Eigen::Vector3d p = hand_I + (0.02 * k / 200.0) * dir_I;
+    I.O_T_EE[12] = p.x();
+    I.O_T_EE[13] = p.y();
+    I.O_T_EE[14] = p.z();
+    cmd = ctrl.update(I, D, 1e-3);
+    I.tau_J_d = cmd.tau_I.tau_J;
+    D.tau_J_d = cmd.tau_D.tau_J;
+  }
+  const long during = g_allocations.load() - before;
+  EXPECT_EQ(during, 0) << "heap allocations inside the control tick";
+  for (double t : cmd.tau_I.tau_J)
+    EXPECT_TRUE(std::isfinite(t));
+  for (double t : cmd.tau_D.tau_J)
+    EXPECT_TRUE(std::isfinite(t));
+  const Eigen::Vector3d hand_D = cfg.calibration.D_T_I * (hand_I + 0.02 * dir_I);
+  EXPECT_LT((cmd.estimate.p_h - hand_D).norm(), 1e-4);
+  EXPECT_GT(cmd.psi_estimate, 100.0 * kPi / 180.0);  // pulling outward opens the elbow
+  EXPECT_TRUE(std::isfinite(cmd.gripper.s));
+  EXPECT_GT(cmd.gripper.l, 0.05);
+}
+
+}  // namespace
+}  // namespace armscye
