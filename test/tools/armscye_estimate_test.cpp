@@ -9,6 +9,7 @@
 #include <string>
 
 #include "engine/synthetic_stretch.hpp"
+#include "test/tools/tool_runner.hpp"
 #include "tools/io/posture_csv.hpp"
 
 namespace armscye {
@@ -16,31 +17,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ToolRun {
-  int status;
-  std::string output;
-};
-
-ToolRun runTool(const std::string& args) {
-  const std::string cmd = std::string(ARMSCYE_BINARY_DIR) + "/tools/" + args + " 2>&1";
-  ToolRun r{-1, {}};
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) {
-    return r;
-  }
-  std::array<char, 512> buf{};
-  while (fgets(buf.data(), buf.size(), pipe)) {
-    r.output += buf.data();
-  }
-  const int st = pclose(pipe);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using test::runTool;
+using test::ToolRun;
 
 fs::path tmpDir() {
-  const fs::path d = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "tools";
-  fs::create_directories(d);
-  return d;
+  return test::toolTmpDir("tools");
 }
 
 std::string stretchFile() {

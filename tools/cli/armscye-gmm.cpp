@@ -5,8 +5,10 @@
 // predict writes the input columns, mean_<c> for each other model column c, then cov_<a>_<b>
 // for every ordered pair of them. Bad input files exit with status 2.
 #include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <iostream>
+#include "tools/io/cli_support.hpp"
 
 #include "controllers/gmm.hpp"
 #include "controllers/gmr.hpp"
@@ -22,7 +24,8 @@ std::vector<std::string> splitNames(const std::string& s) {
   std::string cur;
   for (char c : s + ",") {
     if (c == ',') {
-      if (!cur.empty()) out.push_back(cur);
+      if (!cur.empty())
+        out.push_back(cur);
       cur.clear();
     } else if (c != ' ') {
       cur += c;
@@ -34,10 +37,13 @@ std::vector<std::string> splitNames(const std::string& s) {
 int fit(const std::string& data_path, const std::string& columns, int k, int k_min, int k_max,
         std::uint64_t seed, int n_init, const std::string& out) {
   const std::vector<std::string> names = splitNames(columns);
-  if (names.empty()) throw InputError("--columns: expected a comma-separated list of names");
+  if (names.empty())
+    throw InputError("--columns: expected a comma-separated list of names");
   const CsvTable t = readCsv(data_path, names);
-  if (t.rows.empty()) throw InputError(data_path + ": no data rows");
-  Eigen::MatrixXd x(static_cast<Eigen::Index>(t.rows.size()), static_cast<Eigen::Index>(names.size()));
+  if (t.rows.empty())
+    throw InputError(data_path + ": no data rows");
+  Eigen::MatrixXd x(static_cast<Eigen::Index>(t.rows.size()),
+                    static_cast<Eigen::Index>(names.size()));
   for (std::size_t j = 0; j < names.size(); ++j) {
     const auto c = static_cast<std::size_t>(t.requireColumn(names[j]));
     for (std::size_t i = 0; i < t.rows.size(); ++i) {
@@ -47,7 +53,8 @@ int fit(const std::string& data_path, const std::string& columns, int k, int k_m
   GmmFitConfig config;
   config.seed = seed;
   config.n_init = n_init;
-  if (k > 0) k_min = k_max = k;
+  if (k > 0)
+    k_min = k_max = k;
   const BicSelection sel = selectByBic(x, k_min, k_max, config);
   std::printf("%4s %16s %16s\n", "K", "log-likelihood", "BIC");
   for (std::size_t i = 0; i < sel.k.size(); ++i) {
@@ -57,7 +64,8 @@ int fit(const std::string& data_path, const std::string& columns, int k, int k_m
   std::printf("chosen K = %d (%d iterations, %s, mean log-likelihood %.6f)\n", best.k_used,
               best.iterations, best.converged ? "converged" : "not converged",
               best.log_likelihood / static_cast<double>(x.rows()));
-  for (const std::string& e : best.events) std::printf("note: %s\n", e.c_str());
+  for (const std::string& e : best.events)
+    std::printf("note: %s\n", e.c_str());
   writeGmmJson(out, {names, best.model});
   return 0;
 }
@@ -69,13 +77,15 @@ int predict(const std::string& model_path, const std::string& inputs, const std:
   std::vector<int> in_dims;
   for (const std::string& n : in_names) {
     const auto it = std::find(m.columns.begin(), m.columns.end(), n);
-    if (it == m.columns.end()) throw InputError(model_path + ": model has no column '" + n + "'");
+    if (it == m.columns.end())
+      throw InputError(model_path + ": model has no column '" + n + "'");
     in_dims.push_back(static_cast<int>(it - m.columns.begin()));
   }
   const GmrModel<> model = makeGmr<>(m.gmm, in_dims);
   const CsvTable t = readCsv(data_path, in_names);
   std::vector<std::string> cols = in_names;
-  for (int o : model.output_dims) cols.push_back("mean_" + m.columns[static_cast<std::size_t>(o)]);
+  for (int o : model.output_dims)
+    cols.push_back("mean_" + m.columns[static_cast<std::size_t>(o)]);
   for (int a : model.output_dims) {
     for (int b : model.output_dims) {
       cols.push_back("cov_" + m.columns[static_cast<std::size_t>(a)] + "_" +
@@ -93,9 +103,11 @@ int predict(const std::string& model_path, const std::string& inputs, const std:
       row.push_back(x(static_cast<Eigen::Index>(j)));
     }
     gmr(model, ws, x, mean, &cov);
-    for (Eigen::Index i = 0; i < mean.size(); ++i) row.push_back(mean(i));
+    for (Eigen::Index i = 0; i < mean.size(); ++i)
+      row.push_back(mean(i));
     for (Eigen::Index a = 0; a < cov.rows(); ++a) {
-      for (Eigen::Index b = 0; b < cov.cols(); ++b) row.push_back(cov(a, b));
+      for (Eigen::Index b = 0; b < cov.cols(); ++b)
+        row.push_back(cov(a, b));
     }
     rows.push_back(std::move(row));
   }
@@ -115,19 +127,27 @@ int main(int argc, char** argv) {
   f->add_option("--data", data, "CSV with a header row")->required();
   f->add_option("--columns", columns, "comma-separated columns to model")->required();
   auto* k_opt = f->add_option("--k", k, "fixed number of components")->check(CLI::PositiveNumber);
-  f->add_option("--k-min", k_min, "smallest K tried by BIC")->excludes(k_opt)->check(CLI::PositiveNumber);
-  f->add_option("--k-max", k_max, "largest K tried by BIC")->excludes(k_opt)->check(CLI::PositiveNumber);
+  f->add_option("--k-min", k_min, "smallest K tried by BIC")
+      ->excludes(k_opt)
+      ->check(CLI::PositiveNumber);
+  f->add_option("--k-max", k_max, "largest K tried by BIC")
+      ->excludes(k_opt)
+      ->check(CLI::PositiveNumber);
   f->add_option("--seed", seed, "k-means++ seed");
-  f->add_option("--n-init", n_init, "initialisations per K (best kept)")->check(CLI::PositiveNumber);
+  f->add_option("--n-init", n_init, "initialisations per K (best kept)")
+      ->check(CLI::PositiveNumber);
   f->add_option("--out", out, "model JSON")->required();
   CLI::App* p = app.add_subcommand("predict", "GMR: condition on input columns; writes CSV");
   p->add_option("--model", model, "model JSON")->required();
   p->add_option("--inputs", inputs, "comma-separated input columns")->required();
   p->add_option("--data", data, "CSV with the input columns")->required();
   p->add_option("--out", out, "output CSV")->required();
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = armscye::parseCli(app, argc, argv); rc >= 0) {
+    return rc;
+  }
   try {
-    if (f->parsed()) return fit(data, columns, k, k_min, k_max, seed, n_init, out);
+    if (f->parsed())
+      return fit(data, columns, k, k_min, k_max, seed, n_init, out);
     return predict(model, inputs, data, out);
   } catch (const InputError& e) {
     std::cerr << "armscye-gmm: " << e.what() << "\n";

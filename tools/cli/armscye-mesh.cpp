@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "tools/io/cli_support.hpp"
+
 #include "engine/garment_mesh.hpp"
 
 int main(int argc, char** argv) {
@@ -20,7 +22,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output file; the extension picks the format")->required();
   app.add_option("--nodes", nodes, "approximate node count (default: the preset's)")
       ->check(CLI::Range(50, 200000));
-  CLI11_PARSE(app, argc, argv);
+  if (const int rc = armscye::parseCli(app, argc, argv); rc >= 0) {
+    return rc;
+  }
   try {
     armscye::SleeveParams params = armscye::sleeveParams(armscye::presetFromName(preset));
     if (nodes > 0) {

@@ -5,9 +5,11 @@
 // Prints (and writes next to the policy, POLICY.json.report.txt by default) a short report:
 // K chosen by BIC, log-likelihood, per-demonstration reconstruction error. Bad input: status 2.
 #include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include "tools/io/cli_support.hpp"
 
 #include "controllers/dressing_policy.hpp"
 #include "controllers/tpgmm_policy.hpp"
@@ -24,7 +26,8 @@ void bicLines(std::ostringstream& r, const std::string& what, const std::vector<
   r << what << ": K chosen by BIC = " << k[static_cast<std::size_t>(best)]
     << ", log-likelihood = " << ll[static_cast<std::size_t>(best)] << " ("
     << ll[static_cast<std::size_t>(best)] / n << " per sample)\n  BIC per K:";
-  for (std::size_t i = 0; i < k.size(); ++i) r << " " << k[i] << ":" << bic[i];
+  for (std::size_t i = 0; i < k.size(); ++i)
+    r << " " << k[i] << ":" << bic[i];
   r << "\n";
 }
 
@@ -32,7 +35,8 @@ void errorLines(std::ostringstream& r, const std::vector<ReconstructionError>& e
   r << "reconstruction error per demonstration [mm] (rms, max):\n";
   for (const ReconstructionError& e : errors) {
     char line[256];
-    std::snprintf(line, sizeof line, "  %-32s %8.2f %8.2f\n", e.name.c_str(), 1e3 * e.rms, 1e3 * e.max);
+    std::snprintf(line, sizeof line, "  %-32s %8.2f %8.2f\n", e.name.c_str(), 1e3 * e.rms,
+                  1e3 * e.max);
     r << line;
   }
 }
@@ -54,16 +58,22 @@ int main(int argc, char** argv) {
   app.add_option("--k-min", k_min, "smallest K tried by BIC")->check(CLI::PositiveNumber);
   app.add_option("--k-max", k_max, "largest K tried by BIC")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "k-means++ seed");
-  app.add_option("--v-hint", v_hint, "direction towards the body (x,y,z)")->expected(3)->delimiter(',');
+  app.add_option("--v-hint", v_hint, "direction towards the body (x,y,z)")
+      ->expected(3)
+      ->delimiter(',');
   app.add_flag("--no-dz", no_dz, "do not learn the gripper z-rotation (hold the orientation)");
   app.add_option("--report", report_path, "text report (default: OUT.report.txt)");
-  CLI11_PARSE(app, argc, argv);
-  if (report_path.empty()) report_path = out + ".report.txt";
+  if (const int rc = armscye::parseCli(app, argc, argv); rc >= 0) {
+    return rc;
+  }
+  if (report_path.empty())
+    report_path = out + ".report.txt";
   try {
     const std::vector<Demonstration> demos = readDemonstrationDir(demos_dir);
     const Eigen::Vector3d hint(v_hint[0], v_hint[1], v_hint[2]);
     std::size_t n = 0;
-    for (const Demonstration& d : demos) n += d.t.size();
+    for (const Demonstration& d : demos)
+      n += d.t.size();
     std::ostringstream r;
     r << "armscye-train: " << demos.size() << " demonstrations, " << n << " samples, policy "
       << policy << "\n";
@@ -76,10 +86,12 @@ int main(int argc, char** argv) {
       c.params.v_hint = hint;
       const DressingTrainingResult t = trainDressingCoordinatePolicy(demos, c);
       const int ni = static_cast<int>(n);
-      bicLines(r, "delta_l", t.delta_l.k, t.delta_l.bic, t.delta_l.log_likelihood, t.delta_l.best_index, ni);
+      bicLines(r, "delta_l", t.delta_l.k, t.delta_l.bic, t.delta_l.log_likelihood,
+               t.delta_l.best_index, ni);
       bicLines(r, "delta_theta", t.delta_theta.k, t.delta_theta.bic, t.delta_theta.log_likelihood,
                t.delta_theta.best_index, ni);
-      if (c.fit_dz) bicLines(r, "dz", t.dz.k, t.dz.bic, t.dz.log_likelihood, t.dz.best_index, ni);
+      if (c.fit_dz)
+        bicLines(r, "dz", t.dz.k, t.dz.bic, t.dz.log_likelihood, t.dz.best_index, ni);
       errorLines(r, t.errors);
       writePolicyJson(out, t.model);
     } else {

@@ -11,8 +11,9 @@
 
 namespace armscye {
 
-template <class Body>
-int runCli(CLI::App& app, int argc, char** argv, Body&& body) {
+/// Parses the command line: -1 to go on, else the exit status (0 after --help, 2 for a usage
+/// error, which counts as bad input).
+inline int parseCli(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -22,6 +23,15 @@ int runCli(CLI::App& app, int argc, char** argv, Body&& body) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
+  }
+  return -1;
+}
+
+/// Parses, then runs `body`, mapping InputError to status 2 and other exceptions to 1.
+template <class Body>
+int runCli(CLI::App& app, int argc, char** argv, Body&& body) {
+  if (const int rc = parseCli(app, argc, argv); rc >= 0) {
+    return rc;
   }
   try {
     return std::forward<Body>(body)();

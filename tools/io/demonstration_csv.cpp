@@ -17,12 +17,14 @@ Demonstration readDemonstrationCsv(const std::string& path) {
   std::vector<std::string> required = demonstrationColumns();
   required.insert(required.end(), postureColumns().begin(), postureColumns().end());
   const CsvTable table = readCsv(path, required);
-  if (table.rows.size() < 2) throw InputError(path + ": a demonstration needs at least 2 rows");
+  if (table.rows.size() < 2)
+    throw InputError(path + ": a demonstration needs at least 2 rows");
   Demonstration d;
   d.name = std::filesystem::path(path).filename().string();
   d.posture = postureFromRow(table, 0);
   std::vector<int> col;
-  for (const std::string& c : demonstrationColumns()) col.push_back(table.requireColumn(c));
+  for (const std::string& c : demonstrationColumns())
+    col.push_back(table.requireColumn(c));
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const std::vector<double>& row = table.rows[r];
     auto v = [&](int i) { return row[static_cast<std::size_t>(col[static_cast<std::size_t>(i)])]; };
@@ -31,7 +33,8 @@ Demonstration readDemonstrationCsv(const std::string& path) {
       throw InputError(at + "column 't': expected a time greater than the previous row's");
     }
     Eigen::Quaterniond q(v(7), v(4), v(5), v(6));
-    if (q.norm() < 1e-9) throw InputError(at + "columns 'qx,qy,qz,qw': zero quaternion");
+    if (q.norm() < 1e-9)
+      throw InputError(at + "columns 'qx,qy,qz,qw': zero quaternion");
     d.t.push_back(v(0));
     d.x.emplace_back(v(1), v(2), v(3));
     d.q.push_back(q.normalized());
@@ -41,15 +44,19 @@ Demonstration readDemonstrationCsv(const std::string& path) {
 
 std::vector<Demonstration> readDemonstrationDir(const std::string& dir) {
   std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec)) throw InputError(dir + ": not a directory");
+  if (!std::filesystem::is_directory(dir, ec))
+    throw InputError(dir + ": not a directory");
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path().string());
+    if (e.is_regular_file() && e.path().extension() == ".csv")
+      files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
-  if (files.empty()) throw InputError(dir + ": no .csv demonstration files");
+  if (files.empty())
+    throw InputError(dir + ": no .csv demonstration files");
   std::vector<Demonstration> demos;
-  for (const std::string& f : files) demos.push_back(readDemonstrationCsv(f));
+  for (const std::string& f : files)
+    demos.push_back(readDemonstrationCsv(f));
   return demos;
 }
 

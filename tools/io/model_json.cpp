@@ -17,14 +17,17 @@ using nlohmann::json;
 
 const json& require(const json& j, const std::string& key, const std::string& path,
                     const std::string& prefix) {
-  if (!j.is_object() || !j.contains(key)) fail(path, prefix + key, "missing");
+  if (!j.is_object() || !j.contains(key))
+    fail(path, prefix + key, "missing");
   return j.at(key);
 }
 
 double number(const json& j, const std::string& path, const std::string& key) {
-  if (!j.is_number()) fail(path, key, "expected a number, got " + std::string(j.type_name()));
+  if (!j.is_number())
+    fail(path, key, "expected a number, got " + std::string(j.type_name()));
   const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(path, key, "expected a finite number");
+  if (!std::isfinite(v))
+    fail(path, key, "expected a finite number");
   return v;
 }
 
@@ -41,7 +44,9 @@ Eigen::VectorXd vector(const json& j, const std::string& path, const std::string
   return v;
 }
 
-json toJson(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+json toJson(const Eigen::VectorXd& v) {
+  return std::vector<double>(v.data(), v.data() + v.size());
+}
 
 json gmmObject(const NamedGmm& m) {
   json j;
@@ -53,7 +58,8 @@ json gmmObject(const NamedGmm& m) {
     j["means"].push_back(toJson(m.gmm.means.row(k).transpose()));
     json c = json::array();
     const Eigen::MatrixXd& s = m.gmm.covariances[static_cast<std::size_t>(k)];
-    for (Eigen::Index r = 0; r < s.rows(); ++r) c.push_back(toJson(s.row(r).transpose()));
+    for (Eigen::Index r = 0; r < s.rows(); ++r)
+      c.push_back(toJson(s.row(r).transpose()));
     j["covariances"].push_back(c);
   }
   return j;
@@ -62,19 +68,23 @@ json gmmObject(const NamedGmm& m) {
 NamedGmm gmmFromObject(const json& j, const std::string& path, const std::string& prefix) {
   NamedGmm m;
   const json& cols = require(j, "columns", path, prefix);
-  if (!cols.is_array() || cols.empty()) fail(path, prefix + "columns", "expected an array of names");
+  if (!cols.is_array() || cols.empty())
+    fail(path, prefix + "columns", "expected an array of names");
   for (const json& c : cols) {
-    if (!c.is_string()) fail(path, prefix + "columns", "expected strings");
+    if (!c.is_string())
+      fail(path, prefix + "columns", "expected strings");
     m.columns.push_back(c.get<std::string>());
   }
   const auto d = static_cast<Eigen::Index>(m.columns.size());
   m.gmm.weights = vector(require(j, "weights", path, prefix), path, prefix + "weights");
   const Eigen::Index k = m.gmm.weights.size();
-  if (k < 1) fail(path, prefix + "weights", "expected at least one component");
+  if (k < 1)
+    fail(path, prefix + "weights", "expected at least one component");
   const json& means = require(j, "means", path, prefix);
   if (!means.is_array() || static_cast<Eigen::Index>(means.size()) != k) {
-    fail(path, prefix + "means", "expected " + std::to_string(k) + " x " + std::to_string(d) +
-                                     " array (K from weights, D from columns)");
+    fail(path, prefix + "means",
+         "expected " + std::to_string(k) + " x " + std::to_string(d) +
+             " array (K from weights, D from columns)");
   }
   m.gmm.means.resize(k, d);
   for (Eigen::Index i = 0; i < k; ++i) {
@@ -96,8 +106,9 @@ NamedGmm gmmFromObject(const json& j, const std::string& path, const std::string
     }
     Eigen::MatrixXd s(d, d);
     for (Eigen::Index r = 0; r < d; ++r) {
-      s.row(r) = vector(c[static_cast<std::size_t>(r)], path, key + "[" + std::to_string(r) + "]", d)
-                     .transpose();
+      s.row(r) =
+          vector(c[static_cast<std::size_t>(r)], path, key + "[" + std::to_string(r) + "]", d)
+              .transpose();
     }
     m.gmm.covariances.push_back(s);
   }
@@ -111,7 +122,8 @@ NamedGmm gmmFromObject(const json& j, const std::string& path, const std::string
 
 json readJson(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open");
+  if (!in)
+    throw InputError(path + ": cannot open");
   try {
     return json::parse(in);
   } catch (const json::parse_error& e) {
@@ -123,7 +135,8 @@ void checkHeader(const json& j, const std::string& path, const std::string& type
   const json& v = require(j, "format_version", path, "");
   if (!v.is_number_integer() || v.get<int>() != kModelFormatVersion) {
     fail(path, "format_version",
-         "version " + v.dump() + " not supported (expected " + std::to_string(kModelFormatVersion) + ")");
+         "version " + v.dump() + " not supported (expected " + std::to_string(kModelFormatVersion) +
+             ")");
   }
   const json& t = require(j, "type", path, "");
   if (!t.is_string() || (!type.empty() && t.get<std::string>() != type)) {
@@ -135,14 +148,19 @@ void checkColumns(const NamedGmm& m, const std::vector<std::string>& expected,
                   const std::string& path, const std::string& key) {
   if (m.columns != expected) {
     std::string e;
-    for (const auto& c : expected) e += (e.empty() ? "" : ",") + c;
+    for (const auto& c : expected)
+      e += (e.empty() ? "" : ",") + c;
     fail(path, key + ".columns", "expected [" + e + "]");
   }
 }
 
-void writeText(const std::string& path, const json& j) { writeFileAtomic(path, j.dump(1) + "\n"); }
+void writeText(const std::string& path, const json& j) {
+  writeFileAtomic(path, j.dump(1) + "\n");
+}
 
-json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+json vec3(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 }  // namespace
 
@@ -194,7 +212,8 @@ void writePolicyJson(const std::string& path, const PolicyModel& model) {
                        {"straight_min_sin", p.curve.straight_min_sin}};
     j["gmms"]["delta_l"] = gmmObject({dressingGmmColumns("delta_l"), m->delta_l});
     j["gmms"]["delta_theta"] = gmmObject({dressingGmmColumns("delta_theta"), m->delta_theta});
-    if (m->dz) j["gmms"]["dz"] = gmmObject({dressingGmmColumns("dz"), *m->dz});
+    if (m->dz)
+      j["gmms"]["dz"] = gmmObject({dressingGmmColumns("dz"), *m->dz});
   } else {
     const auto& t = std::get<TpGmmPolicyModel>(model);
     validateTpGmmPolicyModel(t);
@@ -241,7 +260,8 @@ PolicyModel readPolicyJson(const std::string& path) {
     };
     m.delta_l = one("delta_l");
     m.delta_theta = one("delta_theta");
-    if (g.contains("dz")) m.dz = one("dz");
+    if (g.contains("dz"))
+      m.dz = one("dz");
     try {
       validateDressingCoordinateModel(m);
     } catch (const std::invalid_argument& e) {
@@ -274,7 +294,8 @@ PolicyModel readPolicyJson(const std::string& path) {
     }
     return m;
   }
-  fail(path, "type", "expected \"dressing-coordinate-policy\" or \"tpgmm-policy\", got \"" + type + "\"");
+  fail(path, "type",
+       "expected \"dressing-coordinate-policy\" or \"tpgmm-policy\", got \"" + type + "\"");
 }
 
 std::unique_ptr<DressingPolicy> loadPolicy(const std::string& path) {
