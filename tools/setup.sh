@@ -49,8 +49,9 @@ case "$mode" in
     echo "== test suite"
     ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
     echo "== test suite under AddressSanitizer + UndefinedBehaviorSanitizer"
+    # -O1 -g1 keeps the sanitizer build and its run short while stack traces keep line numbers
     build build-asan -DARMSCYE_SANITIZE=ON -DARMSCYE_BUILD_BENCHMARKS=OFF \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900 -LE no_sanitize
     echo "== installed package consumed by a separate project"
