@@ -10,32 +10,9 @@
 #include <new>
 #include <random>
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+// Counts operator new and (outside sanitizer builds) malloc, which Eigen's dynamic storage uses.
+#define ARMSCYE_DEFINE_COUNTING_ALLOCATOR
+#include "test/controllers/impedance_test_support.hpp"
 
 namespace armscye {
 namespace {

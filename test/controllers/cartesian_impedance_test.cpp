@@ -344,6 +344,9 @@ TEST(CartesianImpedance, Deterministic) {
 void* volatile g_escape = nullptr;  // keeps the compiler from eliding the test allocations
 
 TEST(CartesianImpedance, AllocationCounterWorks) {
+#if !ARMSCYE_COUNT_MALLOC
+  GTEST_SKIP() << "sanitizer build: its allocator replaces the counting one";
+#endif
   volatile int n = 16;
   long before = g_allocations.load();
   {
@@ -352,7 +355,6 @@ TEST(CartesianImpedance, AllocationCounterWorks) {
     g_escape = p.get();
   }
   EXPECT_GT(g_allocations.load() - before, 0);
-#if ARMSCYE_COUNT_MALLOC
   before = g_allocations.load();
   {
     Eigen::VectorXd v(static_cast<Eigen::Index>(n));
@@ -360,7 +362,6 @@ TEST(CartesianImpedance, AllocationCounterWorks) {
     g_escape = v.data();
   }
   EXPECT_GT(g_allocations.load() - before, 0);  // Eigen's heap storage is seen too
-#endif
 }
 
 TEST(CartesianImpedance, UpdateDoesNotAllocate) {

@@ -26,7 +26,7 @@ inline std::atomic<long> g_allocations{0};
 #endif
 #endif
 #if defined(__SANITIZE_ADDRESS__) || defined(ARMSCYE_ASAN)
-#define ARMSCYE_COUNT_MALLOC 0
+#define ARMSCYE_COUNT_MALLOC 0  // ASan owns malloc and operator new: nothing is counted
 #else
 #define ARMSCYE_COUNT_MALLOC 1
 extern "C" {
@@ -53,6 +53,10 @@ void* aligned_alloc(std::size_t a, std::size_t n) noexcept {
 }
 #endif
 
+// The replacements pair malloc with free; GCC cannot see that through the inlined calls.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n ? n : 1)) {
