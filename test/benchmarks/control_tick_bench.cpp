@@ -11,27 +11,22 @@
 #include <vector>
 
 #include "controllers/bimanual_controller.hpp"
+#include "test/controllers/impedance_test_support.hpp"
 
 namespace {
 
 using namespace armscye;
 
-RobotState makeState(std::mt19937_64& rng, const Eigen::Vector3d& p) {
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  RobotState s;
-  for (auto& v : s.zero_jacobian)
-    v = u(rng);
-  Eigen::Matrix<double, 7, 7> A;
-  for (int i = 0; i < 49; ++i)
-    A.data()[i] = u(rng);
-  const Eigen::Matrix<double, 7, 7> M = A * A.transpose() + Eigen::Matrix<double, 7, 7>::Identity();
-  std::copy(M.data(), M.data() + 49, s.mass.begin());
+// A random valid state (full-rank Jacobian, SPD mass) with its end effector at p.
+RobotState makeState(test::Random& rng, const Eigen::Vector3d& p) {
+  RobotState s = test::randomState(rng);
+  s.tau_J_d.fill(0.0);
   s.O_T_EE = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x(), p.y(), p.z(), 1};
   return s;
 }
 
 void BM_ControlTick(benchmark::State& bstate) {
-  std::mt19937_64 rng(1);
+  test::Random rng(1);
   BimanualConfig cfg;
   ArmPosture start;
   start.p_s = {0.6, 0.4, 0.5};

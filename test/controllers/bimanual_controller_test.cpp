@@ -20,21 +20,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // A plausible Panda state: random full-rank Jacobian, SPD mass matrix, EE at `p`.
-RobotState makeState(std::mt19937_64& rng, const Eigen::Vector3d& p) {
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  RobotState s;
-  for (auto& v : s.zero_jacobian)
-    v = u(rng);
-  Eigen::Matrix<double, 7, 7> A;
-  for (int i = 0; i < 49; ++i)
-    A.data()[i] = u(rng);
-  const Eigen::Matrix<double, 7, 7> M = A * A.transpose() + Eigen::Matrix<double, 7, 7>::Identity();
-  std::copy(M.data(), M.data() + 49, s.mass.begin());
-  for (int i = 0; i < 7; ++i) {
-    s.q[i] = u(rng);
-    s.dq[i] = 0.1 * u(rng);
-    s.coriolis[i] = 0.01 * u(rng);
-  }
+// A random valid state (full-rank Jacobian, SPD mass) with its end effector at p.
+RobotState makeState(test::Random& rng, const Eigen::Vector3d& p) {
+  RobotState s = test::randomState(rng);
+  s.tau_J_d.fill(0.0);
   s.O_T_EE = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x(), p.y(), p.z(), 1};
   return s;
 }
@@ -49,7 +38,7 @@ ArmPosture initialPosture() {
 }
 
 TEST(BimanualController, TickAllocatesNothingAndFollowsTheHand) {
-  std::mt19937_64 rng(3);
+  test::Random rng(3);
   BimanualConfig cfg;
   cfg.calibration.D_T_I =
       Eigen::Translation3d(1.2, 0.0, 0.0) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ());
