@@ -17,7 +17,9 @@ constexpr double kEmptyComponent = 1e-3;
 
 // Uniform in [0, 1) from the raw engine: std distributions differ between standard libraries,
 // the engine's output does not, so a seed gives the same model everywhere.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+double uniform01(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
 
 std::uint64_t splitMix64(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -49,7 +51,8 @@ struct Counters {
 // to the diagonal (reported) instead of producing NaN.
 Eigen::LLT<Eigen::MatrixXd> robustLlt(const Eigen::MatrixXd& s, double reg, Counters* counters) {
   Eigen::LLT<Eigen::MatrixXd> llt(s);
-  if (llt.info() == Eigen::Success) return llt;
+  if (llt.info() == Eigen::Success)
+    return llt;
   const double scale = std::max(s.diagonal().cwiseAbs().maxCoeff(), 1.0);
   double jitter = std::max(reg, 1e-12 * scale);
   for (int i = 0; i < 20; ++i, jitter *= 10.0) {
@@ -65,49 +68,78 @@ Eigen::LLT<Eigen::MatrixXd> robustLlt(const Eigen::MatrixXd& s, double reg, Coun
   throw std::runtime_error("GMM fit: covariance could not be made positive definite");
 }
 
-// log(w_k) + log N(x_n | mu_k, Sigma_k) for all n into row k of `logp`; `buf` is D x N scratch.
-void componentLogProb(const Eigen::MatrixXd& xt, const Blocks& blocks, double log_w,
+// Scratch buffers of one fit, sized once: the EM loop allocates nothing per sample.
+struct Workspace {
+  Eigen::MatrixXd diff;  // N x D, centred data
+  Eigen::MatrixXd z;     // N x D, whitened (or weighted) centred data
+  Eigen::VectorXd mx;    // N, log-sum-exp shift
+  Eigen::VectorXd sums;  // N
+  void resize(Eigen::Index n, Eigen::Index d) {
+    diff.resize(n, d);
+    z.resize(n, d);
+    mx.resize(n);
+    sums.resize(n);
+  }
+};
+
+// log(w_k) + log N(x_n | mu_k, Sigma_k) for all n into `out` (N). Per block one Cholesky
+// factor L, then the whole centred block is whitened at once: Z = (X - mu) L^-T (N x s).
+void componentLogProb(const Eigen::MatrixXd& x, const Blocks& blocks, double log_w,
                       const Eigen::VectorXd& mu, const Eigen::MatrixXd& cov, double reg,
-                      Counters* counters, Eigen::MatrixXd& buf,
-                      Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> out) {
-  const Eigen::Index d = xt.rows();
+                      Counters* counters, Workspace& ws, Eigen::Ref<Eigen::VectorXd> out) {
+  const Eigen::Index d = x.cols();
   double log_det = 0.0;
+  ws.diff.noalias() = x.rowwise() - mu.transpose();
   out.setZero();
   for (std::size_t b = 0; b < blocks.size.size(); ++b) {
     const int o = blocks.offset[b];
     const int s = blocks.size[b];
     const Eigen::LLT<Eigen::MatrixXd> llt = robustLlt(cov.block(o, o, s, s), reg, counters);
-    auto diff = buf.middleRows(o, s);
-    diff = xt.middleRows(o, s).colwise() - mu.segment(o, s);
-    llt.matrixL().solveInPlace(diff);
-    out -= 0.5 * diff.colwise().squaredNorm();
+    const Eigen::MatrixXd l_inv = llt.matrixL().solve(Eigen::MatrixXd::Identity(s, s));
+    // z_j = sum_{i <= j} L^-1(j, i) (x_i - mu_i): column axpys over contiguous columns, no
+    // packing overhead for the small D (a general product spends more time packing than in
+    // its kernel here).
+    auto z = ws.z.col(0);
+    for (int j = 0; j < s; ++j) {
+      z = l_inv(j, 0) * ws.diff.col(o);
+      for (int i = 1; i <= j; ++i)
+        z += l_inv(j, i) * ws.diff.col(o + i);
+      out.array() -= 0.5 * z.array().square();
+    }
     log_det += 2.0 * llt.matrixLLT().diagonal().array().log().sum();
   }
   out.array() += log_w - 0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
 }
 
-// E-step: responsibilities (K x N) and per-sample log-likelihood; returns the mean LL.
-double eStep(const Eigen::MatrixXd& xt, const Blocks& blocks, const Params& p, double reg,
-             Counters* counters, Eigen::MatrixXd& buf, Eigen::MatrixXd& resp,
-             Eigen::RowVectorXd& ll) {
-  const Eigen::Index n = xt.cols();
-  resp.resize(p.k(), n);
+// E-step: responsibilities (N x K) and per-sample log-likelihood (N); returns the mean LL.
+double eStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Params& p, double reg,
+             Counters* counters, Workspace& ws, Eigen::MatrixXd& resp, Eigen::VectorXd& ll) {
+  const Eigen::Index n = x.rows();
+  resp.resize(n, p.k());
+  ll.resize(n);
   for (int k = 0; k < p.k(); ++k) {
     const double log_w = p.w(k) > 0.0 ? std::log(p.w(k)) : -std::numeric_limits<double>::infinity();
-    componentLogProb(xt, blocks, log_w, p.mu.col(k), p.cov[k], reg, counters, buf, resp.row(k));
+    componentLogProb(x, blocks, log_w, p.mu.col(k), p.cov[k], reg, counters, ws, resp.col(k));
   }
   // Log-sum-exp over components: far samples do not underflow to log(0).
-  const Eigen::RowVectorXd mx = resp.colwise().maxCoeff();
-  resp.rowwise() -= mx;
-  resp = resp.array().exp();
-  const Eigen::RowVectorXd sums = resp.colwise().sum();
-  ll = mx.array() + sums.array().log();
-  resp.array().rowwise() /= sums.array();
+  ws.mx = resp.col(0);
+  for (int k = 1; k < p.k(); ++k)
+    ws.mx = ws.mx.cwiseMax(resp.col(k));
+  ws.sums.setZero();
+  for (int k = 0; k < p.k(); ++k) {
+    resp.col(k) = (resp.col(k) - ws.mx).array().exp();
+    ws.sums += resp.col(k);
+  }
+  ll.array() = ws.mx.array() + ws.sums.array().log();
+  ws.sums = ws.sums.cwiseInverse();
+  for (int k = 0; k < p.k(); ++k)
+    resp.col(k).array() *= ws.sums.array();
   return ll.mean();
 }
 
 void zeroOffBlocks(const Blocks& blocks, Eigen::MatrixXd& cov) {
-  if (blocks.size.size() == 1) return;
+  if (blocks.size.size() == 1)
+    return;
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(cov.rows(), cov.cols());
   for (std::size_t b = 0; b < blocks.size.size(); ++b) {
     const int o = blocks.offset[b];
@@ -117,24 +149,31 @@ void zeroOffBlocks(const Blocks& blocks, Eigen::MatrixXd& cov) {
   cov = out;
 }
 
-// M-step from responsibilities. Empty components are re-seeded at the worst explained samples;
-// past `max_reseeds` they are removed instead, so a fit always terminates.
-void mStep(const Eigen::MatrixXd& xt, const Blocks& blocks, const Eigen::MatrixXd& resp,
-           const Eigen::RowVectorXd& ll, const Eigen::VectorXd& reg, const Eigen::MatrixXd& global_cov,
-           int max_reseeds, Params& p, Counters& counters, Eigen::MatrixXd& buf) {
-  const Eigen::Index n = xt.cols();
-  const Eigen::Index d = xt.rows();
-  const Eigen::VectorXd nk = resp.rowwise().sum();
+// M-step from responsibilities (N x K). Empty components are re-seeded at the worst explained
+// samples; past `max_reseeds` they are removed instead, so a fit always terminates.
+void mStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Eigen::MatrixXd& resp,
+           const Eigen::VectorXd& ll, const Eigen::VectorXd& reg, const Eigen::MatrixXd& global_cov,
+           int max_reseeds, Params& p, Counters& counters, Workspace& ws) {
+  const Eigen::Index n = x.rows();
+  const Eigen::Index d = x.cols();
+  const Eigen::VectorXd nk = resp.colwise().sum().transpose();
+  const Eigen::MatrixXd weighted_sums = x.transpose() * resp;  // D x K
   std::vector<Eigen::Index> worst;  // samples by ascending log-likelihood, built on demand
   std::size_t next_worst = 0;
   std::vector<int> keep;
   for (int k = 0; k < p.k(); ++k) {
     if (nk(k) >= kEmptyComponent) {
       p.w(k) = nk(k) / static_cast<double>(n);
-      p.mu.col(k).noalias() = xt * resp.row(k).transpose() / nk(k);
-      buf = xt.colwise() - p.mu.col(k);
-      const Eigen::MatrixXd weighted = buf.array().rowwise() * resp.row(k).array();
-      p.cov[k].noalias() = weighted * buf.transpose() / nk(k);
+      p.mu.col(k) = weighted_sums.col(k) / nk(k);
+      // Sigma_k = (X - mu)^T diag(r_k) (X - mu) / N_k on the centred data, no per-sample terms.
+      ws.diff.noalias() = x.rowwise() - p.mu.col(k).transpose();
+      ws.z = ws.diff.array().colwise() * resp.col(k).array();
+      for (Eigen::Index a = 0; a < d; ++a) {  // dot products of contiguous columns
+        for (Eigen::Index b = 0; b <= a; ++b) {
+          p.cov[k](a, b) = ws.z.col(a).dot(ws.diff.col(b)) / nk(k);
+          p.cov[k](b, a) = p.cov[k](a, b);
+        }
+      }
       zeroOffBlocks(blocks, p.cov[k]);
       p.cov[k].diagonal() += reg;
       keep.push_back(k);
@@ -143,8 +182,8 @@ void mStep(const Eigen::MatrixXd& xt, const Blocks& blocks, const Eigen::MatrixX
     if (counters.reseeded >= max_reseeds) {
       ++counters.removed;
       if (counters.events != nullptr) {
-        counters.events->push_back("component emptied again after " +
-                                   std::to_string(max_reseeds) + " re-seeds: removed");
+        counters.events->push_back("component emptied again after " + std::to_string(max_reseeds) +
+                                   " re-seeds: removed");
       }
       continue;
     }
@@ -156,7 +195,7 @@ void mStep(const Eigen::MatrixXd& xt, const Blocks& blocks, const Eigen::MatrixX
     }
     const Eigen::Index i = worst[std::min(next_worst++, worst.size() - 1)];
     p.w(k) = 1.0 / static_cast<double>(n);
-    p.mu.col(k) = xt.col(i);
+    p.mu.col(k) = x.row(i).transpose();
     p.cov[k] = global_cov;
     ++counters.reseeded;
     if (counters.events != nullptr) {
@@ -179,61 +218,108 @@ void mStep(const Eigen::MatrixXd& xt, const Blocks& blocks, const Eigen::MatrixX
   p.w /= p.w.sum();
 }
 
-// k-means++ seeding followed by Lloyd iterations; returns the labels.
-std::vector<int> kmeans(const Eigen::MatrixXd& xt, int k, int iters, std::mt19937_64& rng) {
-  const Eigen::Index n = xt.cols();
-  Eigen::MatrixXd centers(xt.rows(), k);
+struct KmeansResult {
+  std::vector<int> labels;
+  double inertia = 0.0;  // sum of squared distances to the assigned centres
+};
+
+// k-means++ seeding followed by Lloyd iterations on N x D data.
+KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64& rng) {
+  const Eigen::Index n = x.rows();
+  const Eigen::Index d = x.cols();
+  Eigen::MatrixXd centers(d, k);
   auto pick = [&](double u) {
     return std::min<Eigen::Index>(static_cast<Eigen::Index>(u * static_cast<double>(n)), n - 1);
   };
-  centers.col(0) = xt.col(pick(uniform01(rng)));
-  Eigen::RowVectorXd d2 = (xt.colwise() - centers.col(0)).colwise().squaredNorm();
+  auto dist2 = [&](Eigen::Index i) { return (x.rowwise() - x.row(i)).rowwise().squaredNorm(); };
+  centers.col(0) = x.row(pick(uniform01(rng))).transpose();
+  Eigen::VectorXd d2 = (x.rowwise() - centers.col(0).transpose()).rowwise().squaredNorm();
+  // Greedy k-means++ (as scikit-learn): of 2 + ln K candidates drawn proportional to the
+  // squared distance to the nearest chosen centre, keep the one that lowers the potential most.
+  const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k)));
+  Eigen::VectorXd best_d2(n), cand(n);
   for (int c = 1; c < k; ++c) {
     const double total = d2.sum();
-    Eigen::Index chosen = pick(uniform01(rng));
-    if (total > 0.0) {
-      // Sample proportional to the squared distance to the nearest chosen centre.
-      double r = uniform01(rng) * total;
-      chosen = n - 1;
-      for (Eigen::Index i = 0; i < n; ++i) {
-        r -= d2(i);
-        if (r < 0.0 && d2(i) > 0.0) {
-          chosen = i;
-          break;
+    best_d2 = d2;
+    double best_potential = std::numeric_limits<double>::infinity();
+    for (int trial = 0; trial < trials; ++trial) {
+      Eigen::Index chosen = pick(uniform01(rng));
+      if (total > 0.0) {
+        double r = uniform01(rng) * total;
+        chosen = n - 1;
+        for (Eigen::Index i = 0; i < n; ++i) {
+          r -= d2(i);
+          if (r < 0.0 && d2(i) > 0.0) {
+            chosen = i;
+            break;
+          }
         }
+        while (d2(chosen) <= 0.0 && chosen > 0)
+          --chosen;
       }
-      while (d2(chosen) <= 0.0 && chosen > 0) --chosen;
+      cand = d2.cwiseMin(dist2(chosen));
+      const double potential = cand.sum();
+      if (potential < best_potential) {
+        best_potential = potential;
+        best_d2 = cand;
+        centers.col(c) = x.row(chosen).transpose();
+      }
     }
-    centers.col(c) = xt.col(chosen);
-    d2 = d2.cwiseMin((xt.colwise() - centers.col(c)).colwise().squaredNorm());
+    d2 = best_d2;
   }
-  std::vector<int> labels(static_cast<std::size_t>(n), -1);
-  Eigen::MatrixXd dist(k, n);
-  for (int it = 0; it < std::max(iters, 1); ++it) {
-    for (int c = 0; c < k; ++c) {
-      dist.row(c) = (xt.colwise() - centers.col(c)).colwise().squaredNorm();
-    }
+  KmeansResult res;
+  std::vector<int>& labels = res.labels;
+  labels.assign(static_cast<std::size_t>(n), -1);
+  Eigen::MatrixXd dist(n, k);
+  Eigen::VectorXd best(n);
+  Eigen::MatrixXd sum(d, k);
+  Eigen::VectorXd count(k);
+  // As scikit-learn's KMeans: stop once the centres move less than 1e-4 of the mean column
+  // variance (summed squared shift), after a last assignment to the final centres.
+  const double shift_tol = 1e-4 *
+                           (x.rowwise() - x.colwise().mean()).colwise().squaredNorm().mean() /
+                           static_cast<double>(n);
+  bool last = false;
+  for (int it = 0; it < std::max(iters, 1) || last; ++it) {  // Lloyd
+    // ||x - c||^2 = ||x||^2 - 2 x.c + ||c||^2, the cross term as one matrix product.
+    dist.noalias() = -2.0 * x * centers;
+    dist.rowwise() += centers.colwise().squaredNorm();
     bool changed = false;
     for (Eigen::Index i = 0; i < n; ++i) {
-      Eigen::Index best = 0;
-      dist.col(i).minCoeff(&best);
-      if (labels[static_cast<std::size_t>(i)] != static_cast<int>(best)) {
-        labels[static_cast<std::size_t>(i)] = static_cast<int>(best);
+      int b = 0;
+      for (int c = 1; c < k; ++c) {
+        if (dist(i, c) < dist(i, b))
+          b = c;
+      }
+      if (labels[static_cast<std::size_t>(i)] != b) {
+        labels[static_cast<std::size_t>(i)] = b;
         changed = true;
       }
     }
-    if (!changed) break;
-    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(xt.rows(), k);
-    Eigen::VectorXd count = Eigen::VectorXd::Zero(k);
+    if (!changed || last)
+      break;
+    sum.setZero();
+    count.setZero();
     for (Eigen::Index i = 0; i < n; ++i) {
-      sum.col(labels[static_cast<std::size_t>(i)]) += xt.col(i);
+      sum.col(labels[static_cast<std::size_t>(i)]) += x.row(i).transpose();
       count(labels[static_cast<std::size_t>(i)]) += 1.0;
     }
+    double shift = 0.0;
     for (int c = 0; c < k; ++c) {
-      if (count(c) > 0.0) centers.col(c) = sum.col(c) / count(c);  // empty: keep the centre
+      if (count(c) > 0.0) {  // empty: keep the centre
+        shift += (sum.col(c) / count(c) - centers.col(c)).squaredNorm();
+        centers.col(c) = sum.col(c) / count(c);
+      }
     }
+    last = shift <= shift_tol;
   }
-  return labels;
+  double inertia = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    inertia +=
+        (x.row(i).transpose() - centers.col(labels[static_cast<std::size_t>(i)])).squaredNorm();
+  }
+  res.inertia = inertia;
+  return res;
 }
 
 void checkData(const Eigen::MatrixXd& data, const std::vector<int>& block_sizes,
@@ -241,20 +327,29 @@ void checkData(const Eigen::MatrixXd& data, const std::vector<int>& block_sizes,
   if (data.rows() < 1 || data.cols() < 1) {
     throw std::invalid_argument("GMM fit: data must have at least one sample and one column");
   }
-  if (!data.allFinite()) throw std::invalid_argument("GMM fit: data contain NaN or inf");
+  if (!data.allFinite())
+    throw std::invalid_argument("GMM fit: data contain NaN or inf");
   int sum = 0;
   for (int s : block_sizes) {
-    if (s < 1) throw std::invalid_argument("GMM fit: block sizes must be positive");
+    if (s < 1)
+      throw std::invalid_argument("GMM fit: block sizes must be positive");
     sum += s;
   }
   if (sum != data.cols()) {
     throw std::invalid_argument("GMM fit: block sizes do not add up to the data dimension");
   }
-  if (config.k < 1) throw std::invalid_argument("GMM fit: k must be >= 1");
-  if (config.max_iter < 0) throw std::invalid_argument("GMM fit: max_iter must be >= 0");
-  if (!(config.tol >= 0.0)) throw std::invalid_argument("GMM fit: tol must be >= 0");
-  if (!(config.reg_covar >= 0.0)) throw std::invalid_argument("GMM fit: reg_covar must be >= 0");
-  if (config.n_init < 1) throw std::invalid_argument("GMM fit: n_init must be >= 1");
+  if (config.k < 1)
+    throw std::invalid_argument("GMM fit: k must be >= 1");
+  if (config.max_iter < 0)
+    throw std::invalid_argument("GMM fit: max_iter must be >= 0");
+  if (!(config.tol >= 0.0))
+    throw std::invalid_argument("GMM fit: tol must be >= 0");
+  if (!(config.reg_covar >= 0.0))
+    throw std::invalid_argument("GMM fit: reg_covar must be >= 0");
+  if (config.n_init < 1)
+    throw std::invalid_argument("GMM fit: n_init must be >= 1");
+  if (config.kmeans_n_init < 1)
+    throw std::invalid_argument("GMM fit: kmeans_n_init must be >= 1");
   if (!config.reg_covar_dims.empty()) {
     if (static_cast<Eigen::Index>(config.reg_covar_dims.size()) != data.cols()) {
       throw std::invalid_argument("GMM fit: reg_covar_dims must have one entry per column");
@@ -273,14 +368,16 @@ int countDistinct(const Eigen::MatrixXd& data) {
   std::iota(idx.begin(), idx.end(), Eigen::Index{0});
   auto less = [&](Eigen::Index a, Eigen::Index b) {
     for (Eigen::Index j = 0; j < data.cols(); ++j) {
-      if (data(a, j) != data(b, j)) return data(a, j) < data(b, j);
+      if (data(a, j) != data(b, j))
+        return data(a, j) < data(b, j);
     }
     return false;
   };
   std::sort(idx.begin(), idx.end(), less);
   int distinct = 1;
   for (std::size_t i = 1; i < idx.size(); ++i) {
-    if (less(idx[i - 1], idx[i])) ++distinct;
+    if (less(idx[i - 1], idx[i]))
+      ++distinct;
   }
   return distinct;
 }
@@ -290,8 +387,10 @@ int countDistinct(const Eigen::MatrixXd& data) {
 void validateGmm(const Gmm& gmm) {
   const int k = gmm.numComponents();
   const int d = gmm.dimension();
-  if (k < 1) throw std::invalid_argument("GMM: no components");
-  if (d < 1) throw std::invalid_argument("GMM: dimension must be >= 1");
+  if (k < 1)
+    throw std::invalid_argument("GMM: no components");
+  if (d < 1)
+    throw std::invalid_argument("GMM: dimension must be >= 1");
   if (gmm.means.rows() != k) {
     throw std::invalid_argument("GMM: means has " + std::to_string(gmm.means.rows()) +
                                 " rows, expected K = " + std::to_string(k));
@@ -307,7 +406,8 @@ void validateGmm(const Gmm& gmm) {
     throw std::invalid_argument("GMM: weights sum to " + std::to_string(gmm.weights.sum()) +
                                 ", expected 1");
   }
-  if (!gmm.means.allFinite()) throw std::invalid_argument("GMM: means must be finite");
+  if (!gmm.means.allFinite())
+    throw std::invalid_argument("GMM: means must be finite");
   for (int i = 0; i < k; ++i) {
     const Eigen::MatrixXd& c = gmm.covariances[static_cast<std::size_t>(i)];
     const std::string which = "GMM: component " + std::to_string(i) + ": covariance ";
@@ -316,7 +416,8 @@ void validateGmm(const Gmm& gmm) {
                                   std::to_string(c.cols()) + ", expected " + std::to_string(d) +
                                   "x" + std::to_string(d));
     }
-    if (!c.allFinite()) throw std::invalid_argument(which + "is not finite");
+    if (!c.allFinite())
+      throw std::invalid_argument(which + "is not finite");
     const double tol = 1e-9 * std::max(1.0, c.cwiseAbs().maxCoeff());
     if ((c - c.transpose()).cwiseAbs().maxCoeff() > tol) {
       throw std::invalid_argument(which + "is not symmetric");
@@ -331,24 +432,25 @@ void validateGmm(const Gmm& gmm) {
 Eigen::VectorXd logDensity(const Gmm& gmm, const Eigen::MatrixXd& data) {
   if (data.cols() != gmm.dimension()) {
     throw std::invalid_argument("GMM: data have " + std::to_string(data.cols()) +
-                                " columns, model dimension is " +
-                                std::to_string(gmm.dimension()));
+                                " columns, model dimension is " + std::to_string(gmm.dimension()));
   }
-  const Eigen::MatrixXd xt = data.transpose();
   Params p{gmm.weights, gmm.means.transpose(), gmm.covariances};
   const Blocks blocks{{0}, {gmm.dimension()}};
-  Eigen::MatrixXd buf(xt.rows(), xt.cols());
+  Workspace ws;
+  ws.resize(data.rows(), data.cols());
   Eigen::MatrixXd resp;
-  Eigen::RowVectorXd ll;
-  eStep(xt, blocks, p, 0.0, nullptr, buf, resp, ll);
-  return ll.transpose();
+  Eigen::VectorXd ll;
+  eStep(data, blocks, p, 0.0, nullptr, ws, resp, ll);
+  return ll;
 }
 
 double logLikelihood(const Gmm& gmm, const Eigen::MatrixXd& data) {
   return logDensity(gmm, data).sum();
 }
 
-int gmmParameterCount(int k, int d) { return k * d * (d + 1) / 2 + k * d + k - 1; }
+int gmmParameterCount(int k, int d) {
+  return k * d * (d + 1) / 2 + k * d + k - 1;
+}
 
 double bic(double log_likelihood, int parameter_count, int n) {
   return -2.0 * log_likelihood + static_cast<double>(parameter_count) * std::log(n);
@@ -359,7 +461,8 @@ namespace detail {
 GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& block_sizes,
                          const GmmFitConfig& config, int init_column) {
   checkData(data, block_sizes, config);
-  if (init_column >= data.cols()) throw std::invalid_argument("GMM fit: init_column out of range");
+  if (init_column >= data.cols())
+    throw std::invalid_argument("GMM fit: init_column out of range");
   GmmFitResult result;
   result.k_requested = config.k;
   const Eigen::Index n = data.rows();
@@ -383,18 +486,20 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
                             std::to_string(config.k) + ": K reduced to " + std::to_string(k));
   }
 
-  const Eigen::MatrixXd xt = data.transpose();
-  const Eigen::VectorXd mean = xt.rowwise().mean();
-  const Eigen::MatrixXd centred = xt.colwise() - mean;
-  Eigen::MatrixXd global_cov = centred * centred.transpose() / static_cast<double>(n);
+  const Eigen::MatrixXd& x = data;  // N x D, column-major: each column contiguous
+  const Eigen::RowVectorXd mean = x.colwise().mean();
+  const Eigen::MatrixXd centred = x.rowwise() - mean;
+  Eigen::MatrixXd global_cov = centred.transpose() * centred / static_cast<double>(n);
   zeroOffBlocks(blocks, global_cov);
   Eigen::VectorXd reg = Eigen::VectorXd::Constant(d, config.reg_covar);
-  if (!config.reg_covar_dims.empty()) reg += Eigen::Map<const Eigen::VectorXd>(config.reg_covar_dims.data(), d);
+  if (!config.reg_covar_dims.empty())
+    reg += Eigen::Map<const Eigen::VectorXd>(config.reg_covar_dims.data(), d);
   global_cov.diagonal() += reg;
 
-  Eigen::MatrixXd buf(d, n);
+  Workspace ws;
+  ws.resize(n, d);
   Eigen::MatrixXd resp;
-  Eigen::RowVectorXd ll;
+  Eigen::VectorXd ll;
   double best_ll = -std::numeric_limits<double>::infinity();
   // A deterministic initialisation needs only one run.
   const int n_init = init_column >= 0 ? 1 : config.n_init;
@@ -408,42 +513,51 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
     std::vector<int> labels;
     if (init_column >= 0) {
       // Equal bins of one column (Calinon's time-based initialisation).
-      const double lo = xt.row(init_column).minCoeff();
-      const double span = xt.row(init_column).maxCoeff() - lo;
+      const double lo = x.col(init_column).minCoeff();
+      const double span = x.col(init_column).maxCoeff() - lo;
       for (Eigen::Index i = 0; i < n; ++i) {
-        const double u = span > 0.0 ? (xt(init_column, i) - lo) / span : 0.0;
+        const double u = span > 0.0 ? (x(i, init_column) - lo) / span : 0.0;
         labels.push_back(std::clamp(static_cast<int>(u * k), 0, k - 1));
       }
     } else {
-      labels = kmeans(xt, k, config.kmeans_iter, rng);
+      // As scikit-learn's KMeans(n_init): several k-means++ runs, the lowest inertia wins.
+      double best_inertia = std::numeric_limits<double>::infinity();
+      for (int restart = 0; restart < config.kmeans_n_init; ++restart) {
+        KmeansResult km = kmeans(x, k, config.kmeans_iter, rng);
+        if (km.inertia < best_inertia) {
+          best_inertia = km.inertia;
+          labels = std::move(km.labels);
+        }
+      }
     }
-    resp = Eigen::MatrixXd::Zero(k, n);
-    for (Eigen::Index i = 0; i < n; ++i) resp(labels[static_cast<std::size_t>(i)], i) = 1.0;
-    ll = Eigen::RowVectorXd::Zero(n);
+    resp = Eigen::MatrixXd::Zero(n, k);
+    for (Eigen::Index i = 0; i < n; ++i)
+      resp(i, labels[static_cast<std::size_t>(i)]) = 1.0;
+    ll = Eigen::VectorXd::Zero(n);
     Params p{Eigen::VectorXd::Constant(k, 1.0 / k), Eigen::MatrixXd::Zero(d, k),
              std::vector<Eigen::MatrixXd>(static_cast<std::size_t>(k), global_cov)};
-    mStep(xt, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, buf);
+    mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, ws);
 
     std::vector<double> history;
     bool converged = false;
     int iterations = 0;
     double prev = 0.0;
     for (int it = 0;; ++it) {
-      const double mean_ll = eStep(xt, blocks, p, config.reg_covar, &counters, buf, resp, ll);
+      const double mean_ll = eStep(x, blocks, p, config.reg_covar, &counters, ws, resp, ll);
       history.push_back(mean_ll);
       if (it > 0 && std::abs(mean_ll - prev) < config.tol) {
         converged = true;
         break;
       }
-      if (it == config.max_iter) break;
+      if (it == config.max_iter)
+        break;
       prev = mean_ll;
-      mStep(xt, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, buf);
+      mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, ws);
       iterations = it + 1;
     }
     result.reseeded_components += counters.reseeded;
     for (auto& e : events) {
-      result.events.push_back((n_init > 1 ? "init " + std::to_string(init) + ": " : "") +
-                              e);
+      result.events.push_back((n_init > 1 ? "init " + std::to_string(init) + ": " : "") + e);
     }
     const double total = history.back() * static_cast<double>(n);
     if (init == 0 || total > best_ll) {
@@ -478,9 +592,9 @@ BicSelection selectByBic(const Eigen::MatrixXd& data, int k_min, int k_max,
     GmmFitConfig c = config;
     c.k = k;
     GmmFitResult fit = fitGmm(data, c);
-    const double b = bic(fit.log_likelihood,
-                         gmmParameterCount(fit.k_used, static_cast<int>(data.cols())),
-                         static_cast<int>(data.rows()));
+    const double b =
+        bic(fit.log_likelihood, gmmParameterCount(fit.k_used, static_cast<int>(data.cols())),
+            static_cast<int>(data.rows()));
     sel.k.push_back(k);
     sel.bic.push_back(b);
     sel.log_likelihood.push_back(fit.log_likelihood);

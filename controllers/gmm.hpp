@@ -30,17 +30,21 @@ struct Gmm {
 void validateGmm(const Gmm& gmm);
 
 struct GmmFitConfig {
-  int k = 3;                 ///< number of components K
-  int max_iter = 100;        ///< EM iterations per initialisation (scikit-learn default)
-  double tol = 1e-3;         ///< stop when the mean log-likelihood changes less [nats/sample]
-                             ///< (as scikit-learn: its default, on the same quantity)
-  double reg_covar = 1e-6;   ///< added to every covariance diagonal [data units^2]
+  int k = 3;                ///< number of components K
+  int max_iter = 100;       ///< EM iterations per initialisation (scikit-learn default)
+  double tol = 1e-3;        ///< stop when the mean log-likelihood changes less [nats/sample]
+                            ///< (as scikit-learn: its default, on the same quantity)
+  double reg_covar = 1e-6;  ///< added to every covariance diagonal [data units^2]
   /// Optional extra per-column regulariser (empty or D entries) [data units^2]: a floor on the
   /// spread along a column sampled at a few values only (the elbow angle of a few postures).
   std::vector<double> reg_covar_dims;
-  std::uint64_t seed = 0;    ///< k-means++ seed; same seed, same data -> identical model
-  int n_init = 1;            ///< initialisations; the best final log-likelihood wins
-  int kmeans_iter = 20;      ///< Lloyd iterations after k-means++ seeding
+  std::uint64_t seed = 0;  ///< k-means++ seed; same seed, same data -> identical model
+  int n_init = 1;          ///< initialisations; the best final log-likelihood wins
+  int kmeans_iter = 100;   ///< Lloyd iterations after k-means++ seeding (at most)
+  /// k-means++ restarts per initialisation; the lowest inertia seeds EM. 10 is scikit-learn
+  /// 1.2's KMeans default; 1 is the default here: on the 8 x 500 dressing benchmark data 10
+  /// doubles the fit time and ends in a slightly worse optimum (9.334 vs 9.363 nats/sample).
+  int kmeans_n_init = 1;
 };
 
 struct GmmFitResult {
@@ -50,9 +54,9 @@ struct GmmFitResult {
   bool converged = false;                      ///< tol reached before max_iter (best init)
   int iterations = 0;                          ///< EM iterations of the best init
   int k_requested = 0;
-  int k_used = 0;              ///< < k_requested when there were fewer distinct points
-  int duplicate_points = 0;    ///< samples equal to an earlier sample
-  int reseeded_components = 0; ///< empty components re-seeded, all inits together
+  int k_used = 0;                   ///< < k_requested when there were fewer distinct points
+  int duplicate_points = 0;         ///< samples equal to an earlier sample
+  int reseeded_components = 0;      ///< empty components re-seeded, all inits together
   std::vector<std::string> events;  ///< one sentence per degenerate event
 };
 

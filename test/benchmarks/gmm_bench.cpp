@@ -25,7 +25,8 @@ Eigen::MatrixXd fitData() {
   Eigen::MatrixXd all(8 * 500, 4);
   int row = 0;
   for (double deg : {80.48, 81.65, 87.49, 106.07, 131.13, 143.47, 149.3, 160.98}) {
-    const Eigen::MatrixXd s = dressingCoordinateSamples(testing::syntheticDemo(deg * M_PI / 180.0, 500), {});
+    const Eigen::MatrixXd s =
+        dressingCoordinateSamples(testing::syntheticDemo(deg * M_PI / 180.0, 500), {});
     for (Eigen::Index i = 0; i < s.rows(); ++i, ++row) {
       all.row(row) << s(i, 0), s(i, 1), s(i, 2) + 1e-3 * noise(rng), s(i, 3) + 5e-3 * noise(rng);
     }
@@ -33,7 +34,9 @@ Eigen::MatrixXd fitData() {
   return all;
 }
 
-double maxStat(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+double maxStat(const std::vector<double>& v) {
+  return *std::max_element(v.begin(), v.end());
+}
 
 void BM_GmrQuery_K8_2in_2out(benchmark::State& state) {
   GmmFitConfig c;
@@ -53,10 +56,15 @@ void BM_GmrQuery_K8_2in_2out(benchmark::State& state) {
 }
 BENCHMARK(BM_GmrQuery_K8_2in_2out)->Repetitions(10)->ComputeStatistics("max", maxStat);
 
+// range(0): k-means++ restarts per initialisation (10 = scikit-learn's KMeans default);
+// range(1): 1 = whole fit, 0 = initialisation only (k-means and the first M-step, max_iter 0).
 void BM_GmmFit_8x500_4D_K8(benchmark::State& state) {
   const Eigen::MatrixXd x = fitData();
   GmmFitConfig c;
   c.k = 8;
+  c.kmeans_n_init = static_cast<int>(state.range(0));
+  if (state.range(1) == 0)
+    c.max_iter = 0;
   int iterations = 0;
   for (auto _ : state) {
     const GmmFitResult r = fitGmm(x, c);
@@ -66,6 +74,11 @@ void BM_GmmFit_8x500_4D_K8(benchmark::State& state) {
   state.counters["em_iterations"] = iterations;
 }
 BENCHMARK(BM_GmmFit_8x500_4D_K8)
+    ->ArgNames({"kmeans_n_init", "em"})
+    ->Args({10, 1})
+    ->Args({10, 0})
+    ->Args({1, 1})
+    ->Args({1, 0})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
     ->ComputeStatistics("max", maxStat);

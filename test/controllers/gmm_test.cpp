@@ -19,10 +19,12 @@ Eigen::MatrixXd sampleMixture(const Gmm& g, int n, unsigned seed) {
   for (int i = 0; i < n; ++i) {
     double u = uni(rng);
     int k = 0;
-    while (k + 1 < g.numComponents() && u > g.weights(k)) u -= g.weights(k++);
+    while (k + 1 < g.numComponents() && u > g.weights(k))
+      u -= g.weights(k++);
     const Eigen::MatrixXd l = g.covariances[static_cast<std::size_t>(k)].llt().matrixL();
     Eigen::VectorXd z(g.dimension());
-    for (int j = 0; j < g.dimension(); ++j) z(j) = normal(rng);
+    for (int j = 0; j < g.dimension(); ++j)
+      z(j) = normal(rng);
     x.row(i) = (g.means.row(k).transpose() + l * z).transpose();
   }
   return x;
@@ -148,7 +150,8 @@ TEST(Gmm, ClusteredDuplicatesAndOutliersStayFinite) {
   // Many exact duplicates plus a far outlier: the collapse onto one point is bounded by the
   // regulariser, nothing becomes NaN.
   Eigen::MatrixXd x(41, 2);
-  for (int i = 0; i < 40; ++i) x.row(i) << (i % 4), (i % 4 == 0 ? 0.0 : 1.0);
+  for (int i = 0; i < 40; ++i)
+    x.row(i) << (i % 4), (i % 4 == 0 ? 0.0 : 1.0);
   x.row(40) << 1e6, -1e6;
   GmmFitConfig c;
   c.k = 6;
@@ -156,7 +159,8 @@ TEST(Gmm, ClusteredDuplicatesAndOutliersStayFinite) {
   EXPECT_LE(r.k_used, 5);
   EXPECT_TRUE(std::isfinite(r.log_likelihood));
   EXPECT_TRUE(r.model.means.allFinite());
-  for (double v : r.log_likelihood_history) EXPECT_TRUE(std::isfinite(v));
+  for (double v : r.log_likelihood_history)
+    EXPECT_TRUE(std::isfinite(v));
 }
 
 TEST(Gmm, FarPointsDoNotUnderflow) {
@@ -199,6 +203,26 @@ TEST(Gmm, BadInputThrows) {
   c.k = 0;
   EXPECT_THROW(fitGmm(Eigen::MatrixXd::Random(10, 2), c), std::invalid_argument);
   EXPECT_THROW(selectByBic(Eigen::MatrixXd::Random(10, 2), 3, 2), std::invalid_argument);
+  c.k = 2;
+  c.kmeans_n_init = 0;
+  EXPECT_THROW(fitGmm(Eigen::MatrixXd::Random(10, 2), c), std::invalid_argument);
+}
+
+TEST(Gmm, KmeansRestartsAreDeterministicAndRecoverClusters) {
+  const Gmm truth = threeClusters();
+  const Eigen::MatrixXd x = sampleMixture(truth, 1500, 6);
+  GmmFitConfig c;
+  c.k = 3;
+  c.kmeans_n_init = 10;  // scikit-learn's KMeans default
+  c.seed = 3;
+  const GmmFitResult a = fitGmm(x, c);
+  const GmmFitResult b = fitGmm(x, c);
+  EXPECT_EQ(a.model.means, b.model.means);
+  EXPECT_EQ(a.log_likelihood_history, b.log_likelihood_history);
+  EXPECT_TRUE(a.converged);
+  for (int t = 0; t < 3; ++t) {
+    EXPECT_LT((a.model.means.rowwise() - truth.means.row(t)).rowwise().norm().minCoeff(), 0.1) << t;
+  }
 }
 
 }  // namespace
