@@ -51,7 +51,8 @@ void validateDressingCoordinateModel(const DressingCoordinateModel& model) {
   }
   checkGmm3(model.delta_l, "delta_l");
   checkGmm3(model.delta_theta, "delta_theta");
-  if (model.dz) checkGmm3(*model.dz, "dz");
+  if (model.dz)
+    checkGmm3(*model.dz, "dz");
 }
 
 DressingCoordinatePolicy::DressingCoordinatePolicy(DressingCoordinateModel model)
@@ -77,7 +78,8 @@ void DressingCoordinatePolicy::reset(const PolicyInput& start) {
 }
 
 PolicyOutput DressingCoordinatePolicy::step(const PolicyInput& in) {
-  if (!started_) reset(in);
+  if (!started_)
+    reset(in);
   const DressingCoordinateParams& p = model_.params;
   // Progress dynamics (20), then the learned offsets at (s, psi) of the estimated posture.
   s_ = progressStep(s_, p.s_target, p.progress_rate * in.dt);
@@ -139,8 +141,8 @@ ReconstructionError reconstructionError(const DressingCoordinateModel& model,
   double sum2 = 0.0;
   for (Eigen::Index i = 0; i < samples.rows(); ++i) {
     const double s = samples(i, 0);
-    const double l = std::clamp(c0.l + predict(gl, wl, s, frame.psi), model.params.l_min,
-                                model.params.l_max);
+    const double l =
+        std::clamp(c0.l + predict(gl, wl, s, frame.psi), model.params.l_min, model.params.l_max);
     const double theta = c0.theta + predict(gt, wt, s, frame.psi);
     const double err =
         (fromDressingCoordinate(frame, {s, l, theta}) - demo.x[static_cast<std::size_t>(i)]).norm();
@@ -153,7 +155,8 @@ ReconstructionError reconstructionError(const DressingCoordinateModel& model,
 
 DressingTrainingResult trainDressingCoordinatePolicy(const std::vector<Demonstration>& demos,
                                                      const DressingTrainingConfig& config) {
-  if (demos.empty()) throw std::invalid_argument("dressing-coordinate training: no demonstrations");
+  if (demos.empty())
+    throw std::invalid_argument("dressing-coordinate training: no demonstrations");
   std::vector<Eigen::MatrixXd> parts;
   Eigen::Index n = 0;
   for (const Demonstration& d : demos) {
@@ -187,7 +190,8 @@ DressingTrainingResult trainDressingCoordinatePolicy(const std::vector<Demonstra
     r.model.dz = r.dz.best.model;
   }
   validateDressingCoordinateModel(r.model);
-  for (const Demonstration& d : demos) r.errors.push_back(reconstructionError(r.model, d));
+  for (const Demonstration& d : demos)
+    r.errors.push_back(reconstructionError(r.model, d));
   return r;
 }
 

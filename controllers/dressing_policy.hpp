@@ -25,16 +25,16 @@ namespace armscye {
 
 /// What a dressing policy sees each tick.
 struct PolicyInput {
-  ArmPosture posture_estimate;                                   ///< estimated arm [m]
-  double t = 0.0;                                                ///< time [s]
-  double dt = 1e-3;                                              ///< control period [s]
-  Eigen::Vector3d x_gripper = Eigen::Vector3d::Zero();           ///< dressing gripper [m]
+  ArmPosture posture_estimate;                                    ///< estimated arm [m]
+  double t = 0.0;                                                 ///< time [s]
+  double dt = 1e-3;                                               ///< control period [s]
+  Eigen::Vector3d x_gripper = Eigen::Vector3d::Zero();            ///< dressing gripper [m]
   Eigen::Quaterniond q_gripper = Eigen::Quaterniond::Identity();  ///< its orientation
 };
 
 /// The dressing gripper's Cartesian target.
 struct PolicyOutput {
-  Eigen::Vector3d x_target = Eigen::Vector3d::Zero();            ///< [m]
+  Eigen::Vector3d x_target = Eigen::Vector3d::Zero();  ///< [m]
   Eigen::Quaterniond q_target = Eigen::Quaterniond::Identity();
   double s = 0.0;          ///< progress (dressing coordinate) or phase (TP-GMM) [-]
   bool converged = false;  ///< the policy considers the motion finished
@@ -54,18 +54,19 @@ class DressingPolicy {
 struct Demonstration {
   std::string name;  ///< e.g. the file it came from
   ArmPosture posture;
-  std::vector<double> t;                  ///< [s], strictly increasing
-  std::vector<Eigen::Vector3d> x;         ///< gripper position [m]
-  std::vector<Eigen::Quaterniond> q;      ///< gripper orientation (unit)
+  std::vector<double> t;              ///< [s], strictly increasing
+  std::vector<Eigen::Vector3d> x;     ///< gripper position [m]
+  std::vector<Eigen::Quaterniond> q;  ///< gripper orientation (unit)
 };
 
 struct DressingCoordinateParams {
-  double progress_rate = 0.2;    ///< c / dt in (20) [1/s]: hand to shoulder in about 5 s
-  double s_target = 1.0;         ///< progress goal (the shoulder) [-]
-  double l_min = 0.0;            ///< lower bound on l [m]
-  double l_max = 0.25;           ///< upper bound on l: keeps the gripper near the arm [m]
+  double progress_rate = 0.2;         ///< c / dt in (20) [1/s]: hand to shoulder in about 5 s
+  double s_target = 1.0;              ///< progress goal (the shoulder) [-]
+  double l_min = 0.0;                 ///< lower bound on l [m]
+  double l_max = 0.25;                ///< upper bound on l: keeps the gripper near the arm [m]
   double converged_tolerance = 1e-3;  ///< |s_target - s| below this is converged [-]
-  Eigen::Vector3d v_hint = Eigen::Vector3d::UnitZ();  ///< towards the body: orients the plane normal
+  Eigen::Vector3d v_hint =
+      Eigen::Vector3d::UnitZ();  ///< towards the body: orients the plane normal
   DressingCurveConfig curve;     ///< progress-curve shape
 };
 

@@ -45,7 +45,7 @@ struct GmrModel {
 /// Per-query scratch, sized once from the model (the mutable data).
 template <int DI = Eigen::Dynamic, int DO = Eigen::Dynamic>
 struct GmrWorkspace {
-  Eigen::VectorXd h;                                        ///< responsibilities h_k of the last query
+  Eigen::VectorXd h;  ///< responsibilities h_k of the last query
   std::vector<typename GmrModel<DI, DO>::OutputVector> mu;  ///< mu_k(x) of the last query
   typename GmrModel<DI, DO>::InputVector diff;
   typename GmrModel<DI, DO>::InputVector scaled;
@@ -76,14 +76,15 @@ GmrModel<DI, DO> makeGmr(const Gmm& gmm, const std::vector<int>& input_dims,
   for (int i : input_dims) {
     if (i < 0 || i >= d || role[static_cast<std::size_t>(i)] != 0) {
       throw std::invalid_argument("GMR: input dimension " + std::to_string(i) +
-                                  " out of range or repeated (GMM dimension " +
-                                  std::to_string(d) + ")");
+                                  " out of range or repeated (GMM dimension " + std::to_string(d) +
+                                  ")");
     }
     role[static_cast<std::size_t>(i)] = 1;
   }
   if (output_dims.empty()) {
     for (int i = 0; i < d; ++i) {
-      if (role[static_cast<std::size_t>(i)] == 0) output_dims.push_back(i);
+      if (role[static_cast<std::size_t>(i)] == 0)
+        output_dims.push_back(i);
     }
   }
   for (int o : output_dims) {
@@ -95,10 +96,11 @@ GmrModel<DI, DO> makeGmr(const Gmm& gmm, const std::vector<int>& input_dims,
   }
   const int ni = static_cast<int>(input_dims.size());
   const int no = static_cast<int>(output_dims.size());
-  if (ni < 1 || no < 1) throw std::invalid_argument("GMR: need at least one input and one output");
+  if (ni < 1 || no < 1)
+    throw std::invalid_argument("GMR: need at least one input and one output");
   if ((DI != Eigen::Dynamic && DI != ni) || (DO != Eigen::Dynamic && DO != no)) {
-    throw std::invalid_argument("GMR: " + std::to_string(ni) + " inputs and " +
-                                std::to_string(no) + " outputs do not match the fixed sizes");
+    throw std::invalid_argument("GMR: " + std::to_string(ni) + " inputs and " + std::to_string(no) +
+                                " outputs do not match the fixed sizes");
   }
   GmrModel<DI, DO> m;
   m.input_dims = input_dims;
@@ -155,8 +157,10 @@ void gmr(const GmrModel<DI, DO>& model, GmrWorkspace<DI, DO>& ws,
   }
   ws.h /= sum;
   mean.setZero();
-  for (int k = 0; k < k_count; ++k) mean.noalias() += ws.h(k) * ws.mu[static_cast<std::size_t>(k)];
-  if (cov == nullptr) return;
+  for (int k = 0; k < k_count; ++k)
+    mean.noalias() += ws.h(k) * ws.mu[static_cast<std::size_t>(k)];
+  if (cov == nullptr)
+    return;
   if (cov->rows() != model.outputDim() || cov->cols() != model.outputDim()) {
     cov->resize(model.outputDim(), model.outputDim());
   }

@@ -26,7 +26,8 @@ void checkFrames(const std::vector<TaskFrame>& frames, int d, const std::string&
 }  // namespace
 
 void validateTpGmm(const TpGmm& model) {
-  if (model.frames.empty()) throw std::invalid_argument("TP-GMM: no frames");
+  if (model.frames.empty())
+    throw std::invalid_argument("TP-GMM: no frames");
   for (std::size_t j = 0; j < model.frames.size(); ++j) {
     const Gmm& g = model.frames[j];
     try {
@@ -47,15 +48,18 @@ void validateTpGmm(const TpGmm& model) {
 
 Eigen::MatrixXd toFrame(const TaskFrame& frame, const Eigen::MatrixXd& data) {
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(frame.A);
-  if (!lu.isInvertible()) throw std::invalid_argument("TP-GMM: frame matrix A is singular");
+  if (!lu.isInvertible())
+    throw std::invalid_argument("TP-GMM: frame matrix A is singular");
   return lu.solve((data.rowwise() - frame.b.transpose()).transpose()).transpose();
 }
 
 Eigen::MatrixXd stackFrames(const std::vector<TpDemonstration>& demos) {
-  if (demos.empty()) throw std::invalid_argument("TP-GMM: no demonstrations");
+  if (demos.empty())
+    throw std::invalid_argument("TP-GMM: no demonstrations");
   const auto p = static_cast<int>(demos[0].frames.size());
   const auto d = static_cast<int>(demos[0].data.cols());
-  if (p < 1 || d < 1) throw std::invalid_argument("TP-GMM: need at least one frame and column");
+  if (p < 1 || d < 1)
+    throw std::invalid_argument("TP-GMM: need at least one frame and column");
   Eigen::Index n = 0;
   for (std::size_t m = 0; m < demos.size(); ++m) {
     const std::string where = "TP-GMM demonstration " + std::to_string(m);
@@ -91,13 +95,16 @@ TpGmmFitResult fitTpGmm(const std::vector<TpDemonstration>& demos, const GmmFitC
     Gmm f;
     f.weights = g.weights;
     f.means = g.means.middleCols(j * d, d);
-    for (const Eigen::MatrixXd& c : g.covariances) f.covariances.push_back(c.block(j * d, j * d, d, d));
+    for (const Eigen::MatrixXd& c : g.covariances)
+      f.covariances.push_back(c.block(j * d, j * d, d, d));
     r.model.frames.push_back(std::move(f));
   }
   return r;
 }
 
-int tpGmmParameterCount(int k, int p, int d) { return k - 1 + p * k * (d + d * (d + 1) / 2); }
+int tpGmmParameterCount(int k, int p, int d) {
+  return k - 1 + p * k * (d + d * (d + 1) / 2);
+}
 
 TpGmmBicSelection selectTpGmmByBic(const std::vector<TpDemonstration>& demos, int k_min, int k_max,
                                    const GmmFitConfig& config, int time_column) {
@@ -105,17 +112,17 @@ TpGmmBicSelection selectTpGmmByBic(const std::vector<TpDemonstration>& demos, in
     throw std::invalid_argument("TP-GMM BIC selection: need 1 <= k_min <= k_max");
   }
   int n = 0;
-  for (const TpDemonstration& demo : demos) n += static_cast<int>(demo.data.rows());
+  for (const TpDemonstration& demo : demos)
+    n += static_cast<int>(demo.data.rows());
   TpGmmBicSelection sel;
   double best = std::numeric_limits<double>::infinity();
   for (int k = k_min; k <= k_max; ++k) {
     GmmFitConfig c = config;
     c.k = k;
     TpGmmFitResult fit = fitTpGmm(demos, c, time_column);
-    const double b = bic(fit.fit.log_likelihood,
-                         tpGmmParameterCount(fit.fit.k_used, fit.model.numFrames(),
-                                             fit.model.dimension()),
-                         n);
+    const double b =
+        bic(fit.fit.log_likelihood,
+            tpGmmParameterCount(fit.fit.k_used, fit.model.numFrames(), fit.model.dimension()), n);
     sel.k.push_back(k);
     sel.bic.push_back(b);
     sel.log_likelihood.push_back(fit.fit.log_likelihood);
@@ -145,8 +152,8 @@ Gmm reproduceTpGmm(const TpGmm& model, const std::vector<TaskFrame>& frames) {
     Eigen::VectorXd eta = Eigen::VectorXd::Zero(d);
     for (std::size_t j = 0; j < frames.size(); ++j) {
       const Gmm& g = model.frames[j];
-      const Eigen::MatrixXd s = frames[j].A * g.covariances[static_cast<std::size_t>(k)] *
-                                frames[j].A.transpose();
+      const Eigen::MatrixXd s =
+          frames[j].A * g.covariances[static_cast<std::size_t>(k)] * frames[j].A.transpose();
       const Eigen::VectorXd mu = frames[j].A * g.means.row(k).transpose() + frames[j].b;
       const Eigen::MatrixXd l = s.llt().solve(Eigen::MatrixXd::Identity(d, d));
       lambda += l;

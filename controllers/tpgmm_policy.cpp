@@ -106,7 +106,8 @@ Eigen::Vector3d TpGmmPolicy::positionAt(const ArmPosture& posture, double tau) c
     // GMR on tau (dimension 0).
     const double s_tt = sigma(0, 0);
     const double d = tau - mu(0);
-    const double lh = log_w_[static_cast<std::size_t>(k)] - 0.5 * std::log(s_tt) - 0.5 * d * d / s_tt;
+    const double lh =
+        log_w_[static_cast<std::size_t>(k)] - 0.5 * std::log(s_tt) - 0.5 * d * d / s_tt;
     h_[static_cast<std::size_t>(k)] = lh;
     mx = std::max(mx, lh);
     m_[static_cast<std::size_t>(k)] = mu.tail<3>() + sigma.block<3, 1>(1, 0) * (d / s_tt);
@@ -130,7 +131,8 @@ void TpGmmPolicy::reset(const PolicyInput& start) {
 }
 
 PolicyOutput TpGmmPolicy::step(const PolicyInput& in) {
-  if (!started_) reset(in);
+  if (!started_)
+    reset(in);
   PolicyOutput out;
   out.s = std::clamp((in.t - t0_) / model_.params.duration, 0.0, 1.0);
   out.x_target = positionAt(in.posture_estimate, out.s);
@@ -164,9 +166,9 @@ ReconstructionError reconstructionError(const TpGmmPolicyModel& model, const Dem
   ReconstructionError e{demo.name, 0.0, 0.0};
   double sum2 = 0.0;
   for (Eigen::Index i = 0; i < d.data.rows(); ++i) {
-    const double err = (policy.positionAt(demo.posture, d.data(i, 0)) -
-                        d.data.row(i).tail<3>().transpose())
-                           .norm();
+    const double err =
+        (policy.positionAt(demo.posture, d.data(i, 0)) - d.data.row(i).tail<3>().transpose())
+            .norm();
     sum2 += err * err;
     e.max = std::max(e.max, err);
   }
@@ -176,7 +178,8 @@ ReconstructionError reconstructionError(const TpGmmPolicyModel& model, const Dem
 
 TpGmmTrainingResult trainTpGmmPolicy(const std::vector<Demonstration>& demos,
                                      const TpGmmTrainingConfig& config) {
-  if (demos.empty()) throw std::invalid_argument("TP-GMM training: no demonstrations");
+  if (demos.empty())
+    throw std::invalid_argument("TP-GMM training: no demonstrations");
   std::vector<TpDemonstration> data;
   double duration = 0.0;
   for (const Demonstration& d : demos) {
@@ -189,7 +192,8 @@ TpGmmTrainingResult trainTpGmmPolicy(const std::vector<Demonstration>& demos,
   r.model.params.duration = duration / static_cast<double>(demos.size());
   r.model.params.v_hint = config.v_hint;
   validateTpGmmPolicyModel(r.model);
-  for (const Demonstration& d : demos) r.errors.push_back(reconstructionError(r.model, d));
+  for (const Demonstration& d : demos)
+    r.errors.push_back(reconstructionError(r.model, d));
   return r;
 }
 

@@ -37,7 +37,7 @@ void dressingTaskFrameAxes(const ArmPosture& posture, const Eigen::Vector3d& v_h
 std::vector<TaskFrame> dressingTaskFrames(const ArmPosture& posture, const Eigen::Vector3d& v_hint);
 
 struct TpGmmPolicyParams {
-  double duration = 5.0;  ///< time for tau to go from 0 to 1 [s]
+  double duration = 5.0;                              ///< time for tau to go from 0 to 1 [s]
   Eigen::Vector3d v_hint = Eigen::Vector3d::UnitZ();  ///< towards the body: orients the frames
 };
 
@@ -63,11 +63,11 @@ class TpGmmPolicy final : public DressingPolicy {
 
  private:
   TpGmmPolicyModel model_;
-  std::vector<double> log_w_;              ///< K
-  std::vector<Eigen::Vector4d> mu_;        ///< [k * P + j] frame-local means
-  std::vector<Eigen::Matrix4d> lambda_;    ///< [k * P + j] frame-local precisions
-  mutable std::vector<double> h_;          ///< scratch, K
-  mutable std::vector<Eigen::Vector3d> m_; ///< scratch, K
+  std::vector<double> log_w_;               ///< K
+  std::vector<Eigen::Vector4d> mu_;         ///< [k * P + j] frame-local means
+  std::vector<Eigen::Matrix4d> lambda_;     ///< [k * P + j] frame-local precisions
+  mutable std::vector<double> h_;           ///< scratch, K
+  mutable std::vector<Eigen::Vector3d> m_;  ///< scratch, K
   bool started_ = false;
   double t0_ = 0.0;
   Eigen::Quaterniond q0_ = Eigen::Quaterniond::Identity();

@@ -15,11 +15,16 @@ std::atomic<long> g_allocations{0};
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  if (void* p = std::malloc(n == 0 ? 1 : n))
+    return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 #pragma GCC diagnostic pop
 
 namespace armscye {
@@ -36,7 +41,8 @@ DressingTrainingConfig trainingConfig() {
 }
 
 const DressingTrainingResult& trained() {
-  static const DressingTrainingResult r = trainDressingCoordinatePolicy(syntheticDemos(), trainingConfig());
+  static const DressingTrainingResult r =
+      trainDressingCoordinatePolicy(syntheticDemos(), trainingConfig());
   return r;
 }
 
@@ -166,7 +172,8 @@ TEST(DressingPolicy, RejectsBadModels) {
   EXPECT_THROW(DressingCoordinatePolicy{m}, std::invalid_argument);
   m = trained().model;
   m.delta_l.means = m.delta_l.means.leftCols(2).eval();
-  for (auto& c : m.delta_l.covariances) c = c.topLeftCorner(2, 2).eval();
+  for (auto& c : m.delta_l.covariances)
+    c = c.topLeftCorner(2, 2).eval();
   EXPECT_THROW(DressingCoordinatePolicy{m}, std::invalid_argument);
   EXPECT_THROW(trainDressingCoordinatePolicy({}, trainingConfig()), std::invalid_argument);
   Demonstration one = syntheticDemo(2.0, 1);

@@ -6,9 +6,10 @@ namespace {
 std::atomic<long> g_eigen_violations{0};
 }
 #define EIGEN_RUNTIME_NO_MALLOC
-#define eigen_assert(x)                  \
-  do {                                   \
-    if (!(x)) ++g_eigen_violations;      \
+#define eigen_assert(x)     \
+  do {                      \
+    if (!(x))               \
+      ++g_eigen_violations; \
   } while (false)
 
 #include "controllers/gmr.hpp"
@@ -30,11 +31,16 @@ std::atomic<long> g_allocations{0};
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  if (void* p = std::malloc(n == 0 ? 1 : n))
+    return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 #pragma GCC diagnostic pop
 
 namespace armscye {
@@ -44,7 +50,8 @@ Eigen::MatrixXd randomSpd(int d, std::mt19937_64& rng) {
   std::normal_distribution<double> n;
   Eigen::MatrixXd a(d, d);
   for (int i = 0; i < d; ++i)
-    for (int j = 0; j < d; ++j) a(i, j) = n(rng);
+    for (int j = 0; j < d; ++j)
+      a(i, j) = n(rng);
   return a * a.transpose() + 0.2 * Eigen::MatrixXd::Identity(d, d);
 }
 
@@ -56,7 +63,8 @@ Gmm randomGmm(int k, int d, unsigned seed) {
   g.means.resize(k, d);
   for (int i = 0; i < k; ++i) {
     g.weights(i) = u(rng);
-    for (int j = 0; j < d; ++j) g.means(i, j) = 3.0 * (u(rng) - 0.6);
+    for (int j = 0; j < d; ++j)
+      g.means(i, j) = 3.0 * (u(rng) - 0.6);
     g.covariances.push_back(randomSpd(d, rng));
   }
   g.weights /= g.weights.sum();
@@ -76,10 +84,13 @@ TEST(Gmr, SingleGaussianEqualsBruteForceConditioning) {
   Eigen::VectorXd mu_o(3), mu_i(2);
   for (int a = 0; a < 3; ++a) {
     mu_o(a) = g.means(0, out[a]);
-    for (int b = 0; b < 3; ++b) l_oo(a, b) = lambda(out[a], out[b]);
-    for (int b = 0; b < 2; ++b) l_oi(a, b) = lambda(out[a], in[b]);
+    for (int b = 0; b < 3; ++b)
+      l_oo(a, b) = lambda(out[a], out[b]);
+    for (int b = 0; b < 2; ++b)
+      l_oi(a, b) = lambda(out[a], in[b]);
   }
-  for (int b = 0; b < 2; ++b) mu_i(b) = g.means(0, in[b]);
+  for (int b = 0; b < 2; ++b)
+    mu_i(b) = g.means(0, in[b]);
   const Eigen::MatrixXd cov = l_oo.inverse();
   const Eigen::VectorXd mean = mu_o - cov * l_oi * (x - mu_i);
   EXPECT_LT((p.mean - mean).cwiseAbs().maxCoeff(), 1e-10);
@@ -90,8 +101,8 @@ TEST(Gmr, MixtureMatchesDirectFormula) {
   const Gmm g = randomGmm(4, 4, 2);
   const std::vector<int> in = {1, 2};
   const std::vector<int> out = {0, 3};
-  for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.1, 0.2), Eigen::Vector2d(-1.0, 2.0),
-                                  Eigen::Vector2d(30.0, -40.0)}) {
+  for (const Eigen::Vector2d& x :
+       {Eigen::Vector2d(0.1, 0.2), Eigen::Vector2d(-1.0, 2.0), Eigen::Vector2d(30.0, -40.0)}) {
     const GmrPrediction p = gmr(g, in, x);
     // Direct evaluation: h_k from the Gaussian density, then the mixture moments
     // E[y] and E[y y^T] - E[y] E[y]^T.
@@ -112,14 +123,15 @@ TEST(Gmr, MixtureMatchesDirectFormula) {
         }
       }
       const Eigen::Vector2d dv = x - mi;
-      logw.push_back(std::log(g.weights(k)) - std::log(2 * M_PI) - 0.5 * std::log(sii.determinant()) -
-                     0.5 * dv.dot(sii.inverse() * dv));
+      logw.push_back(std::log(g.weights(k)) - std::log(2 * M_PI) -
+                     0.5 * std::log(sii.determinant()) - 0.5 * dv.dot(sii.inverse() * dv));
       mk.push_back(mo + soi * sii.inverse() * dv);
       sk.push_back(soo - soi * sii.inverse() * soi.transpose());
     }
     const double mx = *std::max_element(logw.begin(), logw.end());
     double z = 0.0;
-    for (double& l : logw) z += std::exp(l - mx);
+    for (double& l : logw)
+      z += std::exp(l - mx);
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
     for (int k = 0; k < 4; ++k) {

@@ -22,9 +22,15 @@ inline ArmPosture planarPosture(double psi, const Eigen::Vector3d& p_s = Eigen::
   return p;
 }
 
-inline double lTruth(double s) { return 0.10 + 0.03 * std::sin(M_PI * s); }
-inline double dthetaTruth(double s, double psi) { return 0.4 * s * (psi - M_PI / 2); }
-inline double dzTruth(double s) { return 0.5 * s; }
+inline double lTruth(double s) {
+  return 0.10 + 0.03 * std::sin(M_PI * s);
+}
+inline double dthetaTruth(double s, double psi) {
+  return 0.4 * s * (psi - M_PI / 2);
+}
+inline double dzTruth(double s) {
+  return 0.5 * s;
+}
 inline constexpr double kTheta0 = 0.3;
 
 inline Demonstration syntheticDemo(double psi, int n = 200, double duration = 5.0) {
@@ -44,7 +50,8 @@ inline Demonstration syntheticDemo(double psi, int n = 200, double duration = 5.
 
 inline std::vector<Demonstration> syntheticDemos(int n = 200) {
   std::vector<Demonstration> demos;
-  for (double deg : {90.0, 110.0, 130.0, 150.0}) demos.push_back(syntheticDemo(deg * M_PI / 180.0, n));
+  for (double deg : {90.0, 110.0, 130.0, 150.0})
+    demos.push_back(syntheticDemo(deg * M_PI / 180.0, n));
   return demos;
 }
 

@@ -43,7 +43,8 @@ std::vector<TpDemonstration> demos() {
           hermiteDemo(planarFrame(0.2, {0.0, 0.3}), planarFrame(-0.6, {1.1, -0.3}))};
 }
 
-Eigen::MatrixXd reproduce(const TpGmm& m, const std::vector<TaskFrame>& frames, const Eigen::VectorXd& t) {
+Eigen::MatrixXd reproduce(const TpGmm& m, const std::vector<TaskFrame>& frames,
+                          const Eigen::VectorXd& t) {
   const Gmm g = reproduceTpGmm(m, frames);
   const auto model = makeGmr<>(g, {0});
   GmrWorkspace<> ws(model);
@@ -111,7 +112,8 @@ TEST(TpGmm, AdaptsWhenTheFramesMove) {
   const TpGmmFitResult r = fitTpGmm(demos(), fitConfig());
   // New frames outside the training set: the path starts at the new frame 0, ends at the new
   // frame 1 and stays close to the Hermite curve between them.
-  const TpDemonstration target = hermiteDemo(planarFrame(-0.2, {0.5, 1.0}), planarFrame(0.4, {1.7, 1.2}));
+  const TpDemonstration target =
+      hermiteDemo(planarFrame(-0.2, {0.5, 1.0}), planarFrame(0.4, {1.7, 1.2}));
   const Eigen::MatrixXd x = reproduce(r.model, target.frames, target.data.col(0));
   EXPECT_LT((x.row(0) - target.data.row(0).tail(2)).norm(), 0.015);
   EXPECT_LT((x.bottomRows(1) - target.data.bottomRows(1).rightCols(2)).norm(), 0.015);
@@ -125,7 +127,8 @@ TEST(TpGmm, AdaptsWhenTheFramesMove) {
     f.b.tail(2) = rot * f.b.tail(2) + Eigen::Vector2d(-2.0, 0.5);
   }
   const Eigen::MatrixXd y = reproduce(r.model, moved, target.data.col(0));
-  const Eigen::MatrixXd expected = ((rot * x.transpose()).colwise() + Eigen::Vector2d(-2.0, 0.5)).transpose();
+  const Eigen::MatrixXd expected =
+      ((rot * x.transpose()).colwise() + Eigen::Vector2d(-2.0, 0.5)).transpose();
   EXPECT_LT((y - expected).cwiseAbs().maxCoeff(), 1e-9);
 }
 

@@ -70,7 +70,8 @@ TEST(DemonstrationCsv, ErrorsNameFileLineAndColumn) {
   expectError(file("quat.csv", row0 + "1,0.3,0.2,-0.1,0,0,0,0" + kPosture), ":3: columns 'qx");
   expectError(file("nan.csv", row0 + "1,0.3,abc,-0.1,0,0,0,1" + kPosture), "column 'y'");
   expectError(file("short.csv", row0), "at least 2 rows");
-  expectError(file("arm.csv", "0,0.3,0.2,-0.1,0,0,0,1,0,0,0,0,0,0,1,1,1\n1,0,0,0,0,0,0,1,0,0,0,0,0,0,1,1,1\n"),
+  expectError(file("arm.csv",
+                   "0,0.3,0.2,-0.1,0,0,0,1,0,0,0,0,0,0,1,1,1\n1,0,0,0,0,0,0,1,0,0,0,0,0,0,1,1,1\n"),
               "elbow");
   {
     const std::string p = (tmpDir() / "cols.csv").string();

@@ -85,7 +85,8 @@ TEST(ModelJson, BadGmmFilesNameTheProblem) {
 TEST(ModelJson, DressingPolicyRoundTripGivesTheSamePolicy) {
   DressingTrainingConfig c;
   c.k_max = 5;
-  const DressingCoordinateModel m = trainDressingCoordinatePolicy(testing::syntheticDemos(60), c).model;
+  const DressingCoordinateModel m =
+      trainDressingCoordinatePolicy(testing::syntheticDemos(60), c).model;
   const std::string p = (tmpDir() / "dc.json").string();
   writePolicyJson(p, m);
   std::unique_ptr<DressingPolicy> loaded = loadPolicy(p);
@@ -125,7 +126,8 @@ TEST(ModelJson, BadPolicyFilesNameTheKey) {
   writePolicyJson(p, trainDressingCoordinatePolicy(testing::syntheticDemos(30), c).model);
   std::ifstream in(p);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto expectError = [&](const std::string& from, const std::string& to, const std::string& needle) {
+  auto expectError = [&](const std::string& from, const std::string& to,
+                         const std::string& needle) {
     std::string s = text;
     const auto pos = s.find(from);
     ASSERT_NE(pos, std::string::npos) << from;
