@@ -26,6 +26,7 @@ void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
 #pragma GCC diagnostic pop
+#include "test/nothrow_new.hpp"
 
 namespace armscye {
 namespace {

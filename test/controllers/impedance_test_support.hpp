@@ -78,6 +78,7 @@ void operator delete(void* p) noexcept {
 void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
+#include "test/nothrow_new.hpp"
 void operator delete(void* p, std::align_val_t) noexcept {
   std::free(p);
 }

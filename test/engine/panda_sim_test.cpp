@@ -43,6 +43,7 @@ void operator delete(void* p) noexcept {
 void operator delete(void* p, std::size_t) noexcept {
   g_free(p);
 }
+#include "test/nothrow_new.hpp"
 
 namespace armscye {
 namespace {
