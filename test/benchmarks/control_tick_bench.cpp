@@ -58,10 +58,34 @@ void BM_ControlTick(benchmark::State& bstate) {
   if (!ticks_us.empty()) {
     bstate.counters["median_us"] = ticks_us[ticks_us.size() / 2];
     bstate.counters["p99_us"] = ticks_us[ticks_us.size() * 99 / 100];
+    bstate.counters["p99.99_us"] = ticks_us[ticks_us.size() * 9999 / 10000];
     bstate.counters["max_us"] = ticks_us.back();
   }
 }
 BENCHMARK(BM_ControlTick)->MinTime(2.0);
+
+// The same per-tick clock around an empty body: the tail this shows is the machine's (scheduler,
+// interrupts, a virtual CPU), not the controller's.
+void BM_ClockOnly(benchmark::State& bstate) {
+  std::vector<double> ticks_us;
+  ticks_us.reserve(1 << 22);
+  long k = 0;
+  for (auto _ : bstate) {
+    const auto t0 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(++k);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (ticks_us.size() < ticks_us.capacity()) {
+      ticks_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+  }
+  std::sort(ticks_us.begin(), ticks_us.end());
+  if (!ticks_us.empty()) {
+    bstate.counters["median_us"] = ticks_us[ticks_us.size() / 2];
+    bstate.counters["p99.99_us"] = ticks_us[ticks_us.size() * 9999 / 10000];
+    bstate.counters["max_us"] = ticks_us.back();
+  }
+}
+BENCHMARK(BM_ClockOnly)->Iterations(1 << 21);
 
 void BM_EstimatorStep(benchmark::State& bstate) {
   ArmPosture start;
