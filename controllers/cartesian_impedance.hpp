@@ -43,15 +43,10 @@
 #include <Eigen/Geometry>
 #include <array>
 
+#include "controllers/panda_types.hpp"
 #include "controllers/robot_state.hpp"
 
 namespace armscye {
-
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Vector7d = Eigen::Matrix<double, 7, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-using Matrix7d = Eigen::Matrix<double, 7, 7>;
-using Jacobian6x7 = Eigen::Matrix<double, 6, 7>;
 
 /// Block-diagonal stiffness diag(k_trans I3, k_rot I3) [N/m, Nm/rad].
 Matrix6d diagonalStiffness(double k_trans, double k_rot);
@@ -59,17 +54,6 @@ Matrix6d diagonalStiffness(double k_trans, double k_rot);
 /// libfranka's critical damping D = 2 sqrt(K): the symmetric positive semi-definite square
 /// root of K (K must be symmetric PSD). Exact 2 sqrt(K_ii) for a diagonal K.
 Matrix6d criticalDamping(const Matrix6d& stiffness);
-
-/// Panda joint torque limits [Nm] (franka datasheet).
-inline Vector7d pandaTorqueLimits() {
-  return (Vector7d() << 87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0).finished();
-}
-
-/// Panda "ready" posture [rad], the default nullspace target.
-inline Vector7d pandaReadyPosture() {
-  constexpr double kPi = 3.14159265358979323846;
-  return (Vector7d() << 0.0, -kPi / 4, 0.0, -3 * kPi / 4, 0.0, kPi / 2, kPi / 4).finished();
-}
 
 enum class NullspaceProjector {
   kDynamicallyConsistent,  ///< J^T# = Lambda J M^-1 (uses RobotState::mass)

@@ -19,7 +19,7 @@ Eigen::Vector3d rotationError(const Eigen::Matrix3d& R_d, const Eigen::Matrix3d&
 // TCP orientation of the ready pose relative to the base (pointing down), in the world.
 Eigen::Matrix3d readyOrientation(const PandaModel& model, const Eigen::Isometry3d& W_T_B) {
   PandaData data(model);
-  return W_T_B.linear() * tcpPose(model, data, pandaReadyPose()).linear();
+  return W_T_B.linear() * tcpPose(model, data, pandaReadyPosture()).linear();
 }
 
 // Box-Muller from a 64-bit engine: portable across standard libraries (std::normal_distribution
@@ -104,7 +104,7 @@ Vector7d placeRobot(const char* name, const PandaModel& model, const Eigen::Isom
                     const Eigen::Isometry3d& W_T_EE, const PandaIkConfig& ik) {
   PandaData data(model);
   const Eigen::Isometry3d O_T_EE = W_T_B.inverse() * W_T_EE;
-  const PandaIkResult r = solvePandaIk(model, data, O_T_EE, pandaReadyPose(), ik);
+  const PandaIkResult r = solvePandaIk(model, data, O_T_EE, pandaReadyPosture(), ik);
   if (!r.converged) {
     std::ostringstream msg;
     msg << "DressingScene: robot " << name << " cannot reach its initial TCP target ("

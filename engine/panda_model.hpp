@@ -31,14 +31,10 @@
 #include <string>
 #include <vector>
 
+#include "controllers/panda_types.hpp"
 #include "controllers/robot_state.hpp"
 
 namespace armscye {
-
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Vector7d = Eigen::Matrix<double, 7, 1>;
-using Matrix7d = Eigen::Matrix<double, 7, 7>;
-using Jacobian6x7 = Eigen::Matrix<double, 6, 7>;
 
 /// Torque-rate limit of every Panda joint (Franka documentation) [Nm/s]. URDF has no field
 /// for it, so the model holds it here.

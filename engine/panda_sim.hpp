@@ -34,18 +34,12 @@
 
 namespace armscye {
 
-/// The Panda's "ready" posture [rad]: TCP at (0.3069, 0, 0.4869) m, pointing down.
-inline Vector7d pandaReadyPose() {
-  constexpr double kPi = 3.14159265358979323846;
-  return (Vector7d() << 0.0, -kPi / 4, 0.0, -3 * kPi / 4, 0.0, kPi / 2, kPi / 4).finished();
-}
-
 /// Settings of one simulated Panda. Defaults: a Panda on a level base at the world origin.
 struct PandaSimConfig {
   double dt = 1e-3;                                         ///< control/integration step [s]
   Eigen::Isometry3d W_T_B = Eigen::Isometry3d::Identity();  ///< robot base in the world
   Eigen::Vector3d g_W = Eigen::Vector3d(0.0, 0.0, -9.81);   ///< gravity, world frame [m/s^2]
-  Vector7d q0 = pandaReadyPose();                           ///< initial joint positions [rad]
+  Vector7d q0 = pandaReadyPosture();                        ///< initial joint positions [rad]
   /// Viscous joint friction [Nm s/rad]: small, mainly numerical damping.
   Vector7d viscous_friction = Vector7d::Constant(0.02);
   /// Coulomb joint friction f [Nm], smoothed as f tanh(dq / coulomb_velocity). Default: the

@@ -46,7 +46,7 @@ void BM_PandaStep(benchmark::State& state) {
     sim.step(wiggle(k++), F);
     benchmark::DoNotOptimize(sim.readState());
     if (k % 2000 == 0) {
-      sim.reset(armscye::pandaReadyPose());
+      sim.reset(armscye::pandaReadyPosture());
     }
   }
 }
@@ -58,7 +58,7 @@ BENCHMARK(BM_PandaStep)
 void BM_PandaStateRefresh(benchmark::State& state) {
   armscye::PandaData data(*model());
   armscye::RobotState s;
-  const Vector7d q = armscye::pandaReadyPose();
+  const Vector7d q = armscye::pandaReadyPosture();
   const Vector7d dq = Vector7d::Constant(0.1);
   for (auto _ : state) {
     armscye::computeRobotState(*model(), data, q, dq, s);

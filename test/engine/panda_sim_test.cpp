@@ -132,7 +132,7 @@ TEST(PandaSim, ImpedanceControlledPandaHoldsPoseUnderOwnWeight) {
   EXPECT_LT(worst, 1e-3);
 
   // Displaced by a few centimetres (a joint offset), it returns to within 1 mm and stays.
-  Vector7d q_off = pandaReadyPose();
+  Vector7d q_off = pandaReadyPosture();
   q_off(1) += 0.05;
   q_off(3) += 0.05;
   sim.reset(q_off);
@@ -232,7 +232,7 @@ TEST(PandaSim, StopsAtJointPositionLimits) {
   for (int k = 0; k < 4000; ++k) {
     // Drive joint 1 at about +1 rad/s into its upper limit and keep pushing (5 Nm); a joint PD
     // holds the others so their swing does not pull joint 1 back off the stop.
-    Torques pd = jointPd(sim, pandaReadyPose());
+    Torques pd = jointPd(sim, pandaReadyPosture());
     Vector7d cmd = Eigen::Map<const Vector7d>(pd.tau_J.data());
     cmd(0) = 5.0 * (1.0 - sim.dq()(0));
     sim.step(toTorques(cmd));
@@ -324,7 +324,7 @@ TEST(PandaSim, KineticEnergyIsConservedWithoutFriction) {
     worst = std::max(worst, std::abs(energy() - E0) / E0);
   }
   EXPECT_LT(worst, 0.01);
-  EXPECT_GT((sim.q() - pandaReadyPose()).norm(), 0.1);  // it really moved
+  EXPECT_GT((sim.q() - pandaReadyPosture()).norm(), 0.1);  // it really moved
 }
 
 TEST(PandaSim, FrictionDissipatesEnergy) {
