@@ -1,12 +1,14 @@
 #include "controllers/gmm.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace armscye {
 namespace {
@@ -68,72 +70,114 @@ Eigen::LLT<Eigen::MatrixXd> robustLlt(const Eigen::MatrixXd& s, double reg, Coun
   throw std::runtime_error("GMM fit: covariance could not be made positive definite");
 }
 
+// Rows per pass of the E- and M-step: a chunk of centred data (kChunk x D) and its
+// responsibilities (kChunk x K) stay in L1 cache while every component visits them, instead of
+// one pass over all N samples per component and per column.
+constexpr Eigen::Index kChunk = 256;
+// ln 2^-60: a component whose log-density is this far below the sample's best contributes
+// less than the rounding of the sum; its responsibility is set to 0 without an exp.
+constexpr double kNegligibleLog = -41.588830833596715;
+
 // Scratch buffers of one fit, sized once: the EM loop allocates nothing per sample.
 struct Workspace {
-  Eigen::MatrixXd diff;  // N x D, centred data
-  Eigen::MatrixXd z;     // N x D, whitened (or weighted) centred data
-  Eigen::VectorXd mx;    // N, log-sum-exp shift
-  Eigen::VectorXd sums;  // N
+  Eigen::MatrixXd diff;                // chunk x D, centred data
+  Eigen::MatrixXd z;                   // chunk x D, weighted centred data (M-step)
+  Eigen::VectorXd white;               // chunk, one whitened coordinate (E-step)
+  Eigen::VectorXd mx;                  // chunk, log-sum-exp shift
+  Eigen::VectorXd sums;                // chunk
+  std::vector<Eigen::MatrixXd> l_inv;  // per component: block-diagonal L^-1 (D x D)
+  Eigen::MatrixXd l_inv_mu;            // D x K, column k: L_k^-1 mu_k
+  std::vector<double> log_norm;        // per component: log w_k - (D ln 2 pi + ln det) / 2
   void resize(Eigen::Index n, Eigen::Index d) {
-    diff.resize(n, d);
-    z.resize(n, d);
-    mx.resize(n);
-    sums.resize(n);
+    const Eigen::Index rows = std::min(n, kChunk);
+    diff.resize(rows, d);
+    z.resize(rows, d);
+    white.resize(rows);
+    mx.resize(rows);
+    sums.resize(rows);
   }
 };
 
-// log(w_k) + log N(x_n | mu_k, Sigma_k) for all n into `out` (N). Per block one Cholesky
-// factor L, then the whole centred block is whitened at once: Z = (X - mu) L^-T (N x s).
-void componentLogProb(const Eigen::MatrixXd& x, const Blocks& blocks, double log_w,
-                      const Eigen::VectorXd& mu, const Eigen::MatrixXd& cov, double reg,
-                      Counters* counters, Workspace& ws, Eigen::Ref<Eigen::VectorXd> out) {
-  const Eigen::Index d = x.cols();
-  double log_det = 0.0;
-  ws.diff.noalias() = x.rowwise() - mu.transpose();
-  out.setZero();
-  for (std::size_t b = 0; b < blocks.size.size(); ++b) {
-    const int o = blocks.offset[b];
-    const int s = blocks.size[b];
-    const Eigen::LLT<Eigen::MatrixXd> llt = robustLlt(cov.block(o, o, s, s), reg, counters);
-    const Eigen::MatrixXd l_inv = llt.matrixL().solve(Eigen::MatrixXd::Identity(s, s));
-    // z_j = sum_{i <= j} L^-1(j, i) (x_i - mu_i): column axpys over contiguous columns, no
-    // packing overhead for the small D (a general product spends more time packing than in
-    // its kernel here).
-    auto z = ws.z.col(0);
-    for (int j = 0; j < s; ++j) {
-      z = l_inv(j, 0) * ws.diff.col(o);
-      for (int i = 1; i <= j; ++i)
-        z += l_inv(j, i) * ws.diff.col(o + i);
-      out.array() -= 0.5 * z.array().square();
+// Per component and block one Cholesky factor L (once per E-step): the inverse factor and the
+// normalising constant of log(w_k) + log N(x | mu_k, Sigma_k).
+void factorComponents(const Blocks& blocks, const Params& p, Eigen::Index d, double reg,
+                      Counters* counters, Workspace& ws) {
+  ws.l_inv.resize(static_cast<std::size_t>(p.k()));
+  ws.log_norm.resize(static_cast<std::size_t>(p.k()));
+  ws.l_inv_mu.resize(d, p.k());
+  for (int k = 0; k < p.k(); ++k) {
+    Eigen::MatrixXd& l_inv = ws.l_inv[static_cast<std::size_t>(k)];
+    l_inv.setZero(d, d);
+    double log_det = 0.0;
+    for (std::size_t b = 0; b < blocks.size.size(); ++b) {
+      const int o = blocks.offset[b];
+      const int s = blocks.size[b];
+      const Eigen::LLT<Eigen::MatrixXd> llt = robustLlt(p.cov[k].block(o, o, s, s), reg, counters);
+      l_inv.block(o, o, s, s) = llt.matrixL().solve(Eigen::MatrixXd::Identity(s, s));
+      log_det += 2.0 * llt.matrixLLT().diagonal().array().log().sum();
     }
-    log_det += 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+    ws.l_inv_mu.col(k) = l_inv * p.mu.col(k);
+    const double log_w = p.w(k) > 0.0 ? std::log(p.w(k)) : -std::numeric_limits<double>::infinity();
+    ws.log_norm[static_cast<std::size_t>(k)] =
+        log_w - 0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
   }
-  out.array() += log_w - 0.5 * (static_cast<double>(d) * kLog2Pi + log_det);
 }
 
 // E-step: responsibilities (N x K) and per-sample log-likelihood (N); returns the mean LL.
+// Per chunk and component the centred block is whitened, z = L^-1 (x - mu), by column axpys
+// over contiguous chunk columns (for the small D a general product spends more time packing
+// than in its kernel), then the chunk's log-sum-exp over components, so far samples do not
+// underflow to log(0).
 double eStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Params& p, double reg,
              Counters* counters, Workspace& ws, Eigen::MatrixXd& resp, Eigen::VectorXd& ll) {
   const Eigen::Index n = x.rows();
-  resp.resize(n, p.k());
+  const Eigen::Index d = x.cols();
+  const int kk = p.k();
+  resp.resize(n, kk);
   ll.resize(n);
-  for (int k = 0; k < p.k(); ++k) {
-    const double log_w = p.w(k) > 0.0 ? std::log(p.w(k)) : -std::numeric_limits<double>::infinity();
-    componentLogProb(x, blocks, log_w, p.mu.col(k), p.cov[k], reg, counters, ws, resp.col(k));
+  factorComponents(blocks, p, d, reg, counters, ws);
+  for (Eigen::Index r0 = 0; r0 < n; r0 += kChunk) {
+    const Eigen::Index m = std::min(kChunk, n - r0);
+    const auto xc = x.middleRows(r0, m);
+    auto rc = resp.middleRows(r0, m);
+    auto z = ws.white.head(m);
+    for (int k = 0; k < kk; ++k) {
+      const Eigen::MatrixXd& l_inv = ws.l_inv[static_cast<std::size_t>(k)];
+      auto out = rc.col(k);
+      out.setConstant(ws.log_norm[static_cast<std::size_t>(k)]);
+      for (std::size_t b = 0; b < blocks.size.size(); ++b) {
+        const int o = blocks.offset[b];
+        for (int j = 0; j < blocks.size[b]; ++j) {
+          // z_j = (L^-1 x)_j - (L^-1 mu)_j, as scikit-learn: no centred copy of the chunk.
+          z.setConstant(-ws.l_inv_mu(o + j, k));
+          for (int i = 0; i <= j; ++i)
+            z += l_inv(o + j, o + i) * xc.col(o + i);
+          out -= 0.5 * z.cwiseAbs2();
+        }
+      }
+    }
+    auto mx = ws.mx.head(m);
+    auto sums = ws.sums.head(m);
+    mx = rc.col(0);
+    for (int k = 1; k < kk; ++k)
+      mx = mx.cwiseMax(rc.col(k));
+    // Most samples lie far out in all but one or two components: below kNegligibleLog the
+    // term is under 2^-60 of the largest, lost in the sum anyway, and skips its exp.
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double sum = 0.0;
+      for (int k = 0; k < kk; ++k) {
+        const double v = rc(i, k) - mx(i);
+        const double e = v > kNegligibleLog ? std::exp(v) : 0.0;
+        rc(i, k) = e;
+        sum += e;
+      }
+      sums(i) = sum;
+    }
+    ll.segment(r0, m).array() = mx.array() + sums.array().log();
+    sums = sums.cwiseInverse();
+    for (int k = 0; k < kk; ++k)
+      rc.col(k).array() *= sums.array();
   }
-  // Log-sum-exp over components: far samples do not underflow to log(0).
-  ws.mx = resp.col(0);
-  for (int k = 1; k < p.k(); ++k)
-    ws.mx = ws.mx.cwiseMax(resp.col(k));
-  ws.sums.setZero();
-  for (int k = 0; k < p.k(); ++k) {
-    resp.col(k) = (resp.col(k) - ws.mx).array().exp();
-    ws.sums += resp.col(k);
-  }
-  ll.array() = ws.mx.array() + ws.sums.array().log();
-  ws.sums = ws.sums.cwiseInverse();
-  for (int k = 0; k < p.k(); ++k)
-    resp.col(k).array() *= ws.sums.array();
   return ll.mean();
 }
 
@@ -161,21 +205,13 @@ void mStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Eigen::MatrixXd
   std::vector<Eigen::Index> worst;  // samples by ascending log-likelihood, built on demand
   std::size_t next_worst = 0;
   std::vector<int> keep;
+  std::vector<int> fitted;  // components whose covariance is estimated from their samples
   for (int k = 0; k < p.k(); ++k) {
     if (nk(k) >= kEmptyComponent) {
       p.w(k) = nk(k) / static_cast<double>(n);
       p.mu.col(k) = weighted_sums.col(k) / nk(k);
-      // Sigma_k = (X - mu)^T diag(r_k) (X - mu) / N_k on the centred data, no per-sample terms.
-      ws.diff.noalias() = x.rowwise() - p.mu.col(k).transpose();
-      ws.z = ws.diff.array().colwise() * resp.col(k).array();
-      for (Eigen::Index a = 0; a < d; ++a) {  // dot products of contiguous columns
-        for (Eigen::Index b = 0; b <= a; ++b) {
-          p.cov[k](a, b) = ws.z.col(a).dot(ws.diff.col(b)) / nk(k);
-          p.cov[k](b, a) = p.cov[k](a, b);
-        }
-      }
-      zeroOffBlocks(blocks, p.cov[k]);
-      p.cov[k].diagonal() += reg;
+      p.cov[k].setZero(d, d);
+      fitted.push_back(k);
       keep.push_back(k);
       continue;
     }
@@ -203,6 +239,38 @@ void mStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Eigen::MatrixXd
                                  " emptied: re-seeded at sample " + std::to_string(i));
     }
     keep.push_back(k);
+  }
+  // Sigma_k = (X - mu)^T diag(r_k) (X - mu) / N_k on centred data, chunk by chunk: dot products
+  // of contiguous chunk columns, within the diagonal blocks only (cross-block terms are zero).
+  for (Eigen::Index r0 = 0; r0 < n; r0 += kChunk) {
+    const Eigen::Index m = std::min(kChunk, n - r0);
+    const auto xc = x.middleRows(r0, m);
+    auto diff = ws.diff.topRows(m);
+    auto z = ws.z.topRows(m);
+    for (int k : fitted) {
+      // Components are local: a chunk outside one's support adds exact zeros, skip it.
+      if (resp.col(k).segment(r0, m).maxCoeff() <= 0.0)
+        continue;
+      diff.noalias() = xc.rowwise() - p.mu.col(k).transpose();
+      z = diff.array().colwise() * resp.col(k).segment(r0, m).array();
+      Eigen::MatrixXd& cov = p.cov[k];
+      for (std::size_t b = 0; b < blocks.size.size(); ++b) {
+        const int o = blocks.offset[b];
+        for (int a = o; a < o + blocks.size[b]; ++a) {
+          for (int c = o; c <= a; ++c)
+            cov(a, c) += z.col(a).dot(diff.col(c));
+        }
+      }
+    }
+  }
+  for (int k : fitted) {
+    Eigen::MatrixXd& cov = p.cov[k];
+    cov /= nk(k);
+    for (Eigen::Index a = 0; a < d; ++a) {
+      for (Eigen::Index c = a + 1; c < d; ++c)
+        cov(a, c) = cov(c, a);
+    }
+    cov.diagonal() += reg;
   }
   if (static_cast<int>(keep.size()) < p.k()) {
     Params q;
@@ -322,6 +390,83 @@ KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64&
   return res;
 }
 
+// One split-and-merge move: components i and j merge into i; component s splits into s and j.
+struct SplitMerge {
+  int i = 0;
+  int j = 0;
+  int s = 0;
+};
+
+// Candidate moves, best first (Ueda et al. 2000): pairs by the overlap of their
+// responsibilities r_i . r_j; for each pair the other component that fits its own samples
+// worst (largest mean -log N(x_n | s) under r_s, a broad or misplaced component) is split.
+std::vector<SplitMerge> splitMergeCandidates(const Eigen::MatrixXd& resp, const Eigen::VectorXd& ll,
+                                             const Params& p, int max_candidates) {
+  const int kk = p.k();
+  const Eigen::MatrixXd overlap = resp.transpose() * resp;  // K x K
+  // log N(x_n | k) = log r_nk + log p(x_n) - log w_k, where r_nk > 0.
+  Eigen::VectorXd split_score(kk);
+  for (int k = 0; k < kk; ++k) {
+    double num = 0.0;
+    double den = 0.0;
+    for (Eigen::Index n = 0; n < resp.rows(); ++n) {
+      const double r = resp(n, k);
+      if (r > 0.0) {
+        num -= r * (std::log(r) + ll(n) - std::log(p.w(k)));
+        den += r;
+      }
+    }
+    split_score(k) = den > 0.0 ? num / den : -std::numeric_limits<double>::infinity();
+  }
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < kk; ++i) {
+    for (int j = i + 1; j < kk; ++j)
+      pairs.emplace_back(i, j);
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [&](const auto& a, const auto& b) {
+    return overlap(a.first, a.second) > overlap(b.first, b.second);
+  });
+  std::vector<SplitMerge> out;
+  for (const auto& [i, j] : pairs) {
+    if (static_cast<int>(out.size()) >= max_candidates)
+      break;
+    int s = -1;
+    for (int k = 0; k < kk; ++k) {
+      if (k != i && k != j && (s < 0 || split_score(k) > split_score(s)))
+        s = k;
+    }
+    out.push_back({i, j, s});
+  }
+  return out;
+}
+
+// Merged component: weight-averaged mean and covariance. Split: the two halves sit one
+// standard deviation either side along the main axis, with that axis' variance shrunk to a
+// quarter (the rest of the covariance kept), each with half the weight.
+Params mergeAndSplit(const Params& p, const SplitMerge& mv, const Blocks& blocks) {
+  Params q = p;
+  const double w = p.w(mv.i) + p.w(mv.j);
+  q.w(mv.i) = w;
+  q.mu.col(mv.i) = (p.w(mv.i) * p.mu.col(mv.i) + p.w(mv.j) * p.mu.col(mv.j)) / w;
+  q.cov[static_cast<std::size_t>(mv.i)] = (p.w(mv.i) * p.cov[static_cast<std::size_t>(mv.i)] +
+                                           p.w(mv.j) * p.cov[static_cast<std::size_t>(mv.j)]) /
+                                          w;
+  const Eigen::MatrixXd& cs = p.cov[static_cast<std::size_t>(mv.s)];
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cs);
+  const Eigen::Index top = cs.rows() - 1;  // eigenvalues ascending
+  const double lambda = std::max(eig.eigenvalues()(top), 0.0);
+  const Eigen::VectorXd axis = eig.eigenvectors().col(top);
+  const Eigen::VectorXd step = std::sqrt(lambda) * axis;
+  Eigen::MatrixXd half = cs - 0.75 * lambda * axis * axis.transpose();
+  zeroOffBlocks(blocks, half);
+  q.w(mv.s) = q.w(mv.j) = 0.5 * p.w(mv.s);
+  q.mu.col(mv.j) = p.mu.col(mv.s) + step;
+  q.mu.col(mv.s) = p.mu.col(mv.s) - step;
+  q.cov[static_cast<std::size_t>(mv.s)] = half;
+  q.cov[static_cast<std::size_t>(mv.j)] = half;
+  return q;
+}
+
 void checkData(const Eigen::MatrixXd& data, const std::vector<int>& block_sizes,
                const GmmFitConfig& config) {
   if (data.rows() < 1 || data.cols() < 1) {
@@ -350,6 +495,10 @@ void checkData(const Eigen::MatrixXd& data, const std::vector<int>& block_sizes,
     throw std::invalid_argument("GMM fit: n_init must be >= 1");
   if (config.kmeans_n_init < 1)
     throw std::invalid_argument("GMM fit: kmeans_n_init must be >= 1");
+  if (config.split_merge_candidates < 0 || config.split_merge_rounds < 0) {
+    throw std::invalid_argument(
+        "GMM fit: split_merge_candidates and split_merge_rounds must be >= 0");
+  }
   if (!config.reg_covar_dims.empty()) {
     if (static_cast<Eigen::Index>(config.reg_covar_dims.size()) != data.cols()) {
       throw std::invalid_argument("GMM fit: reg_covar_dims must have one entry per column");
@@ -508,6 +657,7 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
     std::vector<std::string> events;
     Counters counters{0, 0, &events};
     const int max_reseeds = 2 * k + 2;
+    int split_merge_moves = 0;
 
     // Initial parameters: an M-step on the hard k-means assignment.
     std::vector<int> labels;
@@ -538,28 +688,70 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
              std::vector<Eigen::MatrixXd>(static_cast<std::size_t>(k), global_cov)};
     mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, ws);
 
+    // EM from `p` until tol or max_iter; leaves resp and ll of the final E-step.
+    auto runEm = [&](Params& q, std::vector<double>& history, bool& converged, int& iterations) {
+      history.clear();
+      converged = false;
+      iterations = 0;
+      double prev = 0.0;
+      for (int it = 0;; ++it) {
+        const double mean_ll = eStep(x, blocks, q, config.reg_covar, &counters, ws, resp, ll);
+        history.push_back(mean_ll);
+        if (it > 0 && std::abs(mean_ll - prev) < config.tol) {
+          converged = true;
+          break;
+        }
+        if (it == config.max_iter)
+          break;
+        prev = mean_ll;
+        mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, q, counters, ws);
+        iterations = it + 1;
+      }
+    };
     std::vector<double> history;
     bool converged = false;
     int iterations = 0;
-    double prev = 0.0;
-    for (int it = 0;; ++it) {
-      const double mean_ll = eStep(x, blocks, p, config.reg_covar, &counters, ws, resp, ll);
-      history.push_back(mean_ll);
-      if (it > 0 && std::abs(mean_ll - prev) < config.tol) {
-        converged = true;
-        break;
+    runEm(p, history, converged, iterations);
+
+    // Split-and-merge EM (Ueda et al. 2000): EM only climbs to the nearest optimum; moving a
+    // component from where two overlap to where one is too broad, then EM again, reaches
+    // optima that no restart from k-means++ may find. Kept only when the LL rises. Not for
+    // the binned initialisation, whose components follow the time column by construction.
+    if (init_column < 0 && config.split_merge_candidates > 0 && p.k() >= 3) {
+      Eigen::MatrixXd best_resp = resp;
+      Eigen::VectorXd best_ll_n = ll;
+      std::vector<double> trial_history;
+      bool trial_converged = false;
+      int trial_iterations = 0;
+      for (int round = 0; round < config.split_merge_rounds; ++round) {
+        const std::vector<SplitMerge> moves =
+            splitMergeCandidates(best_resp, best_ll_n, p, config.split_merge_candidates);
+        bool accepted = false;
+        for (const SplitMerge& mv : moves) {
+          Params q = mergeAndSplit(p, mv, blocks);
+          runEm(q, trial_history, trial_converged, trial_iterations);
+          if (q.k() == p.k() && trial_history.back() > history.back()) {
+            p = std::move(q);
+            std::swap(history, trial_history);
+            converged = trial_converged;
+            iterations = trial_iterations;
+            best_resp = resp;
+            best_ll_n = ll;
+            ++split_merge_moves;
+            accepted = true;
+            break;
+          }
+        }
+        if (!accepted)
+          break;
       }
-      if (it == config.max_iter)
-        break;
-      prev = mean_ll;
-      mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, ws);
-      iterations = it + 1;
     }
     result.reseeded_components += counters.reseeded;
     for (auto& e : events) {
       result.events.push_back((n_init > 1 ? "init " + std::to_string(init) + ": " : "") + e);
     }
     const double total = history.back() * static_cast<double>(n);
+    result.split_merge_moves += split_merge_moves;
     if (init == 0 || total > best_ll) {
       best_ll = total;
       result.model.weights = p.w;

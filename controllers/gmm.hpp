@@ -1,5 +1,5 @@
-// Gaussian mixture models: k-means++ seeded EM with a diagonal regulariser, log-sum-exp
-// likelihoods, and model selection by BIC (method.md section 6).
+// Gaussian mixture models: k-means++ seeded EM, then split-and-merge moves, with a diagonal
+// regulariser, log-sum-exp likelihoods, and model selection by BIC (method.md section 6).
 //
 // Data are N x D matrices, one sample per row. Log-likelihoods are natural logs [nats].
 // Degenerate data never give NaN: fewer distinct points than K reduces K to the number of
@@ -43,20 +43,33 @@ struct GmmFitConfig {
   int kmeans_iter = 100;   ///< Lloyd iterations after k-means++ seeding (at most)
   /// k-means++ restarts per initialisation; the lowest inertia seeds EM. 10 is scikit-learn
   /// 1.2's KMeans default; 1 is the default here: on the 8 x 500 dressing benchmark data 10
-  /// doubles the fit time and ends in a slightly worse optimum (9.334 vs 9.363 nats/sample).
+  /// doubles the fit time and ends in a slightly worse optimum (plain EM, n_init 5: 9.334 vs 9.363
+  /// nats/sample).
   int kmeans_n_init = 1;
+  /// Split-and-merge EM (Ueda et al. 2000) after each initialisation's EM converges: per round
+  /// up to this many moves (merge the two most overlapping components, split the one that
+  /// fits its samples worst, EM again) are tried; the first that raises the log-likelihood is
+  /// kept. 0 = plain EM. On the 8 x 500 benchmark data plain EM ends in an optimum that
+  /// depends on the k-means++ seed (8.1 to 9.66 nats/sample over seeds 0-29); with
+  /// split-and-merge seeds 0-7 all end at 9.69-9.72, at about 5x the plain fit's time.
+  /// Not applied with TP-GMM's time-binned initialisation.
+  int split_merge_candidates = 5;
+  int split_merge_rounds = 10;  ///< at most this many accepted moves per initialisation
 };
 
 struct GmmFitResult {
   Gmm model;
-  std::vector<double> log_likelihood_history;  ///< mean LL per sample at each E-step (best init)
-  double log_likelihood = 0.0;                 ///< total LL of `model` on the data [nats]
-  bool converged = false;                      ///< tol reached before max_iter (best init)
-  int iterations = 0;                          ///< EM iterations of the best init
+  /// Mean LL per sample at each E-step of the best init's last EM run (after its last accepted
+  /// split-and-merge move, if any): non-decreasing.
+  std::vector<double> log_likelihood_history;
+  double log_likelihood = 0.0;  ///< total LL of `model` on the data [nats]
+  bool converged = false;       ///< tol reached before max_iter (best init)
+  int iterations = 0;           ///< EM iterations of that last run
   int k_requested = 0;
   int k_used = 0;                   ///< < k_requested when there were fewer distinct points
   int duplicate_points = 0;         ///< samples equal to an earlier sample
   int reseeded_components = 0;      ///< empty components re-seeded, all inits together
+  int split_merge_moves = 0;        ///< accepted split-and-merge moves, all inits together
   std::vector<std::string> events;  ///< one sentence per degenerate event
 };
 

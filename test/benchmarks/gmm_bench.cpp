@@ -41,6 +41,7 @@ double maxStat(const std::vector<double>& v) {
 void BM_GmrQuery_K8_2in_2out(benchmark::State& state) {
   GmmFitConfig c;
   c.k = 8;
+  c.split_merge_candidates = 0;  // the model this query was always timed on
   const Gmm g = fitGmm(fitData(), c).model;
   const auto model = makeGmr<2, 2>(g, {0, 1}, {2, 3});
   GmrWorkspace<2, 2> ws(model);
@@ -57,7 +58,10 @@ void BM_GmrQuery_K8_2in_2out(benchmark::State& state) {
 BENCHMARK(BM_GmrQuery_K8_2in_2out)->Repetitions(10)->ComputeStatistics("max", maxStat);
 
 // range(0): k-means++ restarts per initialisation (10 = scikit-learn's KMeans default);
-// range(1): 1 = whole fit, 0 = initialisation only (k-means and the first M-step, max_iter 0).
+// range(1): 1 = whole fit, 0 = initialisation only (k-means and the first M-step, max_iter 0);
+// range(2): split-and-merge candidates per round (0 = plain EM); range(3): n_init.
+// {1, 1, 0, 1} is plain EM from one k-means++ start; {1, 1, 5, 5} is the library default with
+// n_init 5, the fit tools/compare_sklearn.py compares with scikit-learn (best of 5 inits).
 void BM_GmmFit_8x500_4D_K8(benchmark::State& state) {
   const Eigen::MatrixXd x = fitData();
   GmmFitConfig c;
@@ -65,20 +69,26 @@ void BM_GmmFit_8x500_4D_K8(benchmark::State& state) {
   c.kmeans_n_init = static_cast<int>(state.range(0));
   if (state.range(1) == 0)
     c.max_iter = 0;
+  c.split_merge_candidates = static_cast<int>(state.range(2));
+  c.n_init = static_cast<int>(state.range(3));
   int iterations = 0;
+  double mean_ll = 0.0;
   for (auto _ : state) {
     const GmmFitResult r = fitGmm(x, c);
     iterations = r.iterations;
+    mean_ll = r.log_likelihood / static_cast<double>(x.rows());
     benchmark::DoNotOptimize(r.log_likelihood);
   }
   state.counters["em_iterations"] = iterations;
+  state.counters["mean_ll"] = mean_ll;
 }
 BENCHMARK(BM_GmmFit_8x500_4D_K8)
-    ->ArgNames({"kmeans_n_init", "em"})
-    ->Args({10, 1})
-    ->Args({10, 0})
-    ->Args({1, 1})
-    ->Args({1, 0})
+    ->ArgNames({"kmeans_n_init", "em", "split_merge", "n_init"})
+    ->Args({1, 1, 0, 1})
+    ->Args({1, 0, 0, 1})
+    ->Args({10, 1, 0, 1})
+    ->Args({1, 1, 5, 1})
+    ->Args({1, 1, 5, 5})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(5)
     ->ComputeStatistics("max", maxStat);

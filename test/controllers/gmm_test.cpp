@@ -120,6 +120,61 @@ TEST(Gmm, MoreInitsNeverWorse) {
   EXPECT_GE(fitGmm(x, c).log_likelihood, one - 1e-9);
 }
 
+// Four separated clusters, one of them broad and heavy: from some k-means++ starts plain EM
+// ends with two components sharing the broad cluster and one covering two small ones.
+Eigen::MatrixXd fourClusters(unsigned seed) {
+  Gmm g;
+  g.weights = Eigen::Vector4d(0.55, 0.15, 0.15, 0.15);
+  g.means.resize(4, 2);
+  g.means << 0, 0, 6, 0, 7.5, 0, 0, 8;
+  const Eigen::Matrix2d broad = Eigen::Vector2d(2.0, 1.5).asDiagonal();
+  const Eigen::Matrix2d small = 0.05 * Eigen::Matrix2d::Identity();
+  g.covariances = {broad, small, small, small};
+  return sampleMixture(g, 1200, seed);
+}
+
+TEST(Gmm, SplitMergeNeverWorseAndEscapesLocalOptima) {
+  const Eigen::MatrixXd x = fourClusters(8);
+  int escaped = 0;
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    GmmFitConfig c;
+    c.k = 4;
+    c.seed = seed;
+    c.split_merge_candidates = 0;
+    const GmmFitResult plain = fitGmm(x, c);
+    EXPECT_EQ(plain.split_merge_moves, 0);
+    c.split_merge_candidates = 5;
+    const GmmFitResult sm = fitGmm(x, c);
+    EXPECT_GE(sm.log_likelihood, plain.log_likelihood - 1e-9) << seed;
+    EXPECT_NEAR(sm.log_likelihood, logLikelihood(sm.model, x), 1e-6 * std::abs(sm.log_likelihood));
+    for (std::size_t i = 1; i < sm.log_likelihood_history.size(); ++i) {
+      EXPECT_GE(sm.log_likelihood_history[i], sm.log_likelihood_history[i - 1] - 1e-10) << seed;
+    }
+    EXPECT_NO_THROW(validateGmm(sm.model));
+    if (sm.split_merge_moves > 0 && sm.log_likelihood > plain.log_likelihood + 1.0)
+      ++escaped;
+    const GmmFitResult again = fitGmm(x, c);  // same seed, same model
+    EXPECT_EQ(again.model.means, sm.model.means);
+    EXPECT_EQ(again.split_merge_moves, sm.split_merge_moves);
+  }
+  EXPECT_GT(escaped, 0);
+}
+
+TEST(Gmm, MoreInitsNeverWorseWithAndWithoutSplitMerge) {
+  const Eigen::MatrixXd x = fourClusters(9);
+  for (int candidates : {0, 5}) {
+    for (std::uint64_t seed = 0; seed < 4; ++seed) {
+      GmmFitConfig c;
+      c.k = 4;
+      c.seed = seed;
+      c.split_merge_candidates = candidates;
+      const double one = fitGmm(x, c).log_likelihood;
+      c.n_init = 5;  // init 0 is the single init above: the best of five keeps it or better
+      EXPECT_GE(fitGmm(x, c).log_likelihood, one - 1e-9) << candidates << " " << seed;
+    }
+  }
+}
+
 TEST(Gmm, IdenticalPointsReduceKWithoutNan) {
   Eigen::MatrixXd x = Eigen::MatrixXd::Constant(50, 3, 0.7);
   GmmFitConfig c;
@@ -205,6 +260,9 @@ TEST(Gmm, BadInputThrows) {
   EXPECT_THROW(selectByBic(Eigen::MatrixXd::Random(10, 2), 3, 2), std::invalid_argument);
   c.k = 2;
   c.kmeans_n_init = 0;
+  EXPECT_THROW(fitGmm(Eigen::MatrixXd::Random(10, 2), c), std::invalid_argument);
+  c.kmeans_n_init = 1;
+  c.split_merge_candidates = -1;
   EXPECT_THROW(fitGmm(Eigen::MatrixXd::Random(10, 2), c), std::invalid_argument);
 }
 
