@@ -116,6 +116,14 @@ double elbowAngle(const ArmPosture& p) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+ArmPosture transformPosture(const Eigen::Isometry3d& T, const ArmPosture& p) {
+  ArmPosture out;
+  out.p_s = T * p.p_s;
+  out.p_e = T * p.p_e;
+  out.p_h = T * p.p_h;
+  return out;
+}
+
 double elbowAngle(const ArmAngles& q) {
   // psi = pi - bend, and the bend direction f has cos(bend) = cos(phi) cos(gamma)
   const double c = std::cos(q[2]) * std::cos(q[3]);

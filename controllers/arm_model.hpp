@@ -19,6 +19,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace armscye {
 
@@ -62,6 +63,9 @@ ArmAngles inverseKinematics(const ArmModel& model, const ArmPosture& posture);
 /// Elbow angle psi in [0, pi] between forearm and upper arm (pi = straight arm).
 double elbowAngle(const ArmPosture& posture);
 double elbowAngle(const ArmAngles& q);
+
+/// The posture with every point mapped by T (a change of frame, e.g. W_T_B).
+ArmPosture transformPosture(const Eigen::Isometry3d& T, const ArmPosture& posture);
 
 /// Segment lengths of a posture [m].
 double upperArmLength(const ArmPosture& posture);

@@ -9,6 +9,7 @@
 // delta_theta}) and q0 Rz(dz), where s0, l0, theta0, q0 are the gripper's values at reset().
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +49,8 @@ class DressingPolicy {
   virtual void reset(const PolicyInput& start) = 0;
   virtual PolicyOutput step(const PolicyInput& in) = 0;
   virtual std::string name() const = 0;
+  /// An independent copy in the same state (for look-ahead rollouts; allocates, not in the tick).
+  virtual std::unique_ptr<DressingPolicy> clone() const = 0;
 };
 
 /// One kinesthetic demonstration: gripper poses over time and the static arm posture.
@@ -87,6 +90,9 @@ class DressingCoordinatePolicy final : public DressingPolicy {
   void reset(const PolicyInput& start) override;
   PolicyOutput step(const PolicyInput& in) override;
   std::string name() const override { return "dressing-coordinate"; }
+  std::unique_ptr<DressingPolicy> clone() const override {
+    return std::make_unique<DressingCoordinatePolicy>(*this);
+  }
   const DressingCoordinateModel& model() const { return model_; }
   /// Start values captured by reset(): s0, l0, theta0.
   DressingCoordinate start() const { return start_; }

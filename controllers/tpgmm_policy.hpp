@@ -56,6 +56,9 @@ class TpGmmPolicy final : public DressingPolicy {
   void reset(const PolicyInput& start) override;
   PolicyOutput step(const PolicyInput& in) override;
   std::string name() const override { return "tpgmm"; }
+  std::unique_ptr<DressingPolicy> clone() const override {
+    return std::make_unique<TpGmmPolicy>(*this);
+  }
   const TpGmmPolicyModel& model() const { return model_; }
 
   /// Target position at phase tau for a posture (the tick's computation, no state change).

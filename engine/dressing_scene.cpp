@@ -6,6 +6,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace armscye {
 namespace {
@@ -29,14 +30,6 @@ double gaussian(std::mt19937_64& rng) {
   const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
   const double u2 = (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
-}
-
-ArmPosture transformPosture(const Eigen::Isometry3d& T, const ArmPosture& p) {
-  ArmPosture out;
-  out.p_s = T * p.p_s;
-  out.p_e = T * p.p_e;
-  out.p_h = T * p.p_h;
-  return out;
 }
 
 ArmPosture lerp(const ArmPosture& a, const ArmPosture& b, double s) {
@@ -191,7 +184,7 @@ DressingScene::DressingScene(const DressingSceneConfig& config) {
   validate(c.soft_hand);
 
   // Person: posture, arm model and state
-  const ArmBodyConfig body = armPreset(c.arm_preset);
+  const ArmBodyConfig& body = c.arm_body;
   model_.W_posture0 = initialPosture(c, body);
   const ArmModel kin = makeArmModel(model_.W_posture0);
   HumanArmConfig arm_cfg;
@@ -282,6 +275,7 @@ DressingScene::DressingScene(const DressingSceneConfig& config) {
     if (cloth_->grasp(c.grasp_radius) == 0) {
       throw std::runtime_error("DressingScene: no armscye node within grasp_radius of D's TCP");
     }
+    model_.garment = std::move(mesh);
   }
   arm_forces_.resize(1);
   last_.t = 0.0;

@@ -106,12 +106,12 @@ struct DressingSceneConfig {
   Eigen::Vector3d gravity_W{0.0, 0.0, -9.81};  ///< [m/s^2]
 
   // --- person
-  ArmPreset arm_preset = ArmPreset::mannequin;  ///< segment lengths (Table III)
-  Eigen::Vector3d W_p_shoulder{0.0, 0.0, 1.0};  ///< [m], world
-  double upper_arm_yaw = -0.5235987755982988;   ///< upper-arm heading about z [rad]
-  double upper_arm_pitch = 0.0;                 ///< upper-arm elevation [rad]
-  double elbow_angle = 1.7453292519943295;      ///< psi_0 [rad] (100 deg)
-  HumanBehaviourConfig behaviour{};             ///< mode, stiffness, support
+  ArmBodyConfig arm_body = armPreset(ArmPreset::mannequin);  ///< lengths, masses (Table III)
+  Eigen::Vector3d W_p_shoulder{0.0, 0.0, 1.0};               ///< [m], world
+  double upper_arm_yaw = -0.5235987755982988;                ///< upper-arm heading about z [rad]
+  double upper_arm_pitch = 0.0;                              ///< upper-arm elevation [rad]
+  double elbow_angle = 1.7453292519943295;                   ///< psi_0 [rad] (100 deg)
+  HumanBehaviourConfig behaviour{};                          ///< mode, stiffness, support
   /// Apply the low-passed cloth-on-arm estimate at the forearm midpoint. Off by default: the
   /// estimate is the total over the whole arm and jumps per cloth step.
   bool apply_cloth_on_arm = false;
@@ -175,6 +175,7 @@ struct SceneModel {
   Vector7d q0_D = Vector7d::Zero();
   Eigen::Isometry3d W_T_garment = Eigen::Isometry3d::Identity();
   Eigen::Vector3d W_p_grasp0 = Eigen::Vector3d::Zero();  ///< D's initial TCP [m]
+  GarmentMesh garment;  ///< the welded mesh, garment frame (empty without cloth)
 };
 
 class DressingScene {

@@ -591,11 +591,15 @@ cv::Mat renderScene(const RenderScene& scene, const Camera& camera, const Render
 // ---- Scene builders ---------------------------------------------------------------------------
 
 void addArm(RenderScene& scene, const ArmPosture& posture, const ArmRadii& radii, Colour skin) {
-  scene.capsules.push_back({posture.p_s, posture.p_e, radii.upper_arm_m, skin});
-  scene.capsules.push_back({posture.p_e, posture.p_h, radii.forearm_m, skin});
-  scene.spheres.push_back({posture.p_s, radii.joint_m, skin});
-  scene.spheres.push_back({posture.p_e, radii.joint_m, skin});
-  scene.spheres.push_back({posture.p_h, radii.hand_m, skin});
+  scene.capsules.push_back({posture.p_s, posture.p_e, radii.upper_arm, skin});
+  scene.capsules.push_back({posture.p_e, posture.p_h, radii.forearm, skin});
+  scene.spheres.push_back({posture.p_s, radii.shoulder, skin});
+  scene.spheres.push_back({posture.p_e, radii.elbow, skin});
+  const Eigen::Vector3d fore = posture.p_h - posture.p_e;
+  const double n = fore.norm();
+  const Eigen::Vector3d hand =
+      n > 1e-12 ? Eigen::Vector3d(posture.p_h + radii.hand_offset * fore / n) : posture.p_h;
+  scene.spheres.push_back({hand, radii.hand, skin});
 }
 
 void addCloth(RenderScene& scene, const std::vector<Eigen::Vector3d>& nodes_W,

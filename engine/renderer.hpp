@@ -28,6 +28,7 @@
 #include <opencv2/core.hpp>
 
 #include "controllers/arm_model.hpp"
+#include "engine/anthropometry.hpp"
 #include "engine/panda_model.hpp"
 
 namespace armscye {
@@ -170,16 +171,20 @@ void drawOverlay(cv::Mat& image, const SceneOverlay& overlay, double font_scale 
 
 // ---- Scene builders ---------------------------------------------------------------------------
 
-/// Radii of the human arm capsules [m].
-struct ArmRadii {
-  double upper_arm_m = 0.05;
-  double forearm_m = 0.04;
-  double joint_m = 0.052;  ///< shoulder and elbow spheres
-  double hand_m = 0.045;   ///< sphere at the hand point
-};
+/// The radii the reference images were drawn with (a little fuller than the collision arm).
+inline ArmRadii renderArmRadii() {
+  ArmRadii r;
+  r.upper_arm = 0.05;
+  r.forearm = 0.04;
+  r.shoulder = 0.052;
+  r.elbow = 0.052;
+  r.hand = 0.045;
+  return r;
+}
 
-/// Upper-arm and forearm capsules and shoulder, elbow and hand spheres.
-void addArm(RenderScene& scene, const ArmPosture& posture, const ArmRadii& radii = {},
+/// Upper-arm and forearm capsules and shoulder, elbow and hand spheres (the collision arm's
+/// shapes: the hand sphere sits hand_offset beyond p_h along the forearm).
+void addArm(RenderScene& scene, const ArmPosture& posture, const ArmRadii& radii = renderArmRadii(),
             Colour skin = {230, 190, 160});
 
 /// A cloth mesh from node positions and triangle indices. `armscye_tagged` (empty or one per

@@ -1,0 +1,82 @@
+#include "engine/episode_render.hpp"
+
+#include <stdexcept>
+
+namespace armscye {
+
+EpisodeView episodeViewFromName(const std::string& name) {
+  if (name == "arm_plane")
+    return EpisodeView::kArmPlane;
+  if (name == "front")
+    return EpisodeView::kFront;
+  if (name == "side")
+    return EpisodeView::kSide;
+  if (name == "top")
+    return EpisodeView::kTop;
+  throw std::invalid_argument("unknown view '" + name + "' (expected arm_plane, front, side, top)");
+}
+
+Camera episodeCamera(const Episode& episode, EpisodeView view) {
+  const ArmPosture& P = episode.scene().model().W_posture0;
+  const Eigen::Vector3d centre = (P.p_s + P.p_e + P.p_h) / 3.0;
+  const double extent = 0.9;
+  switch (view) {
+    case EpisodeView::kArmPlane:
+      return armPlaneCamera(P, extent, Projection::kPerspective, Eigen::Vector3d::UnitZ());
+    case EpisodeView::kFront:
+      return presetCamera(CameraPreset::kFront, centre, extent, Projection::kPerspective);
+    case EpisodeView::kSide:
+      return presetCamera(CameraPreset::kSide, centre, extent, Projection::kPerspective);
+    case EpisodeView::kTop:
+      return presetCamera(CameraPreset::kTop, centre, extent, Projection::kPerspective);
+  }
+  return presetCamera(CameraPreset::kFront, centre, extent);
+}
+
+RenderScene episodeRenderScene(const Episode& episode) {
+  const DressingScene& sc = episode.scene();
+  const SceneModel& m = sc.model();
+  RenderScene scene;
+  addArm(scene, sc.groundTruth(), m.config.arm_body.radii);
+  if (const ClothWorld* cloth = sc.cloth()) {
+    addCloth(scene, cloth->nodePositions(), m.garment.triangles, m.garment.armscye_tagged);
+    addRing(scene, cloth->nodePositions(), cloth->armscyeRing());
+  }
+  PandaData data(*m.panda);
+  addPanda(scene, *m.panda, data, sc.robotI().q(), m.config.W_T_B_I);
+  addPanda(scene, *m.panda, data, sc.robotD().q(), m.config.W_T_B_D);
+  addGripper(scene, sc.robotD().W_T_EE());
+  addSoftHand(scene, sc.robotI().W_T_EE());
+
+  const EpisodeResult& r = episode.result();
+  if (!r.W_planned.empty())
+    addPath(scene, r.W_planned, {120, 120, 220}, 1);
+  if (!episode.lookahead().empty())
+    addPath(scene, episode.lookahead(), {240, 170, 30}, 2);
+  std::vector<Eigen::Vector3d> executed;
+  executed.reserve(r.samples.size());
+  for (const EpisodeSample& s : r.samples)
+    executed.push_back(s.W_p_gripper);
+  if (executed.size() > 1)
+    addPath(scene, executed, {200, 30, 30}, 3);
+  // the estimated elbow: a small dark sphere (it coincides with the skin one when exact)
+  scene.spheres.push_back({episode.estimateWorld().p_e, 0.012, {40, 160, 60}});
+
+  if (!r.samples.empty()) {
+    const EpisodeSample& s = r.samples.back();
+    scene.overlay.time_s = s.t;
+    scene.overlay.progress = s.s_ring;
+    scene.overlay.psi_rad = s.psi;
+    scene.overlay.extra_lines.push_back(
+        "policy " + std::string(policyTypeName(episode.scenario().policy.type)));
+  }
+  if (episode.done())
+    scene.overlay.outcome = outcomeName(r.outcome);
+  return scene;
+}
+
+cv::Mat renderEpisode(const Episode& episode, const Camera& camera, const RenderConfig& config) {
+  return renderScene(episodeRenderScene(episode), camera, config);
+}
+
+}  // namespace armscye
