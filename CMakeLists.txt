@@ -13,9 +13,10 @@ endif()
 
 option(ARMSCYE_WERROR "Treat compiler warnings as errors" OFF)
 option(ARMSCYE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(ARMSCYE_BUILD_ENGINE "Build the Bullet/assimp/FCL/OpenCV engine, tools and experiments" ON)
+option(ARMSCYE_BUILD_ENGINE "Build the Bullet/assimp/FCL/OpenCV engine, its tools and experiments" ON)
 option(ARMSCYE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ARMSCYE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(ARMSCYE_BUILD_FUZZERS "Build the libFuzzer targets of the loaders (clang; see tools/fuzz.sh)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -25,8 +26,8 @@ include(ArmscyeDefaults)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(controllers)
+add_subdirectory(tools)
 if(ARMSCYE_BUILD_ENGINE)
-  add_subdirectory(tools)
   add_subdirectory(engine)
   add_subdirectory(experiments)
 endif()
@@ -34,6 +35,10 @@ endif()
 if(ARMSCYE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+
+if(ARMSCYE_BUILD_FUZZERS)
+  add_subdirectory(test/fuzz)
 endif()
 
 # Exported package: find_package(armscye) gives armscye::controllers (Eigen only).

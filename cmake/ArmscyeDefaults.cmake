@@ -13,12 +13,15 @@ if(ARMSCYE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# One executable per source file; the file stem is the program name.
+# One executable per source file; the file stem is the program name (EXCLUDE: stems to skip).
 function(armscye_add_programs dir)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;EXCLUDE" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
   foreach(src IN LISTS sources)
     get_filename_component(name ${src} NAME_WE)
+    if(name IN_LIST ARG_EXCLUDE)
+      continue()
+    endif()
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE ${ARG_LIBS})
     armscye_target_defaults(${name})

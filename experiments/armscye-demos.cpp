@@ -6,7 +6,10 @@
 // whichever the search finds is what the physics of this twin rewards. Each candidate is one
 // full episode (static arm, no stretch) run in its own child process, two at a time by
 // default. The best path's executed gripper poses are written as a demonstration CSV in the
-// dressing robot's base frame, with the static posture, exactly as a kinesthetic recording.
+// dressing robot's base frame, with the static posture, exactly as a kinesthetic recording; a
+// posture where no candidate succeeded gets its best try in rejected/ (not trained on).
+// OUT/search/<name>.json records each posture's search; OUT/search.json collects them all, so
+// a rerun of some postures (e.g. with a larger population) merges in.
 //
 //   armscye-demos --scenario assets/scenarios/demo_search.yaml --out assets/demos
 //                 [--postures 80.48,81.65,...] [--iterations 4] [--population 8] [--elite 3]
@@ -15,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -215,21 +219,44 @@ int main(int argc, char** argv) {
         demo.x.emplace_back(v[1], v[2], v[3]);
         demo.q.push_back(q);
       }
-      const std::string file = (std::filesystem::path(out) / (demo.name + ".csv")).string();
+      // a path that did not succeed is no demonstration: it is kept aside, not trained on
+      const bool ok = best["label"].get<std::string>() == "success";
+      const std::filesystem::path folder =
+          ok ? std::filesystem::path(out) : std::filesystem::path(out) / "rejected";
+      std::filesystem::create_directories(folder);
+      std::error_code ec;
+      std::filesystem::remove(std::filesystem::path(out) / (demo.name + ".csv"), ec);
+      std::filesystem::remove(std::filesystem::path(out) / "rejected" / (demo.name + ".csv"), ec);
+      const std::string file = (folder / (demo.name + ".csv")).string();
       writeDemonstrationCsv(file, demo);
       nlohmann::json entry = {{"psi_deg", psi},
-                              {"file", demo.name + ".csv"},
+                              {"file", std::filesystem::relative(file, out).string()},
                               {"label", best["label"]},
                               {"cost", best["cost"]},
                               {"ring_progress", best["progress"]},
                               {"path_length_m", best["path_length"]},
                               {"peak_force_on_arm_N", best["force"]},
                               {"knots_s", kKnotS},
-                              {"x", best_x}};
-      log.push_back(entry);
+                              {"x", best_x},
+                              {"seed", seed},
+                              {"iterations", iterations},
+                              {"population", population}};
+      std::filesystem::create_directories(std::filesystem::path(out) / "search");
+      writeFileAtomic((std::filesystem::path(out) / "search" / (demo.name + ".json")).string(),
+                      entry.dump(2) + "\n");
       std::printf("psi %6.2f deg -> %s: %s, path %.3f m, force %.2f N\n", psi, file.c_str(),
                   best["label"].get<std::string>().c_str(), best["path_length"].get<double>(),
                   best["force"].get<double>());
+    }
+    // search.json: every posture searched so far (reruns of some postures merge in)
+    std::vector<std::filesystem::path> parts;
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(out) / "search"))
+      if (e.path().extension() == ".json")
+        parts.push_back(e.path());
+    std::sort(parts.begin(), parts.end());
+    for (const auto& p : parts) {
+      std::ifstream f(p);
+      log.push_back(nlohmann::json::parse(f));
     }
     writeFileAtomic((std::filesystem::path(out) / "search.json").string(), log.dump(2) + "\n");
     return 0;

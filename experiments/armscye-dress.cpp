@@ -3,8 +3,8 @@
 // Writes DIR/results.json (label, events, metrics), DIR/timeseries.csv and, unless --render
 // none, DIR/start.png, DIR/elbow.png (when the ring reached the elbow), DIR/end.png and
 // DIR/filmstrip.png; --render video adds DIR/episode.avi (MJPG, 30 frames per simulated
-// second). Exit status: 0 when the episode ended with any label, 2 on a bad scenario, 1 on an
-// internal error.
+// second, 640 x 360 by default). Exit status: 0 when the episode ended with any label, 2 on a bad
+// scenario, 1 on an internal error.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   int width = 960;
   int height = 540;
   double fps = 30.0;
+  int video_width = 640;
+  int video_height = 360;
   bool quiet = false;
   app.add_option("--scenario", scenario_path, "scenario YAML")->required();
   app.add_option("--out", out, "output folder")->capture_default_str();
@@ -42,6 +44,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--width", width, "image width [px]")->check(CLI::Range(64, 4096));
   app.add_option("--height", height, "image height [px]")->check(CLI::Range(64, 4096));
+  app.add_option("--video-width", video_width, "video frame width [px]")
+      ->check(CLI::Range(64, 4096))
+      ->capture_default_str();
+  app.add_option("--video-height", video_height, "video frame height [px]")
+      ->check(CLI::Range(64, 4096))
+      ->capture_default_str();
   app.add_option("--fps", fps, "video frames per simulated second")->check(CLI::Range(1.0, 240.0));
   app.add_flag("--quiet", quiet, "no progress lines");
   return runCli(app, argc, argv, [&]() -> int {
@@ -79,8 +87,12 @@ int main(int argc, char** argv) {
     };
     if (pictures)
       snap("start.png", "start");
+    RenderConfig vc = rc;
+    vc.width_px = video_width;
+    vc.height_px = video_height;
     if (render == "video")
-      video = std::make_unique<VideoRecorder>(path("episode.avi"), fps, cv::Size(width, height));
+      video = std::make_unique<VideoRecorder>(path("episode.avi"), fps,
+                                              cv::Size(video_width, video_height));
 
     bool elbow_shot = false;
     long long frame = 0;
@@ -96,7 +108,7 @@ int main(int argc, char** argv) {
         }
       }
       if (video && t + 1e-9 >= static_cast<double>(frame) / fps) {
-        video->write(renderEpisode(*episode, camera, rc));
+        video->write(renderEpisode(*episode, camera, vc));
         ++frame;
       }
       if (!quiet && t >= next_print) {
@@ -115,7 +127,7 @@ int main(int argc, char** argv) {
       writeImageAtomic(path("filmstrip.png"), makeFilmstrip(strip, labels, fc));
     }
     if (video) {
-      video->write(renderEpisode(*episode, camera, rc));
+      video->write(renderEpisode(*episode, camera, vc));
       video->close();
     }
     writeEpisodeOutputs(out, scenario, r);

@@ -4,10 +4,13 @@ include(GoogleTest)
 # test/<component>/<name>_test.cpp tests <component>/<name>.{hpp,cpp}; one executable each,
 # so a test that replaces operator new (allocation counting) stays isolated.
 function(armscye_add_tests component)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;ONLY" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
   foreach(src IN LISTS sources)
     get_filename_component(name ${src} NAME_WE)
+    if(ARG_ONLY AND NOT name IN_LIST ARG_ONLY)
+      continue()
+    endif()
     set(target ${component}_${name})
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
@@ -20,12 +23,38 @@ function(armscye_add_tests component)
 endfunction()
 
 armscye_add_tests(controllers LIBS armscye::controllers)
+armscye_add_tests(io LIBS armscye::io)
 if(ARMSCYE_BUILD_ENGINE)
-  armscye_add_tests(io LIBS armscye::io)
   armscye_add_tests(engine LIBS armscye::engine)
   armscye_add_tests(tools LIBS armscye::engine armscye::io)
   armscye_add_tests(experiments LIBS armscye::engine armscye::io)
+  # The default episode twice in fresh processes: identical results.json and time series.
+  add_test(NAME experiments.determinism
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/determinism_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(experiments.determinism PROPERTIES LABELS "experiments;no_sanitize"
+                       TIMEOUT 600)
+else()
+  # Without the engine: the tools tests that need only the I/O layer.
+  armscye_add_tests(tools ONLY armscye_sweep_test LIBS armscye::io)
 endif()
+
+# armscye-sweep runs this stand-in for armscye-dress in its tests (same command line and
+# results.json contract; labels, sleeps, crashes and hangs chosen by scenario keys).
+add_executable(armscye_fake_episode tools/fake_episode.cpp)
+target_link_libraries(armscye_fake_episode PRIVATE armscye::io)
+armscye_target_defaults(armscye_fake_episode)
+target_compile_definitions(tools_armscye_sweep_test PRIVATE
+  ARMSCYE_FAKE_EPISODE="$<TARGET_FILE:armscye_fake_episode>")
+add_dependencies(tools_armscye_sweep_test armscye_fake_episode armscye-sweep)
+
+# A real single-node Slurm on localhost (root only; skipped with status 77 otherwise).
+add_test(NAME tools.slurm_sweep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/slurm_sweep_test.sh
+                 $<TARGET_FILE:armscye-sweep> $<TARGET_FILE:armscye_fake_episode>
+                 ${PROJECT_BINARY_DIR}/test-tmp/slurm)
+set_tests_properties(tools.slurm_sweep PROPERTIES LABELS "slurm;no_sanitize" SKIP_RETURN_CODE 77
+                     TIMEOUT 180 RUN_SERIAL TRUE)
 
 if(ARMSCYE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

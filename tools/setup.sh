@@ -12,7 +12,7 @@ jobs=$(nproc)
 packages=(build-essential cmake pkg-config git clang clang-format clang-tidy
   libeigen3-dev libbullet-dev libassimp-dev libfcl-dev libopencv-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev liburdfdom-dev liborocos-kdl-dev
-  libgtest-dev libgmock-dev libbenchmark-dev)
+  libgtest-dev libgmock-dev libbenchmark-dev slurm-wlm munge libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -40,7 +40,7 @@ case "$mode" in
     ;;
   main)
     build build
-    ./build/experiments/armscye-posture-demo --out out/main
+    ./build/experiments/armscye-dress --scenario assets/scenarios/default.yaml --out out/main
     ;;
   test)
     build build
@@ -60,6 +60,10 @@ case "$mode" in
     cmake -S test/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
     cmake --build build/consumer -j "$jobs"
     ./build/consumer/armscye-consumer
+    echo "== fuzzing"
+    bash tools/fuzz.sh 20
+    echo "== clang-tidy"
+    bash tools/tidy.sh
     echo "== all checks passed"
     ;;
   *)

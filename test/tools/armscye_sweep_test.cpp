@@ -1,0 +1,264 @@
+// End-to-end checks of armscye-sweep with a stand-in episode program: outcomes of crashing and
+// hanging episodes, resume after kill -9 and after a torn last line, shards and merge, Slurm
+// array variables, the sbatch script, summaries and bad input.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "test/tools/tool_runner.hpp"
+
+namespace armscye {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using test::runTool;
+using test::ToolRun;
+
+const std::string kEpisode = ARMSCYE_FAKE_EPISODE;
+
+/// A fresh folder with base.yaml and spec.yaml (`axes_yaml` is the spec's axes list).
+fs::path makeSweep(const std::string& name, const std::string& axes_yaml,
+                   const std::string& extra_spec = "", const std::string& fake = "") {
+  // Tests run the whole sweep unless they say otherwise, even inside a Slurm array job.
+  ::unsetenv("SLURM_ARRAY_TASK_ID");
+  ::unsetenv("SLURM_ARRAY_TASK_COUNT");
+  const fs::path d = test::toolTmpDir("sweep") / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ofstream(d / "base.yaml") << "seed: 0\nfake:\n  log_file: " << (d / "runs.log").string()
+                                 << "\n"
+                                 << fake;
+  std::ofstream(d / "spec.yaml") << "base: base.yaml\n" << extra_spec << "axes:\n" << axes_yaml;
+  return d;
+}
+
+std::string sweepCmd(const fs::path& d, const std::string& extra = "") {
+  return "armscye-sweep run --spec " + (d / "spec.yaml").string() + " --out " +
+         (d / "out").string() + " --episode " + kEpisode + " " + extra;
+}
+
+std::vector<json> lines(const fs::path& file) {
+  std::vector<json> out;
+  std::ifstream in(file);
+  std::string l;
+  while (std::getline(in, l)) {
+    if (!l.empty())
+      out.push_back(json::parse(l));
+  }
+  return out;
+}
+
+std::map<std::string, int> countIds(const std::vector<json>& rs) {
+  std::map<std::string, int> c;
+  for (const auto& r : rs)
+    ++c[r["job_id"].get<std::string>()];
+  return c;
+}
+
+/// Starts per job, from the episode's log (one line "<job dir>" per start).
+std::map<std::string, int> startsPerJob(const fs::path& d) {
+  std::map<std::string, int> c;
+  std::ifstream in(d / "runs.log");
+  std::string l;
+  while (std::getline(in, l))
+    ++c[fs::path(l).filename().string()];
+  return c;
+}
+
+TEST(ArmscyeSweep, CrashAndHangAreOutcomesAndTheSweepGoesOn) {
+  const fs::path d =
+      makeSweep("outcomes",
+                "  - zip:\n"
+                "      - {key: fake.crash, values: [false, true, false, false]}\n"
+                "      - {key: fake.hang, values: [false, false, true, false]}\n"
+                "      - {key: fake.label, values: [success, success, success, slip]}\n",
+                "episode_timeout_s: 1\n");
+  const ToolRun r = runTool(sweepCmd(d, "--workers 2"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rs = lines(d / "out" / "results.jsonl");
+  ASSERT_EQ(rs.size(), 4u) << r.output;
+  std::map<std::string, std::string> label_by_crash_hang;
+  for (const auto& x : rs) {
+    const json& p = x["params"];
+    label_by_crash_hang[p["fake.crash"].get<std::string>() + p["fake.hang"].get<std::string>() +
+                        p["fake.label"].get<std::string>()] = x["label"];
+  }
+  EXPECT_EQ(label_by_crash_hang["falsefalsesuccess"], "success");
+  EXPECT_EQ(label_by_crash_hang["truefalsesuccess"], "crash");
+  EXPECT_EQ(label_by_crash_hang["falsetruesuccess"], "wall_timeout");
+  EXPECT_EQ(label_by_crash_hang["falsefalseslip"], "slip");
+  for (const auto& x : rs) {
+    if (x["label"] == "success") {
+      EXPECT_EQ(x["metrics"]["progress_final"], 1.0);
+    }
+  }
+}
+
+TEST(ArmscyeSweep, ResumeSkipsFinishedJobsAndIgnoresATornLastLine) {
+  const fs::path d = makeSweep(
+      "resume", "  - {key: posture.elbow_angle_deg, values: [0, 45, 90]}\n", "repeats: 2\n");
+  ASSERT_EQ(runTool(sweepCmd(d, "--workers 2")).status, 0);
+  const fs::path results = d / "out" / "results.jsonl";
+  auto rs = lines(results);
+  ASSERT_EQ(rs.size(), 6u);
+
+  // Nothing left to do: no episode starts, no new lines.
+  ToolRun r = runTool(sweepCmd(d));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ran 0, skipped 6"), std::string::npos) << r.output;
+  EXPECT_EQ(lines(results).size(), 6u);
+  for (const auto& [id, n] : startsPerJob(d))
+    EXPECT_EQ(n, 1) << id;
+
+  // Tear the last line as a kill mid-write would: that job runs again, once; the rest do not.
+  std::stringstream all;
+  all << std::ifstream(results).rdbuf();
+  std::string text = all.str();
+  const auto last_start = text.rfind('\n', text.size() - 2) + 1;
+  const std::string torn_id = json::parse(text.substr(last_start))["job_id"];
+  text.resize(last_start + 25);
+  std::ofstream(results, std::ios::trunc) << text;
+  r = runTool(sweepCmd(d));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ran 1, skipped 5"), std::string::npos) << r.output;
+  rs = lines(results);  // would throw on a glued, unparsable line
+  ASSERT_EQ(rs.size(), 6u);
+  for (const auto& [id, n] : countIds(rs))
+    EXPECT_EQ(n, 1) << id;
+  for (const auto& [id, n] : startsPerJob(d))
+    EXPECT_EQ(n, id == torn_id ? 2 : 1) << id;
+}
+
+TEST(ArmscyeSweep, KillNineMidwayThenResumeLosesNothingAndRunsNothingTwice) {
+  const fs::path d = makeSweep(
+      "kill9", "  - {key: posture.elbow_angle_deg, range: {start: 0, stop: 90, step: 10}}\n", "",
+      "  sleep_s: 0.25\n");
+  const fs::path results = d / "out" / "results.jsonl";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string prog = std::string(ARMSCYE_BINARY_DIR) + "/tools/armscye-sweep";
+    const std::string spec = (d / "spec.yaml").string(), out = (d / "out").string();
+    ::freopen("/dev/null", "w", stderr);
+    ::execl(prog.c_str(), prog.c_str(), "run", "--spec", spec.c_str(), "--out", out.c_str(),
+            "--episode", kEpisode.c_str(), "--workers", "2", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait for a few finished jobs, then kill -9 while others run.
+  for (int i = 0; i < 2000 && lines(results).size() < 3; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st));
+  const auto before = countIds(lines(results));
+  ASSERT_GE(before.size(), 3u);
+  ASSERT_LT(before.size(), 10u) << "the sweep finished before the kill";
+
+  const ToolRun r = runTool(sweepCmd(d, "--workers 2"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto after = countIds(lines(results));
+  EXPECT_EQ(after.size(), 10u);
+  for (const auto& [id, n] : after)
+    EXPECT_EQ(n, 1) << id;
+  const auto starts = startsPerJob(d);
+  for (const auto& [id, n] : before) {
+    EXPECT_EQ(after.count(id), 1u) << id;  // not lost
+    EXPECT_EQ(starts.at(id), 1) << id;     // not run again
+  }
+}
+
+TEST(ArmscyeSweep, ShardsMergeIntoTheFullSetOnceEach) {
+  const fs::path d = makeSweep(
+      "shards", "  - {key: a, values: [1, 2, 3]}\n  - {key: b, values: [x, y]}\n", "repeats: 2\n");
+  ASSERT_EQ(runTool(sweepCmd(d, "--shard 0/2 --workers 2")).status, 0);
+  ::setenv("SLURM_ARRAY_TASK_ID", "1", 1);
+  ::setenv("SLURM_ARRAY_TASK_COUNT", "2", 1);
+  const ToolRun r1 = runTool(sweepCmd(d, "--workers 2"));
+  ::unsetenv("SLURM_ARRAY_TASK_ID");
+  ::unsetenv("SLURM_ARRAY_TASK_COUNT");
+  ASSERT_EQ(r1.status, 0) << r1.output;
+  const auto s0 = countIds(lines(d / "out" / "results.shard-0-of-2.jsonl"));
+  const auto s1 = countIds(lines(d / "out" / "results.shard-1-of-2.jsonl"));
+  EXPECT_EQ(s0.size(), 6u);
+  EXPECT_EQ(s1.size(), 6u);
+  for (const auto& [id, n] : s0)
+    EXPECT_EQ(s1.count(id), 0u) << id;
+
+  // A shard run again after a merge does nothing; the merge keeps each job once.
+  const ToolRun m = runTool("armscye-sweep merge " + (d / "out").string());
+  ASSERT_EQ(m.status, 0) << m.output;
+  EXPECT_NE(m.output.find("merged 12 of 12 jobs"), std::string::npos) << m.output;
+  const auto merged = countIds(lines(d / "out" / "results.jsonl"));
+  EXPECT_EQ(merged.size(), 12u);
+  for (const auto& [id, n] : merged)
+    EXPECT_EQ(n, 1) << id;
+  EXPECT_EQ(runTool("armscye-sweep merge " + (d / "out").string()).status, 0);
+  EXPECT_EQ(lines(d / "out" / "results.jsonl").size(), 12u);
+
+  const ToolRun s = runTool("armscye-sweep summarize " + (d / "out").string());
+  ASSERT_EQ(s.status, 0) << s.output;
+  EXPECT_TRUE(fs::exists(d / "out" / "summary" / "pair_a__b.csv"));
+  EXPECT_NE(s.output.find("jobs 12  success 12"), std::string::npos) << s.output;
+}
+
+TEST(ArmscyeSweep, SubmitDryRunWritesAnArrayScript) {
+  const fs::path d = makeSweep("submit", "  - {key: a, values: [1, 2, 3]}\n");
+  const ToolRun r = runTool("armscye-sweep submit --dry-run --tasks 4 --cpus-per-task 2 --spec " +
+                            (d / "spec.yaml").string() + " --out " + (d / "out").string() +
+                            " --episode " + kEpisode);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::stringstream script;
+  script << std::ifstream(d / "out" / "sweep.sbatch").rdbuf();
+  EXPECT_NE(script.str().find("#SBATCH --array=0-3\n"), std::string::npos) << script.str();
+  EXPECT_NE(script.str().find("#SBATCH --cpus-per-task=2\n"), std::string::npos);
+  EXPECT_NE(script.str().find(" run --spec "), std::string::npos);
+  EXPECT_FALSE(fs::exists(d / "out" / "results.jsonl"));
+}
+
+TEST(ArmscyeSweep, BadInputExitsTwoWithFileAndKey) {
+  const fs::path d = makeSweep("bad", "  - {key: a, range: {start: 0, stop: 1}}\n");
+  ToolRun r = runTool(sweepCmd(d));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find((d / "spec.yaml").string() + ":3: key 'axes[0].range.step': missing"),
+            std::string::npos)
+      << r.output;
+  r = runTool(sweepCmd(d, "--shard 2/2"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  // An axis key below a scalar of the base scenario: refused before any episode runs.
+  std::ofstream(d / "spec.yaml", std::ios::trunc)
+      << "base: base.yaml\naxes: [{key: seed.x, values: [1]}]\n";
+  r = runTool(sweepCmd(d));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("base.yaml: scenario key 'seed.x': 'seed' is not a map"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "runs.log"));
+  std::ofstream(d / "spec.yaml", std::ios::trunc) << "base: missing.yaml\naxes: []\n";
+  r = runTool(sweepCmd(d));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("key 'base': scenario"), std::string::npos) << r.output;
+  r = runTool("armscye-sweep run --spec " + (d / "spec.yaml").string() + " --out x --episode " +
+              (d / "no-such-program").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(runTool("armscye-sweep").status, 2);
+  EXPECT_EQ(runTool("armscye-sweep summarize " + (d / "nothing").string()).status, 2);
+}
+
+}  // namespace
+}  // namespace armscye
