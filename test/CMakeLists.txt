@@ -34,6 +34,12 @@ if(ARMSCYE_BUILD_ENGINE)
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(experiments.determinism PROPERTIES LABELS "experiments;no_sanitize"
                        TIMEOUT 600)
+  # The paper's four experiments in quick mode: each must produce its outputs (<= 3 min).
+  add_test(NAME experiments.reproduce_quick
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reproduce_quick_test.sh
+                   $<TARGET_FILE:armscye-reproduce> ${PROJECT_BINARY_DIR}/test-tmp/reproduce_quick)
+  set_tests_properties(experiments.reproduce_quick PROPERTIES
+                       LABELS "experiments;no_sanitize" TIMEOUT 600 RUN_SERIAL TRUE)
 else()
   # Without the engine: the tools tests that need only the I/O layer.
   armscye_add_tests(tools ONLY armscye_sweep_test LIBS armscye::io)
