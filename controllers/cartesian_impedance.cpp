@@ -126,7 +126,8 @@ ImpedanceTerms computeImpedance(const CartesianImpedanceConfig& config,
       if (mass_llt.info() == Eigen::Success && M.allFinite()) {
         Eigen::Matrix<double, 7, 6> Y = J.transpose();
         mass_llt.matrixL().solveInPlace(Y);
-        Vector7d w = z;
+        // A copy on purpose: solveInPlace() writes through its const reference.
+        Vector7d w = z;  // NOLINT(performance-unnecessary-copy-initialization)
         mass_llt.matrixL().solveInPlace(w);
         Matrix6d lambda_inv = Y.transpose() * Y;
         lambda_inv.diagonal().array() += lambda2;

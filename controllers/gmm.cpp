@@ -689,7 +689,7 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
     mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, ws);
 
     // EM from `p` until tol or max_iter; leaves resp and ll of the final E-step.
-    auto runEm = [&](Params& q, std::vector<double>& history, bool& converged, int& iterations) {
+    auto run_em = [&](Params& q, std::vector<double>& history, bool& converged, int& iterations) {
       history.clear();
       converged = false;
       iterations = 0;
@@ -711,7 +711,7 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
     std::vector<double> history;
     bool converged = false;
     int iterations = 0;
-    runEm(p, history, converged, iterations);
+    run_em(p, history, converged, iterations);
 
     // Split-and-merge EM (Ueda et al. 2000): EM only climbs to the nearest optimum; moving a
     // component from where two overlap to where one is too broad, then EM again, reaches
@@ -729,7 +729,7 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
         bool accepted = false;
         for (const SplitMerge& mv : moves) {
           Params q = mergeAndSplit(p, mv, blocks);
-          runEm(q, trial_history, trial_converged, trial_iterations);
+          run_em(q, trial_history, trial_converged, trial_iterations);
           if (q.k() == p.k() && trial_history.back() > history.back()) {
             p = std::move(q);
             std::swap(history, trial_history);

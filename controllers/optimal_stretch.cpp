@@ -66,13 +66,13 @@ Eigen::Matrix3d stretchStiffness(const Eigen::Vector3d& d, double k_x) {
 
 StretchGains stretchGains(const OptimalStretchConfig& c, const Eigen::Vector3d& d) {
   StretchGains g;
-  const Eigen::Matrix3d ddT = d * d.transpose();
+  const Eigen::Matrix3d dd_T = d * d.transpose();
   const double d_along = 2.0 * c.damping_ratio_along * std::sqrt(c.k_x);
   const double d_rot = 2.0 * c.rotational_damping_ratio * std::sqrt(c.rotational_stiffness);
   // Translation: pull along d only; critical damping along d, light damping across.
-  g.stiffness.topLeftCorner<3, 3>() = c.k_x * ddT;
+  g.stiffness.topLeftCorner<3, 3>() = c.k_x * dd_T;
   g.damping.topLeftCorner<3, 3>() =
-      d_along * ddT + c.damping_perpendicular * (Eigen::Matrix3d::Identity() - ddT);
+      d_along * dd_T + c.damping_perpendicular * (Eigen::Matrix3d::Identity() - dd_T);
   // Rotation: isotropic, holds the hand orientation.
   g.stiffness.bottomRightCorner<3, 3>().diagonal().setConstant(c.rotational_stiffness);
   g.damping.bottomRightCorner<3, 3>().diagonal().setConstant(d_rot);

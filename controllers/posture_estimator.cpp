@@ -19,7 +19,7 @@ EstimatorState initEstimator(const ArmModel& model, const ArmPosture& initial) {
 ArmAngles minNormStepClosedForm(const HandJacobian& J, const Eigen::Vector4d& Q_diag,
                                 const Eigen::Vector3d& dp) {
   Eigen::JacobiSVD<HandJacobian> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
+  const Eigen::Vector3d& sv = svd.singularValues();
   Eigen::Vector4d dq_h = Eigen::Vector4d::Zero();  // J+ dp
   for (int i = 0; i < 3; ++i) {
     if (sv[i] > 1e-12) {
@@ -35,9 +35,9 @@ ArmAngles minNormStep(const HandJacobian& J, const EstimatorConfig& config,
                       const Eigen::Vector3d& dp, double* min_singular_value) {
   // Weighted coordinates z = Q^1/2 dq turn (9) into a plain minimum-norm problem.
   const Eigen::Vector4d w = config.Q_diag.cwiseSqrt().cwiseInverse();  // Q^-1/2
-  const HandJacobian Jw = J * w.asDiagonal();
-  Eigen::JacobiSVD<HandJacobian> svd(Jw, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
+  const HandJacobian J_w = J * w.asDiagonal();
+  Eigen::JacobiSVD<HandJacobian> svd(J_w, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d& sv = svd.singularValues();
   const double s_min = sv[2];
   if (min_singular_value) {
     *min_singular_value = s_min;

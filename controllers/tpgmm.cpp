@@ -73,7 +73,7 @@ Eigen::MatrixXd stackFrames(const std::vector<TpDemonstration>& demos) {
   Eigen::Index row = 0;
   for (const TpDemonstration& demo : demos) {
     for (int j = 0; j < p; ++j) {
-      stacked.block(row, j * d, demo.data.rows(), d) =
+      stacked.block(row, Eigen::Index{j} * d, demo.data.rows(), d) =
           toFrame(demo.frames[static_cast<std::size_t>(j)], demo.data);
     }
     row += demo.data.rows();
@@ -94,9 +94,9 @@ TpGmmFitResult fitTpGmm(const std::vector<TpDemonstration>& demos, const GmmFitC
   for (int j = 0; j < p; ++j) {
     Gmm f;
     f.weights = g.weights;
-    f.means = g.means.middleCols(j * d, d);
+    f.means = g.means.middleCols(Eigen::Index{j} * d, d);
     for (const Eigen::MatrixXd& c : g.covariances)
-      f.covariances.push_back(c.block(j * d, j * d, d, d));
+      f.covariances.push_back(c.block(Eigen::Index{j} * d, Eigen::Index{j} * d, d, d));
     r.model.frames.push_back(std::move(f));
   }
   return r;

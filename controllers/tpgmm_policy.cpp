@@ -92,7 +92,7 @@ Eigen::Vector3d TpGmmPolicy::positionAt(const ArmPosture& posture, double tau) c
     Eigen::Vector4d eta = Eigen::Vector4d::Zero();
     for (int j = 0; j < kDressingTaskFrames; ++j) {
       const auto uj = static_cast<std::size_t>(j);
-      const auto idx = static_cast<std::size_t>(k * kDressingTaskFrames + j);
+      const auto idx = static_cast<std::size_t>(k) * kDressingTaskFrames + uj;
       Eigen::Matrix4d a = Eigen::Matrix4d::Identity();
       a.bottomRightCorner<3, 3>() = R[uj];
       Eigen::Vector4d atb = Eigen::Vector4d::Zero();

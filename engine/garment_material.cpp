@@ -103,6 +103,10 @@ std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_
   for (const auto& entry : root) {
     const std::string name = entry.first.Scalar();
     const std::string at_name = where(source, entry.first.Mark());
+    // A list or map as key would read as the material "" (Scalar() of a non-scalar).
+    if (!entry.first.IsScalar() || name.empty()) {
+      throw std::runtime_error(at_name + ": expected a material name");
+    }
     if (!entry.second.IsMap()) {
       throw std::runtime_error(at_name + ": material '" + name + "': expected a map of keys");
     }

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
@@ -27,12 +30,17 @@ std::string lower(std::string s) {
   return s;
 }
 
+constexpr double kMaxCoordinate = 1e6;  // largest accepted vertex coordinate [m]
+
 // Grid-hashed weld: a vertex joins the first earlier representative within `tol`.
 std::vector<int> weldVertices(const std::vector<Eigen::Vector3d>& in, double tol,
                               std::vector<Eigen::Vector3d>& out) {
   struct KeyHash {
     std::size_t operator()(const std::array<long long, 3>& k) const {
-      return static_cast<std::size_t>(k[0] * 73856093LL ^ k[1] * 19349663LL ^ k[2] * 83492791LL);
+      // Unsigned: wraps instead of overflowing for cells far from the origin.
+      const auto u = [](long long v) { return static_cast<std::uint64_t>(v); };
+      return static_cast<std::size_t>(u(k[0]) * 73856093ULL ^ u(k[1]) * 19349663ULL ^
+                                      u(k[2]) * 83492791ULL);
     }
   };
   const double cell = std::max(tol, 1e-12);
@@ -295,6 +303,10 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
     if (!p.allFinite()) {
       throw std::runtime_error(source + ": non-finite vertex position");
     }
+    // Keeps the weld grid's cell indices far inside long long (1e6 m is no garment).
+    if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+      throw std::runtime_error(source + ": vertex coordinate beyond 1e6 m (expected metres)");
+    }
   }
   for (const auto& t : triangles) {
     for (int v : t) {
@@ -402,14 +414,112 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
   return mesh;
 }
 
+namespace {
+
+// assimp 5.2's PLY importer loops forever on some malformed headers (a property without a name,
+// test/fuzz/regressions/garment_mesh/assimp-ply-hang-*): check the header's grammar first.
+void checkPlyHeader(const std::string& path) {
+  static const std::set<std::string> kTypes = {
+      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  bool ascii = false;
+  // Per element: its count and, per property, whether it is a list.
+  std::vector<std::pair<std::uintmax_t, std::vector<bool>>> elements;
+  for (int line_no = 1; std::getline(in, line) && line_no <= 1000; ++line_no) {
+    if (!line.empty() && line.back() == '\r') {
+      line.pop_back();
+    }
+    std::istringstream ls(line);
+    std::vector<std::string> w;
+    for (std::string word; ls >> word;) {
+      w.push_back(word);
+    }
+    const auto count = [](const std::string& c) {
+      return !c.empty() && std::all_of(c.begin(), c.end(),
+                                       [](unsigned char ch) { return std::isdigit(ch) != 0; });
+    };
+    bool ok = false;
+    if (line_no == 1) {
+      ok = w.size() == 1 && w[0] == "ply";
+    } else if (w.empty() || w[0] == "comment" || w[0] == "obj_info") {
+      ok = true;
+    } else if (w[0] == "format") {
+      ok = w.size() == 3;
+      ascii = ok && w[1] == "ascii";
+    } else if (w[0] == "element") {
+      ok = w.size() == 3 && count(w[2]);
+      // assimp allocates the declared count up front (1.2 GB for 1e8 vertices of a 100-byte
+      // file); every entry takes at least one byte of the file.
+      if (ok && (w[2].size() > 15 || std::stoull(w[2]) > file_size)) {
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": PLY element '" + w[1] +
+                                 "' declares " + w[2] + " entries, more than the file's " +
+                                 std::to_string(file_size) + " bytes hold");
+      }
+      if (ok) {
+        elements.push_back({std::stoull(w[2]), {}});
+      }
+    } else if (w[0] == "property") {
+      ok = (w.size() == 3 && kTypes.count(w[1]) != 0) ||
+           (w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) != 0 && kTypes.count(w[3]) != 0);
+      ok = ok && !elements.empty();
+      if (ok) {
+        elements.back().second.push_back(w.size() == 5);
+      }
+    } else if (w[0] == "end_header") {
+      // ASCII body: assimp allocates each list by its count token, so a count no file could
+      // hold ("5555555555") exhausts memory; counts must be integers the file can back.
+      if (ascii) {
+        std::string token;
+        for (const auto& [rows, lists] : elements) {
+          for (std::uintmax_t r = 0; r < rows; ++r) {
+            for (const bool list : lists) {
+              if (!(in >> token)) {
+                return;  // short body: assimp reports it
+              }
+              if (!list) {
+                continue;
+              }
+              if (!count(token) || token.size() > 15 || std::stoull(token) > file_size) {
+                throw std::runtime_error(path + ": PLY list count '" + token.substr(0, 32) +
+                                         "' is not a count the file can hold");
+              }
+              for (std::uintmax_t i = std::stoull(token); i > 0 && in >> token; --i) {
+              }
+            }
+          }
+        }
+      }
+      return;
+    }
+    if (!ok) {
+      throw std::runtime_error(path + ":" + std::to_string(line_no) +
+                               ": malformed PLY header line '" + line +
+                               "' (expected ply, format, comment, element NAME COUNT, "
+                               "property TYPE NAME, property list TYPE TYPE NAME or end_header)");
+    }
+  }
+  throw std::runtime_error(path + ": PLY header without end_header");
+}
+
+}  // namespace
+
 GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& options) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw std::runtime_error(path + ": garment mesh file not found");
   }
+  if (lower(std::filesystem::path(path).extension().string()) == ".ply") {
+    checkPlyHeader(path);
+  }
   Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  // No assimp post-processing: Debian's assimp aborts the whole process (ai_assert in
+  // Triangulate) on some malformed files instead of failing the import. Polygons are fanned
+  // below and vertices welded by buildGarmentMesh; the validation only rejects bad data.
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
   if (scene == nullptr) {
     throw std::runtime_error(path +
                              ": assimp could not read the mesh: " + importer.GetErrorString());
@@ -448,13 +558,13 @@ GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& opti
     const std::uint8_t t = isTagged(m) ? 1 : 0;
     for (unsigned f = 0; f < m->mNumFaces; ++f) {
       const aiFace& face = m->mFaces[f];
-      if (face.mNumIndices != 3) {
-        continue;  // points and lines carry no cloth
+      // Points and lines carry no cloth; a polygon is fanned from its first corner.
+      for (unsigned c = 2; c < face.mNumIndices; ++c) {
+        tris.push_back({base + static_cast<int>(face.mIndices[0]),
+                        base + static_cast<int>(face.mIndices[c - 1]),
+                        base + static_cast<int>(face.mIndices[c])});
+        tags.push_back(t);
       }
-      tris.push_back({base + static_cast<int>(face.mIndices[0]),
-                      base + static_cast<int>(face.mIndices[1]),
-                      base + static_cast<int>(face.mIndices[2])});
-      tags.push_back(t);
     }
   };
   const auto walk = [&](const auto& self, const aiNode* node, const aiMatrix4x4& parent) -> void {

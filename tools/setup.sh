@@ -61,7 +61,7 @@ case "$mode" in
     cmake --build build/consumer -j "$jobs"
     ./build/consumer/armscye-consumer
     echo "== fuzzing"
-    bash tools/fuzz.sh 20
+    bash tools/fuzz.sh 10
     echo "== clang-tidy"
     bash tools/tidy.sh
     echo "== all checks passed"

@@ -11,7 +11,9 @@
 #include "tools/io/cli_support.hpp"
 #include "tools/io/posture_csv.hpp"
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace armscye;
   CLI::App app("Dressing coordinate transform (method eqs. 11-14)", "armscye-coords");
   std::string posture_path, points_path, out;

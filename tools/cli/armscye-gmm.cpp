@@ -117,7 +117,9 @@ int predict(const std::string& model_path, const std::string& inputs, const std:
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Fit Gaussian mixture models and query them by regression (GMR)."};
   app.require_subcommand(1);
   std::string data, columns, out, model, inputs;

@@ -12,7 +12,9 @@
 
 #include "engine/garment_mesh.hpp"
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Generate a sleeve garment mesh and write it with assimp"};
   std::string preset;
   std::string out;

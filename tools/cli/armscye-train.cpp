@@ -43,7 +43,9 @@ void errorLines(std::ostringstream& r, const std::vector<ReconstructionError>& e
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Train a dressing policy from demonstration CSV files."};
   std::string demos_dir, policy, out, report_path;
   int k_min = 1, k_max = 10;

@@ -1,6 +1,7 @@
 #include "tools/io/demonstration_csv.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "tools/io/csv_table.hpp"
@@ -35,6 +36,9 @@ Demonstration readDemonstrationCsv(const std::string& path) {
     Eigen::Quaterniond q(v(7), v(4), v(5), v(6));
     if (q.norm() < 1e-9)
       throw InputError(at + "columns 'qx,qy,qz,qw': zero quaternion");
+    // An overflowing norm (components ~1e200) would normalise to a zero quaternion.
+    if (!std::isfinite(q.norm()))
+      throw InputError(at + "columns 'qx,qy,qz,qw': quaternion norm not finite");
     d.t.push_back(v(0));
     d.x.emplace_back(v(1), v(2), v(3));
     d.q.push_back(q.normalized());
@@ -55,6 +59,7 @@ std::vector<Demonstration> readDemonstrationDir(const std::string& dir) {
   if (files.empty())
     throw InputError(dir + ": no .csv demonstration files");
   std::vector<Demonstration> demos;
+  demos.reserve(files.size());
   for (const std::string& f : files)
     demos.push_back(readDemonstrationCsv(f));
   return demos;

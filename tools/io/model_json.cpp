@@ -126,7 +126,8 @@ json readJson(const std::string& path) {
     throw InputError(path + ": cannot open");
   try {
     return json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number no double holds (1e999)
     throw InputError(path + ": not valid JSON: " + e.what());
   }
 }

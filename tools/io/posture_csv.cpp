@@ -1,5 +1,7 @@
 #include "tools/io/posture_csv.hpp"
 
+#include <cmath>
+
 namespace armscye {
 
 const std::vector<std::string>& postureColumns() {
@@ -20,6 +22,13 @@ ArmPosture postureFromRow(const CsvTable& table, std::size_t row) {
   p.p_e = {v[3], v[4], v[5]};
   p.p_h = {v[6], v[7], v[8]};
   const std::string at = table.path + ":" + std::to_string(table.lines.at(row)) + ": ";
+  // Finite coordinates can still overflow a length (1e200): no posture either.
+  if (!std::isfinite(upperArmLength(p))) {
+    throw InputError(at + "columns 'elbow_*': upper arm length not finite");
+  }
+  if (!std::isfinite(forearmLength(p))) {
+    throw InputError(at + "columns 'hand_*': forearm length not finite");
+  }
   if (upperArmLength(p) < 1e-6) {
     throw InputError(at + "columns 'elbow_*': zero-length upper arm (elbow equals shoulder)");
   }

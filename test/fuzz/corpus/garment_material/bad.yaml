@@ -1,0 +1,2 @@
+sleeve: {stretch: .nan, unknown: 1}
+other: [1, 2]

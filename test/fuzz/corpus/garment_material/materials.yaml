@@ -1,0 +1,34 @@
+# Cloth materials of the three garments of the paper's interactive dressing study, in the terms of
+# Bullet's classic soft body (see engine/garment_material.hpp). Keys left out keep the defaults.
+#   stretch           kLST of the mesh edges, (0, 1]
+#   bend              kLST of the bending links, [0, 1] (0 = none)
+#   bending_distance  bending links join nodes this many edges apart, 2..4
+#   damping           kDP, [0, 1)
+#   friction          kDF, cloth-on-arm friction, [0, 1]
+#   mass              total garment mass [kg]
+#   margin            collision margin / half thickness [m]
+# Meshes: <name>.obj (with .mtl) and <name>.glb, written by armscye-mesh --preset <name>.
+short_rigid_sleeve:
+  stretch: 0.9
+  bend: 0.5
+  bending_distance: 2
+  damping: 0.02
+  friction: 0.5
+  mass: 0.04
+  margin: 0.004
+long_rigid_sleeve:
+  stretch: 0.9
+  bend: 0.5
+  bending_distance: 2
+  damping: 0.02
+  friction: 0.5
+  mass: 0.08
+  margin: 0.004
+long_soft_sleeve:
+  stretch: 0.4
+  bend: 0.05
+  bending_distance: 2
+  damping: 0.03
+  friction: 0.8
+  mass: 0.06
+  margin: 0.004

@@ -1,0 +1,17 @@
+// libFuzzer target: parseSweepSpec() (sweep spec YAML) on arbitrary text, then the job
+// expansion, which is where a spec's axes meet.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "test/fuzz/fuzz_support.hpp"
+#include "tools/io/sweep_spec.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  armscye::fuzz::expectOnlyDocumentedErrors([&] {
+    const armscye::SweepSpec spec = armscye::parseSweepSpec(text, "fuzz-sweep.yaml");
+    (void)armscye::expandJobs(spec);
+  });
+  return 0;
+}
