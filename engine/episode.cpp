@@ -181,6 +181,10 @@ bool Episode::vetLookahead(const PolicyInput& in) {
   for (int i = 0; i < n; ++i) {
     x.t += kRolloutDt;
     const PolicyOutput o = ahead->step(x);
+    if (!o.x_target.allFinite() || !o.q_target.coeffs().allFinite()) {
+      finish(Outcome::physics_failure, "policy: non-finite target in the look-ahead");
+      return false;
+    }
     poses.push_back(W_T_B * pose(o.x_target, o.q_target));
     lookahead_W_.push_back(poses.back().translation());
     if (o.converged)
@@ -248,6 +252,10 @@ bool Episode::step() {
         return false;
     }
     last_out_ = policy_->step(in);
+    if (!last_out_.x_target.allFinite() || !last_out_.q_target.coeffs().allFinite()) {
+      finish(Outcome::physics_failure, "policy: non-finite target");
+      return false;
+    }
     controller_->setDressingTarget({last_out_.x_target, last_out_.q_target});
     if (last_out_.converged && !converged_) {
       converged_ = true;

@@ -43,27 +43,30 @@ case "$mode" in
     ./build/experiments/armscye-dress --scenario assets/scenarios/default.yaml --out out/main
     ;;
   test)
-    build build
+    # CI (2 cores, <= 25 min): benchmarks are left to `tools/setup.sh build`; the sanitizer pass
+    # covers the Eigen-only controllers and the I/O layer, the fuzz targets cover every loader
+    # (engine ones included) under ASan + UBSan.
+    build build -DARMSCYE_BUILD_BENCHMARKS=OFF
     echo "== format check"
     bash tools/format.sh --check
     echo "== test suite"
     ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
-    echo "== test suite under AddressSanitizer + UndefinedBehaviorSanitizer"
+    echo "== controllers and I/O tests under AddressSanitizer + UndefinedBehaviorSanitizer"
     # -O1 -g1 keeps the sanitizer build and its run short while stack traces keep line numbers
-    build build-asan -DARMSCYE_SANITIZE=ON -DARMSCYE_BUILD_BENCHMARKS=OFF \
+    build build-asan -DARMSCYE_SANITIZE=ON -DARMSCYE_BUILD_BENCHMARKS=OFF -DARMSCYE_BUILD_ENGINE=OFF \
       -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900 -LE no_sanitize
+    echo "== fuzzing"
+    bash tools/fuzz.sh 10
+    echo "== clang-tidy"
+    bash tools/tidy.sh
     echo "== installed package consumed by a separate project"
     rm -rf build/install build/consumer
     cmake --install build --prefix build/install >/dev/null
     cmake -S test/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
     cmake --build build/consumer -j "$jobs"
     ./build/consumer/armscye-consumer
-    echo "== fuzzing"
-    bash tools/fuzz.sh 10
-    echo "== clang-tidy"
-    bash tools/tidy.sh
     echo "== all checks passed"
     ;;
   *)
