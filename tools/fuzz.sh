@@ -10,12 +10,13 @@ cd "$(dirname "$0")/.."
 seconds=${1:-30}
 jobs=$(nproc)
 ((jobs <= 2)) || jobs=2  # two fuzzers at a time: the budget is per target, not per core
-# -O1 -g1 keeps the build short while reports keep line numbers; tests and benchmarks are not
-# needed here. fuzzer-no-link instruments the libraries for coverage.
+# -O1 -g1 keeps the build short while reports keep line numbers; only the fuzz targets are built
+# here (CI builds the controllers and I/O tests in the same folder). fuzzer-no-link instruments
+# the libraries for coverage.
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link" \
   -DARMSCYE_SANITIZE=ON -DARMSCYE_WERROR=ON -DARMSCYE_BUILD_FUZZERS=ON \
-  -DARMSCYE_BUILD_TESTS=OFF -DARMSCYE_BUILD_BENCHMARKS=OFF >/dev/null
+  -DARMSCYE_BUILD_TESTS=ON -DARMSCYE_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-fuzz -j "$jobs" --target armscye_fuzzers
 
 work=$(mktemp -d)

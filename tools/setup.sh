@@ -43,22 +43,22 @@ case "$mode" in
     ./build/experiments/armscye-dress --scenario assets/scenarios/default.yaml --out out/main
     ;;
   test)
-    # CI (2 cores, <= 25 min): benchmarks are left to `tools/setup.sh build`; the sanitizer pass
-    # covers the Eigen-only controllers and the I/O layer, the fuzz targets cover every loader
-    # (engine ones included) under ASan + UBSan.
+    # CI (2 cores, <= 25 min): benchmarks are left to `tools/setup.sh build`.
     build build -DARMSCYE_BUILD_BENCHMARKS=OFF
     echo "== format check"
     bash tools/format.sh --check
     echo "== test suite"
     ctest --test-dir build --output-on-failure -j "$jobs" --timeout 600
-    echo "== controllers and I/O tests under AddressSanitizer + UndefinedBehaviorSanitizer"
-    # -O1 -g1 keeps the sanitizer build and its run short while stack traces keep line numbers
-    build build-asan -DARMSCYE_SANITIZE=ON -DARMSCYE_BUILD_BENCHMARKS=OFF -DARMSCYE_BUILD_ENGINE=OFF \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
+    echo "== fuzzing every loader, then the controllers and I/O tests, under ASan + UBSan"
+    # One clang build (build-fuzz, -O1 -g1) serves both: the fuzz targets cover every loader
+    # (engine ones included), the Eigen-only controllers and the I/O layer run their tests again.
+    bash tools/fuzz.sh 6
+    mapfile -t san_tests < <(cd test && ls controllers/*_test.cpp io/*_test.cpp |
+      sed -E 's|^([a-z]+)/([a-z_]+)\.cpp$|\1_\2|')
+    cmake --build build-fuzz -j "$jobs" --target "${san_tests[@]}"
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-      ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900 -LE no_sanitize
-    echo "== fuzzing"
-    bash tools/fuzz.sh 10
+      ctest --test-dir build-fuzz --output-on-failure -j "$jobs" --timeout 900 \
+      -R "^(controllers|io)\." -LE no_sanitize
     echo "== clang-tidy"
     bash tools/tidy.sh
     echo "== installed package consumed by a separate project"

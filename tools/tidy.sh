@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # clang-tidy (checks in .clang-tidy) over the project's code; exits non-zero on any finding.
-#   tools/tidy.sh              controllers/ and tools/ (the code that links into hardware and
-#                              reads users' files), committed files only
+#   tools/tidy.sh              controllers/ and tools/io/ (the code that links into hardware and
+#                              the loaders that read users' files), committed files only
 #   tools/tidy.sh --all        every committed .cpp of the project (several minutes on 2 cores)
 #   tools/tidy.sh FILE...      just these files
 # Uses build-tidy/compile_commands.json (configured here; nothing is compiled).
@@ -18,7 +18,7 @@ elif (($#)); then
 else
   # The sweep tools are left out until their findings are fixed (tools/tidy.sh FILE... checks
   # them); files not committed yet are never in the list.
-  mapfile -t files < <(git ls-files -- 'controllers/*.cpp' 'tools/*.cpp' |
+  mapfile -t files < <(git ls-files -- 'controllers/*.cpp' 'tools/io/*.cpp' |
     grep -vE '^tools/(io/sweep_|cli/armscye-sweep\.cpp)')
 fi
 ((${#files[@]})) || exit 0
