@@ -137,9 +137,7 @@ Episode::Episode(const Scenario& scenario, std::unique_ptr<DressingPolicy> polic
   W_p_gripper_prev_ = scene_->robotD().W_T_EE().translation();
   last_cmd_.estimate = scene_->initialPostureD();
   last_cmd_.psi_estimate = elbowAngle(last_cmd_.estimate);
-  last_out_.x_target = scene_->stateD().O_T_EE[12] * Eigen::Vector3d::UnitX() +
-                       scene_->stateD().O_T_EE[13] * Eigen::Vector3d::UnitY() +
-                       scene_->stateD().O_T_EE[14] * Eigen::Vector3d::UnitZ();
+  last_out_.x_target = toCartesianTarget(scene_->stateD()).position;
   sample();
 }
 
