@@ -11,42 +11,12 @@
 
 #include "engine/garment_material.hpp"
 #include "engine/garment_mesh.hpp"
+#include "test/bad_input_support.hpp"
 
 namespace armscye {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct BadInput {
-  std::string name;      ///< file name (the extension picks assimp's importer)
-  std::string text;      ///< file content
-  std::string expected;  ///< message fragment; "{F}" stands for the file's path
-};
-
-std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
-  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
-    s.replace(at, from.size(), to);
-  return s;
-}
-
-void expectAllRejected(const std::string& loader, const std::vector<BadInput>& cases,
-                       const std::function<void(const std::string&)>& load) {
-  const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "bad_inputs" / loader;
-  fs::create_directories(dir);
-  for (const BadInput& c : cases) {
-    SCOPED_TRACE(loader + "/" + c.name);
-    const std::string path = (dir / c.name).string();
-    std::ofstream(path, std::ios::binary) << c.text;
-    const std::string expected = replaceAll(c.expected, "{F}", path);
-    try {
-      load(path);
-      ADD_FAILURE() << "accepted; expected: " << expected;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos)
-          << "message: " << e.what() << "\nexpected fragment: " << expected;
-    }
-  }
-}
 
 // A square tube: two rings of four vertices; the faces of object "armscye_band" carry the tag.
 std::string tubeObj(const std::string& first_vertex = "1 0 0") {
@@ -92,7 +62,8 @@ TEST(BadInputs, GarmentMesh) {
   }
   cases.push_back({"vertex_far.obj", tubeObj("1e12 0 0"),
                    "{F}: vertex coordinate beyond 1e6 m (expected metres)"});
-  expectAllRejected("garment_mesh", cases, [](const std::string& p) { (void)loadGarmentMesh(p); });
+  expectAllRejected<std::runtime_error>("garment_mesh", cases,
+                                        [](const std::string& p) { (void)loadGarmentMesh(p); });
   // The valid tube loads: the catalogue fails for the reasons named, not for any file.
   const fs::path ok = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "bad_inputs" / "tube.obj";
   std::ofstream(ok) << tubeObj();
@@ -144,8 +115,8 @@ TEST(BadInputs, GarmentMaterial) {
     cases.push_back({"damping_" + v + ".yaml", "sleeve:\n  damping: " + v + "\n",
                      "{F}:2:12: key 'damping': expected a number, got '" + v + "'"});
   }
-  expectAllRejected("garment_material", cases,
-                    [](const std::string& p) { (void)loadMaterialMap(p); });
+  expectAllRejected<std::runtime_error>("garment_material", cases,
+                                        [](const std::string& p) { (void)loadMaterialMap(p); });
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "test/bad_input_support.hpp"
 #include "tools/io/csv_table.hpp"
 #include "tools/io/demonstration_csv.hpp"
 #include "tools/io/model_json.hpp"
@@ -18,38 +19,6 @@ namespace armscye {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct BadInput {
-  std::string name;      ///< file name (and test label)
-  std::string text;      ///< file content
-  std::string expected;  ///< message fragment; "{F}" stands for the file's path
-};
-
-std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
-  for (auto at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
-    s.replace(at, from.size(), to);
-  return s;
-}
-
-// Writes each case, runs `load` on it and checks it throws InputError with the fragment.
-void expectAllRejected(const std::string& loader, const std::vector<BadInput>& cases,
-                       const std::function<void(const std::string&)>& load) {
-  const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "bad_inputs" / loader;
-  fs::create_directories(dir);
-  for (const BadInput& c : cases) {
-    SCOPED_TRACE(loader + "/" + c.name);
-    const std::string path = (dir / c.name).string();
-    std::ofstream(path, std::ios::binary) << c.text;
-    const std::string expected = replaceAll(c.expected, "{F}", path);
-    try {
-      load(path);
-      ADD_FAILURE() << "accepted; expected: " << expected;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos)
-          << "message: " << e.what() << "\nexpected fragment: " << expected;
-    }
-  }
-}
 
 // The values no loader may take for a number.
 const std::vector<std::string>& nonFinite() {
@@ -80,7 +49,8 @@ TEST(BadInputs, CsvTable) {
     cases.push_back({"x_" + v + ".csv", "t,x\n0,1\n\n1," + v + "\n",
                      "{F}:4: column 'x': expected a finite number, got '" + v + "'"});
   }
-  expectAllRejected("csv_table", cases, [](const std::string& p) { (void)readCsv(p, {"t"}); });
+  expectAllRejected<InputError>("csv_table", cases,
+                                [](const std::string& p) { (void)readCsv(p, {"t"}); });
 }
 
 TEST(BadInputs, PostureCsv) {
@@ -104,7 +74,8 @@ TEST(BadInputs, PostureCsv) {
     cases.push_back({"t_" + v + ".csv", kPostureHeader + v + ",0,0,0,0.25,0,0,0.25,0.26,0\n",
                      "{F}:2: column 't': expected a finite number, got '" + v + "'"});
   }
-  expectAllRejected("posture_csv", cases, [](const std::string& p) { (void)readPostureCsv(p); });
+  expectAllRejected<InputError>("posture_csv", cases,
+                                [](const std::string& p) { (void)readPostureCsv(p); });
 }
 
 TEST(BadInputs, DemonstrationCsv) {
@@ -136,8 +107,8 @@ TEST(BadInputs, DemonstrationCsv) {
                      header + row0 + "0.1," + v + ",0.25,-0.09,0.1,0,0,0.995" + arm,
                      "{F}:3: column 'x': expected a finite number, got '" + v + "'"});
   }
-  expectAllRejected("demonstration_csv", cases,
-                    [](const std::string& p) { (void)readDemonstrationCsv(p); });
+  expectAllRejected<InputError>("demonstration_csv", cases,
+                                [](const std::string& p) { (void)readDemonstrationCsv(p); });
 }
 
 // A valid 2-D, one-component GMM object (without format_version/type), `weight` and `mean`
@@ -194,7 +165,8 @@ TEST(BadInputs, GmmJson) {
     cases.push_back({"cov_" + v + ".json",
                      head + gmmBody(cols, "1", "0", "[[" + v + ",0],[0,1]]") + "}", overflow});
   }
-  expectAllRejected("gmm_json", cases, [](const std::string& p) { (void)readGmmJson(p); });
+  expectAllRejected<InputError>("gmm_json", cases,
+                                [](const std::string& p) { (void)readGmmJson(p); });
 }
 
 TEST(BadInputs, PolicyJson) {
@@ -244,7 +216,8 @@ TEST(BadInputs, PolicyJson) {
         {"duration_" + v + ".json", tp(v, "[0, 0, 1]"),
          "{F}: not valid JSON: [json.exception.parse_error.101] parse error at line 1"});
   }
-  expectAllRejected("policy_json", cases, [](const std::string& p) { (void)readPolicyJson(p); });
+  expectAllRejected<InputError>("policy_json", cases,
+                                [](const std::string& p) { (void)readPolicyJson(p); });
 }
 
 }  // namespace
