@@ -50,7 +50,9 @@ struct ClothWorldConfig {
   double dt = 1.0 / 400.0;                                     ///< cloth step [s]
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< [m/s^2], world frame
   int piterations = 10;             ///< position iterations; 5 let nodes through the arm
-  double sdf_voxel = 0.005;         ///< sparse SDF voxel [m]; Bullet's 0.25 m tunnels
+  /// Sparse SDF voxel [m]. Bullet's 0.25 m default tunnels; 5 mm gave the same penetration and
+  /// ring motion as 10 mm on the arm's 35-55 mm radii at 1.5x the cost (cell building by GJK).
+  double sdf_voxel = 0.01;
   int sdf_gc_interval = 8;          ///< steps between SDF cache sweeps (cells live 256 steps)
   double contact_hardness = 1.0;    ///< kCHR and kKHR, [0, 1]
   double max_node_speed = 50.0;     ///< faster is an explosion [m/s]

@@ -134,12 +134,16 @@ struct DressingSceneConfig {
   /// empty = generate `garment` with target_nodes.
   std::string garment_file;
   GarmentPreset garment = GarmentPreset::kLongRigidSleeve;
-  int target_nodes = 1500;  ///< node count of a generated garment
+  int target_nodes = 1000;  ///< node count of a generated garment
   GarmentMaterial material = materialPreset(GarmentPreset::kLongRigidSleeve);
   ClothWorldConfig cloth{};  ///< cloth.dt: its own rate (default 1/400 s)
   ArmProxyRadii proxy_radii{};
   GraspConfig grasp{};
-  double grasp_radius = 0.05;  ///< ring nodes this close to D's TCP are grasped [m]
+  /// Ring nodes this close to D's TCP are grasped [m]. 0.09 m holds the top third of the
+  /// armscye, as a gripper on the shoulder seam that the (unmodelled) shirt body keeps in
+  /// shape; 0.05 m held 4 nodes and the position-based cloth let the ring stretch from the hand
+  /// to the shoulder instead of carrying it.
+  double grasp_radius = 0.09;
   double ring_offset = 0.0;    ///< armscye centre beyond p_h along the forearm [m]
 };
 

@@ -16,10 +16,10 @@
 //                 base_yaw_deg: 180}
 //   dressing: {base_m: [x, y, z], base_yaw_deg: 90, translational_stiffness: ..,
 //              rotational_stiffness: ..}
-//   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1500}
+//   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1000}
 //   material: {stretch, bend, damping, friction, mass_kg, margin_m}   # over the preset's
-//   grasp: {mu: 0.4, grip_force_N: 10, radius_m: 0.05}
-//   cloth: {dt_s: 0.0025, iterations: 10}
+//   grasp: {mu: 0.4, grip_force_N: 10, radius_m: 0.09}
+//   cloth: {dt_s: 0.0025, iterations: 10, sdf_voxel_m: 0.01}
 //   estimator: {source: estimated|ground_truth, q_weights: paper|identity|fitted|[4 values]}
 //   policy: {type: dressing-coordinate|tpgmm|knot-path, file: policy.json,
 //            progress_rate: .., s_target: .., knots: {s: [..], delta_l_m: [..],
