@@ -49,7 +49,7 @@ namespace armscye {
 struct ClothWorldConfig {
   double dt = 1.0 / 400.0;                                     ///< cloth step [s]
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< [m/s^2], world frame
-  int piterations = 10;             ///< position iterations; 5 let nodes through the arm
+  int piterations = 10;  ///< position iterations; 5 let nodes through the arm
   /// Sparse SDF voxel [m]. Bullet's 0.25 m default tunnels; 5 mm gave the same penetration and
   /// ring motion as 10 mm on the arm's 35-55 mm radii at 1.5x the cost (cell building by GJK).
   double sdf_voxel = 0.01;

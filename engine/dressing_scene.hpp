@@ -144,7 +144,7 @@ struct DressingSceneConfig {
   /// shape; 0.05 m held 4 nodes and the position-based cloth let the ring stretch from the hand
   /// to the shoulder instead of carrying it.
   double grasp_radius = 0.09;
-  double ring_offset = 0.0;    ///< armscye centre beyond p_h along the forearm [m]
+  double ring_offset = 0.0;  ///< armscye centre beyond p_h along the forearm [m]
 };
 
 /// Torques of one tick, gravity excluded.
