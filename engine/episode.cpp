@@ -309,7 +309,7 @@ bool Episode::step() {
       return false;
     }
     // elbow passage: the ring centroid crosses the middle of the elbow arc
-    const DressingFrame f = makeDressingFrame(scene_->groundTruth(), kUpW);
+    const DressingFrame& f = sample_frame_;
     const double he = f.d1 / f.length;
     const double es = (f.d1 + f.r * f.arc_angle) / f.length;
     if (!elbow_passed_ && s.s_ring >= 0.5 * (he + es)) {
@@ -369,7 +369,8 @@ void Episode::sample() {
   t_last_sample_ = s.t;
   s.s_policy = dressing_ ? last_out_.s : 0.0;
   const ArmPosture& P = sc.groundTruth();
-  const DressingFrame f = makeDressingFrame(P, kUpW);
+  sample_frame_ = makeDressingFrame(P, kUpW);
+  const DressingFrame& f = sample_frame_;
   if (const ClothWorld* cloth = sc.cloth()) {
     const RingProgress rp = ringProgress(f, cloth->nodePositions(), cloth->armscyeRing());
     s.s_ring = rp.s_centroid;

@@ -182,6 +182,7 @@ class Episode {
   bool converged_ = false;
   double t_converged_ = 0.0;
   double t_last_sample_ = -1.0;
+  DressingFrame sample_frame_;  ///< true-posture frame of the last sample (built once per sample)
   double t_last_vet_ = -1.0;
   double best_s_ring_ = -1e9;
   double t_best_s_ring_ = 0.0;

@@ -4,8 +4,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <numbers>
 #include <set>
@@ -416,6 +418,129 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
 
 namespace {
 
+// One property of a PLY element: a scalar, or a list (a count, then that many items).
+struct PlyProperty {
+  bool list = false;
+  std::string count_type;  // list only
+  std::string type;        // the scalar's, or the list items' type
+};
+
+struct PlyElement {
+  std::string name;
+  std::uintmax_t rows = 0;
+  std::vector<PlyProperty> properties;
+};
+
+constexpr std::uintmax_t kMaxPlyListCount = 64;  // no garment polygon or per-row list is longer
+
+// Size in bytes of a PLY scalar type; 0 for a name that is not one.
+std::size_t plyTypeSize(const std::string& t) {
+  static const std::unordered_map<std::string, std::size_t> sizes = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  const auto it = sizes.find(t);
+  return it == sizes.end() ? 0 : it->second;
+}
+
+// The value of a binary scalar of PLY type `t` at `p` (plyTypeSize(t) bytes); a double holds
+// every 8/16/32-bit integer exactly, so signed, unsigned and float counts compare alike.
+double plyBinaryValue(const unsigned char* p, const std::string& t, bool big_endian) {
+  const std::size_t n = plyTypeSize(t);
+  std::uint64_t bits = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    bits |= std::uint64_t{p[big_endian ? i : n - 1 - i]} << (8 * (n - 1 - i));
+  }
+  if (t == "float" || t == "float32") {
+    float f = 0.0F;
+    const auto b32 = static_cast<std::uint32_t>(bits);
+    std::memcpy(&f, &b32, sizeof f);
+    return f;
+  }
+  if (t == "double" || t == "float64") {
+    double d = 0.0;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+  }
+  const bool is_signed = t == "char" || t == "short" || t == "int" || t[0] == 'i';
+  if (is_signed && (bits >> (8 * n - 1)) != 0) {
+    return static_cast<double>(static_cast<std::int64_t>(bits) - (std::int64_t{1} << (8 * n)));
+  }
+  return static_cast<double>(bits);
+}
+
+std::string plyCountText(double c) {
+  if (std::isfinite(c) && c == std::floor(c) && std::abs(c) < 1e18) {
+    return std::to_string(static_cast<long long>(c));
+  }
+  std::ostringstream os;
+  os << c;
+  return os.str();
+}
+
+// Binary body: assimp reads each list by its count (4000000000 faces' worth of indices from a
+// 200-byte file), so walk the rows the header declares, check every list count and that the
+// body holds what the header promises. Rows are numbered from 0, as PLY indices are.
+void checkPlyBinaryBody(const std::string& path, std::istream& in,
+                        const std::vector<PlyElement>& elements, bool big_endian) {
+  const std::vector<char> body((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+  const auto* data = reinterpret_cast<const unsigned char*>(body.data());
+  std::uintmax_t at = 0;  // bytes of the body walked so far
+  const auto short_body = [&](const PlyElement& e, std::uintmax_t row) {
+    return std::runtime_error(path + ": PLY element '" + e.name + "' row " + std::to_string(row) +
+                              ": body ends after " + std::to_string(body.size()) +
+                              " bytes, the header promises more (" + std::to_string(e.rows) +
+                              " rows of element '" + e.name + "')");
+  };
+  for (const PlyElement& e : elements) {
+    const bool has_list = std::any_of(e.properties.begin(), e.properties.end(),
+                                      [](const PlyProperty& p) { return p.list; });
+    if (!has_list) {
+      // Fixed-size rows: skip the element at once (rows <= file size, sizes <= 8: no overflow).
+      std::uintmax_t row_size = 0;
+      for (const PlyProperty& p : e.properties) {
+        row_size += plyTypeSize(p.type);
+      }
+      if (row_size != 0 && (body.size() - at) / row_size < e.rows) {
+        throw short_body(e, (body.size() - at) / row_size);
+      }
+      at += row_size * e.rows;
+      continue;
+    }
+    for (std::uintmax_t r = 0; r < e.rows; ++r) {
+      for (const PlyProperty& p : e.properties) {
+        const std::size_t size = plyTypeSize(p.list ? p.count_type : p.type);
+        if (body.size() - at < size) {
+          throw short_body(e, r);
+        }
+        if (!p.list) {
+          at += size;
+          continue;
+        }
+        const double c = plyBinaryValue(data + at, p.count_type, big_endian);
+        at += size;
+        if (!std::isfinite(c) || c < 0.0 || c != std::floor(c)) {
+          throw std::runtime_error(path + ": PLY element '" + e.name + "' row " +
+                                   std::to_string(r) + ": list count " + plyCountText(c) +
+                                   " is not a count (expected a whole number 0.." +
+                                   std::to_string(kMaxPlyListCount) + ")");
+        }
+        if (c > static_cast<double>(kMaxPlyListCount)) {
+          throw std::runtime_error(path + ": PLY element '" + e.name + "' row " +
+                                   std::to_string(r) + ": list count " + plyCountText(c) +
+                                   " exceeds " + std::to_string(kMaxPlyListCount));
+        }
+        const std::uintmax_t items = static_cast<std::uintmax_t>(c) * plyTypeSize(p.type);
+        if (body.size() - at < items) {
+          throw short_body(e, r);
+        }
+        at += items;
+      }
+    }
+  }
+}
+
 // assimp 5.2's PLY importer loops forever on some malformed headers (a property without a name,
 // test/fuzz/regressions/garment_mesh/assimp-ply-hang-*): check the header's grammar first.
 void checkPlyHeader(const std::string& path) {
@@ -427,8 +552,9 @@ void checkPlyHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   bool ascii = false;
-  // Per element: its count and, per property, whether it is a list.
-  std::vector<std::pair<std::uintmax_t, std::vector<bool>>> elements;
+  bool binary = false;
+  bool big_endian = false;
+  std::vector<PlyElement> elements;
   for (int line_no = 1; std::getline(in, line) && line_no <= 1000; ++line_no) {
     if (!line.empty() && line.back() == '\r') {
       line.pop_back();
@@ -450,6 +576,8 @@ void checkPlyHeader(const std::string& path) {
     } else if (w[0] == "format") {
       ok = w.size() == 3;
       ascii = ok && w[1] == "ascii";
+      binary = ok && (w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
+      big_endian = ok && w[1] == "binary_big_endian";
     } else if (w[0] == "element") {
       ok = w.size() == 3 && count(w[2]);
       // assimp allocates the declared count up front (1.2 GB for 1e8 vertices of a 100-byte
@@ -460,27 +588,28 @@ void checkPlyHeader(const std::string& path) {
                                  std::to_string(file_size) + " bytes hold");
       }
       if (ok) {
-        elements.push_back({std::stoull(w[2]), {}});
+        elements.push_back({w[1], std::stoull(w[2]), {}});
       }
     } else if (w[0] == "property") {
       ok = (w.size() == 3 && kTypes.count(w[1]) != 0) ||
            (w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) != 0 && kTypes.count(w[3]) != 0);
       ok = ok && !elements.empty();
       if (ok) {
-        elements.back().second.push_back(w.size() == 5);
+        elements.back().properties.push_back(w.size() == 5 ? PlyProperty{true, w[2], w[3]}
+                                                           : PlyProperty{false, "", w[1]});
       }
     } else if (w[0] == "end_header") {
       // ASCII body: assimp allocates each list by its count token, so a count no file could
       // hold ("5555555555") exhausts memory; counts must be integers the file can back.
       if (ascii) {
         std::string token;
-        for (const auto& [rows, lists] : elements) {
-          for (std::uintmax_t r = 0; r < rows; ++r) {
-            for (const bool list : lists) {
+        for (const PlyElement& e : elements) {
+          for (std::uintmax_t r = 0; r < e.rows; ++r) {
+            for (const PlyProperty& p : e.properties) {
               if (!(in >> token)) {
                 return;  // short body: assimp reports it
               }
-              if (!list) {
+              if (!p.list) {
                 continue;
               }
               if (!count(token) || token.size() > 15 || std::stoull(token) > file_size) {
@@ -492,6 +621,8 @@ void checkPlyHeader(const std::string& path) {
             }
           }
         }
+      } else if (binary) {
+        checkPlyBinaryBody(path, in, elements, big_endian);
       }
       return;
     }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # clang-tidy (checks in .clang-tidy) over the project's code; exits non-zero on any finding.
-#   tools/tidy.sh              controllers/ and tools/io/ (the code that links into hardware and
-#                              the loaders that read users' files), committed files only
+#   tools/tidy.sh              controllers/, tools/io/ and tools/cli/ (the code that links into
+#                              hardware, the loaders that read users' files and the programs
+#                              around them), committed files only
 #   tools/tidy.sh --all        every committed .cpp of the project (several minutes on 2 cores)
 #   tools/tidy.sh FILE...      just these files
 # Uses build-tidy/compile_commands.json (configured here; nothing is compiled).
@@ -16,10 +17,8 @@ if [ "${1:-}" = --all ]; then
 elif (($#)); then
   files=("$@")
 else
-  # The sweep tools are left out until their findings are fixed (tools/tidy.sh FILE... checks
-  # them); files not committed yet are never in the list.
-  mapfile -t files < <(git ls-files -- 'controllers/*.cpp' 'tools/io/*.cpp' |
-    grep -vE '^tools/(io/sweep_|cli/armscye-sweep\.cpp)')
+  # Files not committed yet are never in the list.
+  mapfile -t files < <(git ls-files -- 'controllers/*.cpp' 'tools/io/*.cpp' 'tools/cli/*.cpp')
 fi
 ((${#files[@]})) || exit 0
 # run-clang-tidy takes regular expressions; anchor each file so only these are checked.

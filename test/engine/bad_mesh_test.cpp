@@ -3,6 +3,11 @@
 // or key, what was expected); numbers are also tried as NaN, infinities and 1e999.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -83,6 +88,117 @@ TEST(BadInputs, GarmentMesh) {
     EXPECT_NE(std::string(e.what()).find("missing.obj: garment mesh file not found"),
               std::string::npos)
         << e.what();
+  }
+}
+
+// A binary PLY body in the header's byte order, built value by value.
+class PlyBody {
+ public:
+  explicit PlyBody(bool big_endian) : big_endian_(big_endian) {}
+  template <class T>
+  PlyBody& put(T v) {
+    std::array<char, sizeof(T)> b{};
+    std::memcpy(b.data(), &v, sizeof(T));
+    if (big_endian_ != (std::endian::native == std::endian::big))
+      std::reverse(b.begin(), b.end());
+    bytes_.append(b.data(), b.size());
+    return *this;
+  }
+  const std::string& bytes() const { return bytes_; }
+
+ private:
+  bool big_endian_;
+  std::string bytes_;
+};
+
+// Header of a PLY with float x y z vertices and one face list of `list_types` ("uchar int").
+std::string plyHeader(bool big_endian, int vertices, int faces, const std::string& list_types) {
+  return std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+         " 1.0\nelement vertex " + std::to_string(vertices) +
+         "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+         std::to_string(faces) + "\nproperty list " + list_types + " vertex_indices\nend_header\n";
+}
+
+// `n` vertices of a unit triangle (repeated), 12 bytes each.
+PlyBody plyTriangleVertices(bool big_endian, int n) {
+  PlyBody b(big_endian);
+  const float xyz[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  for (int i = 0; i < n; ++i)
+    b.put(xyz[i % 3][0]).put(xyz[i % 3][1]).put(xyz[i % 3][2]);
+  return b;
+}
+
+TEST(BadInputs, GarmentMeshBinaryPlyListCounts) {
+  // Binary bodies: every list count is read in its declared type and byte order, and the body
+  // must hold every row the header declares (rows counted from 0).
+  const auto ply = [](bool be, int vertices, int faces, const std::string& list_types,
+                      int given_vertices, const std::function<void(PlyBody&)>& face_rows) {
+    PlyBody b = plyTriangleVertices(be, given_vertices);
+    face_rows(b);
+    return plyHeader(be, vertices, faces, list_types) + b.bytes();
+  };
+  const std::vector<BadInput> cases = {
+      {"ply_bin_le_huge.ply",
+       ply(false, 3, 1, "uint int", 3, [](PlyBody& b) { b.put(std::uint32_t{4000000000U}); }),
+       "{F}: PLY element 'face' row 0: list count 4000000000 exceeds 64"},
+      // 65 big-endian; read little-endian it would be 16640.
+      {"ply_bin_be_65.ply",
+       ply(true, 3, 2, "ushort int", 3,
+           [](PlyBody& b) {
+             b.put(std::uint16_t{3}).put(0).put(1).put(2);
+             b.put(std::uint16_t{65});
+           }),
+       "{F}: PLY element 'face' row 1: list count 65 exceeds 64"},
+      {"ply_bin_negative.ply",
+       ply(false, 3, 1, "int int", 3, [](PlyBody& b) { b.put(std::int32_t{-1}); }),
+       "{F}: PLY element 'face' row 0: list count -1 is not a count (expected a whole number "
+       "0..64)"},
+      {"ply_bin_fraction.ply", ply(false, 3, 1, "float int", 3, [](PlyBody& b) { b.put(2.5F); }),
+       "{F}: PLY element 'face' row 0: list count 2.5 is not a count"},
+      {"ply_bin_short_vertices.ply", ply(false, 3, 1, "uchar int", 2, [](PlyBody&) {}),
+       "{F}: PLY element 'vertex' row 2: body ends after 24 bytes, the header promises more (3 "
+       "rows of element 'vertex')"},
+      {"ply_bin_short_list.ply",
+       ply(false, 3, 1, "uchar int", 3, [](PlyBody& b) { b.put(std::uint8_t{3}).put(0).put(1); }),
+       "{F}: PLY element 'face' row 0: body ends after 45 bytes"},
+      {"ply_bin_missing_row.ply",
+       ply(true, 3, 2, "uchar int", 3,
+           [](PlyBody& b) { b.put(std::uint8_t{3}).put(0).put(1).put(2); }),
+       "{F}: PLY element 'face' row 1: body ends after 49 bytes, the header promises more (2 rows "
+       "of element 'face')"},
+  };
+  expectAllRejected<std::runtime_error>("garment_mesh_binary", cases,
+                                        [](const std::string& p) { (void)loadGarmentMesh(p); });
+
+  // The tube of tubeObj() as valid binary PLYs (triangles little-endian, quads
+  // big-endian) still loads: the guard walks real bodies to their end.
+  const float ring[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+  const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "bad_inputs";
+  for (const bool be : {false, true}) {
+    SCOPED_TRACE(be ? "big-endian quads" : "little-endian triangles");
+    PlyBody b(be);
+    for (const float z : {0.0F, 1.0F}) {
+      for (const auto& xy : ring)
+        b.put(xy[0]).put(xy[1]).put(z);
+    }
+    const std::vector<std::vector<int>> quads = {
+        {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    for (const auto& q : quads) {
+      if (be) {
+        b.put(std::uint8_t{4}).put(q[0]).put(q[1]).put(q[2]).put(q[3]);
+      } else {
+        b.put(std::uint8_t{3}).put(q[0]).put(q[1]).put(q[2]);
+        b.put(std::uint8_t{3}).put(q[0]).put(q[2]).put(q[3]);
+      }
+    }
+    const fs::path path = dir / (be ? "tube_be.ply" : "tube_le.ply");
+    std::ofstream(path, std::ios::binary) << plyHeader(be, 8, be ? 4 : 8, "uchar int") + b.bytes();
+    MeshLoadOptions opt;
+    opt.grasp_point = Eigen::Vector3d(0.0, 0.0, 0.0);
+    const GarmentMesh m = loadGarmentMesh(path.string(), opt);
+    EXPECT_EQ(m.vertices.size(), 8u);
+    EXPECT_EQ(m.triangles.size(), 8u);
+    EXPECT_EQ(m.boundary_loops.size(), 2u);
   }
 }
 

@@ -62,7 +62,7 @@ TEST(CsvTable, AtomicWriteRoundTripsDoubles) {
   const std::string path = (dir / "rt.csv").string();
   const double v = 0.1 + 0.2;
   writeCsvAtomic(path, {"a", "b"}, {{v, -1e-300}, {1.0 / 3.0, 12345.678}});
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  EXPECT_FALSE(std::filesystem::exists(dir / ".rt.csv.tmp"));
   const CsvTable t = readCsv(path);
   EXPECT_EQ(t.rows[0][0], v);
   EXPECT_EQ(t.rows[0][1], -1e-300);

@@ -36,7 +36,7 @@ using namespace armscye;
 /// else armscye-dress on PATH.
 fs::path resolveEpisode(const std::string& option) {
   if (!option.empty()) {
-    const fs::path p = findExecutable(option);
+    fs::path p = findExecutable(option);
     if (p.empty())
       throw InputError("--episode: '" + option + "' is not an executable program");
     return p;
@@ -44,11 +44,11 @@ fs::path resolveEpisode(const std::string& option) {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path sibling = self.parent_path().parent_path() / "experiments" / "armscye-dress";
+    fs::path sibling = self.parent_path().parent_path() / "experiments" / "armscye-dress";
     if (::access(sibling.c_str(), X_OK) == 0)
       return sibling;
   }
-  const fs::path on_path = findExecutable("armscye-dress");
+  fs::path on_path = findExecutable("armscye-dress");
   if (on_path.empty())
     throw InputError(
         "episode program armscye-dress not found (next to this build or on PATH); "
@@ -249,7 +249,9 @@ int mergeCommand(const std::string& dir, const std::vector<std::string>& more) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Ablation sweeps of dressing episodes: run, summarize, submit (Slurm), merge",
                "armscye-sweep"};
   app.require_subcommand(1);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 namespace armscye {
 namespace {
@@ -126,7 +127,15 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
   if (target.has_parent_path()) {
     std::filesystem::create_directories(target.parent_path());
   }
-  const std::string tmp = path + ".tmp";
+  // Hidden temporary beside the target (a rename within one file system is atomic). A killed
+  // writer leaves it behind; ".NAME.tmp" matches no result's name, extension or shell glob, and
+  // the next write of the same target replaces it.
+  std::string tmp_name = ".";  // appended piecewise: "." + string trips GCC 12's -Wrestrict
+  tmp_name += target.filename().string();
+  tmp_name += ".tmp";
+  const std::filesystem::path tmp_path = target.parent_path() / tmp_name;
+  const std::string tmp = tmp_path.string();
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
@@ -135,10 +144,17 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
     out << content;
     out.flush();
     if (!out) {
+      out.close();
+      std::filesystem::remove(tmp_path, ec);
       throw std::runtime_error(tmp + ": write failed");
     }
   }
-  std::filesystem::rename(tmp, target);
+  std::filesystem::rename(tmp_path, target, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp_path, ec);
+    throw std::runtime_error(path + ": cannot rename " + tmp + " into place: " + why);
+  }
 }
 
 void writeCsvAtomic(const std::string& path, const std::vector<std::string>& columns,

@@ -36,7 +36,9 @@ CsvTable readCsv(const std::string& path, const std::vector<std::string>& requir
 void writeCsvAtomic(const std::string& path, const std::vector<std::string>& columns,
                     const std::vector<std::vector<double>>& rows);
 
-/// Writes `content` to `path` through a temporary file and a rename.
+/// Writes `content` to `path` through a temporary file (".NAME.tmp" in the same folder) and a
+/// rename, so `path` only ever holds a complete content. Throws std::runtime_error naming the
+/// file when it cannot be written.
 void writeFileAtomic(const std::string& path, const std::string& content);
 
 }  // namespace armscye

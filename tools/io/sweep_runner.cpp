@@ -316,6 +316,7 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
     std::vector<std::string> args = {episode, "--scenario", scenario, "--out",
                                      out,     "--render",   render};
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (auto& a : args)
       argv.push_back(a.data());
     argv.push_back(nullptr);

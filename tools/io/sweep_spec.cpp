@@ -175,8 +175,9 @@ bool endsWithFile(const std::string& key) {
   return key.size() >= 4 && key.compare(key.size() - 4, 4, "file") == 0;
 }
 
-/// Rewrites relative values of "*file" keys to absolute paths under `dir` (recursive).
-void absolutizeFiles(YAML::Node node, const fs::path& dir) {
+/// Rewrites relative values of "*file" keys to absolute paths under `dir` (recursive). `node` is
+/// a handle into the tree it rewrites, hence a non-const reference.
+void absolutizeFiles(YAML::Node& node, const fs::path& dir) {
   if (node.IsMap()) {
     for (auto kv : node) {
       const std::string k = kv.first.Scalar();
@@ -321,6 +322,7 @@ YAML::Node loadBaseScenario(const SweepSpec& spec) {
 
 std::string jobId(const std::vector<std::pair<std::string, std::string>>& params) {
   std::vector<std::string> lines;
+  lines.reserve(params.size());
   for (const auto& [k, v] : params)
     lines.push_back(k + "=" + v + "\n");
   std::sort(lines.begin(), lines.end());

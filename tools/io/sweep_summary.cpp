@@ -113,9 +113,10 @@ SweepSummary summarizeResults(const std::vector<json>& results, const std::vecto
   }
 
   std::vector<std::vector<std::string>> orders;
+  orders.reserve(axes.size());
   for (const auto& a : axes)
     orders.push_back(valueOrder(a, results));
-  const auto valueOf = [](const json& r, const std::string& key, std::string& out) {
+  const auto value_of = [](const json& r, const std::string& key, std::string& out) {
     if (!r.contains("params") || !r["params"].contains(key))
       return false;
     out = paramText(r["params"][key]);
@@ -131,7 +132,7 @@ SweepSummary summarizeResults(const std::vector<json>& results, const std::vecto
       cell.values = {v};
       std::string x;
       for (const auto& r : results) {
-        if (valueOf(r, axes[a].key, x) && x == v)
+        if (value_of(r, axes[a].key, x) && x == v)
           add(cell, r.value("label", std::string("unknown")), success_label);
       }
       if (cell.n)
@@ -150,7 +151,7 @@ SweepSummary summarizeResults(const std::vector<json>& results, const std::vecto
       std::map<std::pair<std::string, std::string>, SummaryCell> cells;
       std::string x, y;
       for (const auto& r : results) {
-        if (valueOf(r, axes[a].key, x) && valueOf(r, axes[b].key, y))
+        if (value_of(r, axes[a].key, x) && value_of(r, axes[b].key, y))
           add(cells[{x, y}], r.value("label", std::string("unknown")), success_label);
       }
       for (const auto& va : orders[a]) {
