@@ -138,6 +138,34 @@ double forearmLength(const ArmPosture& p) {
   return (p.p_h - p.p_e).norm();
 }
 
+ArmPosture steadyBendPlane(const ArmPosture& p, const Eigen::Vector3d& hint, double blend_sin) {
+  if (!(blend_sin > 0.0)) {
+    return p;
+  }
+  const Eigen::Vector3d n = (p.p_e - p.p_s).normalized().cross((p.p_h - p.p_e).normalized());
+  const double sin_bend = n.norm();
+  if (!(sin_bend < blend_sin) || !(sin_bend > 0.0)) {
+    return p;  // bent enough (or exactly straight: no elbow offset to rotate)
+  }
+  const Eigen::Vector3d a = (p.p_h - p.p_s).normalized();
+  Eigen::Vector3d n_meas = n / sin_bend;
+  if (n_meas.dot(hint) < 0.0) {
+    n_meas = -n_meas;
+  }
+  const Eigen::Vector3d n_hint = normalTo(a, hint);
+  const double x = sin_bend / blend_sin;
+  const double w = x * x * (3.0 - 2.0 * x);
+  const Eigen::Vector3d blend = w * n_meas + (1.0 - w) * n_hint;
+  if (blend.norm() < 1e-9) {
+    return p;
+  }
+  const Eigen::Vector3d n_goal = blend.normalized();
+  const double angle = std::atan2(a.dot(n_meas.cross(n_goal)), n_meas.dot(n_goal));
+  ArmPosture out = p;
+  out.p_e = p.p_s + Eigen::AngleAxisd(angle, a) * (p.p_e - p.p_s);
+  return out;
+}
+
 Eigen::Vector3d armPlaneNormal(const ArmPosture& p, const Eigen::Vector3d& hint, double min_sin) {
   const Eigen::Vector3d u = (p.p_e - p.p_s).normalized();
   const Eigen::Vector3d f = (p.p_h - p.p_e).normalized();

@@ -77,4 +77,18 @@ double forearmLength(const ArmPosture& posture);
 Eigen::Vector3d armPlaneNormal(const ArmPosture& posture, const Eigen::Vector3d& hint,
                                double min_sin = 1e-6);
 
+/// Default of the bend-plane blend below (sine of a 10 deg bend, psi = 170 deg).
+inline constexpr double kDefaultPlaneBlendSin = 0.17;
+
+/// The posture with its bend plane steadied near a straight arm. There a millimetre of elbow
+/// error turns the plane u x f by tens of degrees (at psi = 178 deg the elbow is ~5 mm off the
+/// shoulder-hand line), so frames built on it spin. Below a bend sine of `blend_sin` the elbow
+/// is rotated about the shoulder-hand axis until the plane normal is the blend
+/// w n + (1 - w) n_hint, w = smoothstep(sin(bend) / blend_sin), of the measured normal n and
+/// the straight-arm normal n_hint (`hint` projected normal to the shoulder-hand axis). The
+/// rotation keeps both segment lengths and psi; at or above blend_sin (or blend_sin <= 0) the
+/// posture is returned unchanged.
+ArmPosture steadyBendPlane(const ArmPosture& posture, const Eigen::Vector3d& hint,
+                           double blend_sin = kDefaultPlaneBlendSin);
+
 }  // namespace armscye

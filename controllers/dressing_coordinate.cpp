@@ -11,10 +11,11 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
-DressingFrame makeDressingFrame(const ArmPosture& posture, const Eigen::Vector3d& v_hint,
+DressingFrame makeDressingFrame(const ArmPosture& in_posture, const Eigen::Vector3d& v_hint,
                                 const DressingCurveConfig& config) {
   DressingFrame f;
-  f.posture = posture;
+  f.posture = steadyBendPlane(in_posture, v_hint, config.plane_blend_sin);
+  const ArmPosture& posture = f.posture;
   const double L_upper = upperArmLength(posture);
   const double L_fore = forearmLength(posture);
   f.e_fore = (posture.p_e - posture.p_h) / L_fore;

@@ -33,6 +33,8 @@ struct DressingCurveConfig {
   double arc_radius = 0.06;        ///< nominal elbow-arc radius r [m]
   double max_arc_fraction = 0.5;   ///< arc tangent length <= this * shorter segment length
   double straight_min_sin = 1e-6;  ///< below this sine of the bend the arm counts as straight
+  /// Below this sine of the bend the plane is steadied (steadyBendPlane); 0 = never.
+  double plane_blend_sin = kDefaultPlaneBlendSin;
 };
 
 /// The progress curve of one posture, precomputed once per tick (allocation free).
@@ -61,7 +63,8 @@ struct DressingCoordinate {
 enum class CurveSegment { kForearm, kElbow, kUpperArm };
 
 /// Builds the progress curve of `posture`; `v_hint` orients the plane normal (towards the body)
-/// and replaces it when the arm is straight.
+/// and replaces it when the arm is straight. Near a straight arm the posture is first steadied
+/// by steadyBendPlane (config.plane_blend_sin); frame.posture is the posture actually used.
 DressingFrame makeDressingFrame(const ArmPosture& posture, const Eigen::Vector3d& v_hint,
                                 const DressingCurveConfig& config = {});
 

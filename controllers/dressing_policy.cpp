@@ -49,6 +49,9 @@ void validateDressingCoordinateModel(const DressingCoordinateModel& model) {
   if (!p.v_hint.allFinite() || p.v_hint.norm() < 1e-12) {
     throw std::invalid_argument("dressing-coordinate model: v_hint must be a non-zero vector");
   }
+  if (!(p.curve.plane_blend_sin >= 0.0 && p.curve.plane_blend_sin < 1.0)) {
+    throw std::invalid_argument("dressing-coordinate model: plane_blend_sin must be in [0, 1)");
+  }
   checkGmm3(model.delta_l, "delta_l");
   checkGmm3(model.delta_theta, "delta_theta");
   if (model.dz)

@@ -15,9 +15,11 @@ Eigen::Vector3d unitOr(const Eigen::Vector3d& v, const Eigen::Vector3d& fallback
 
 }  // namespace
 
-void dressingTaskFrameAxes(const ArmPosture& posture, const Eigen::Vector3d& v_hint,
+void dressingTaskFrameAxes(const ArmPosture& in_posture, const Eigen::Vector3d& v_hint,
                            std::array<Eigen::Matrix3d, kDressingTaskFrames>& R,
                            std::array<Eigen::Vector3d, kDressingTaskFrames>& p) {
+  // the same steadied bend plane as the dressing coordinate, so the comparison stays fair
+  const ArmPosture posture = steadyBendPlane(in_posture, v_hint);
   const Eigen::Vector3d z = armPlaneNormal(posture, v_hint);
   const std::array<Eigen::Vector3d, kDressingTaskFrames> along = {
       posture.p_e - posture.p_s, posture.p_h - posture.p_e, posture.p_e - posture.p_h};

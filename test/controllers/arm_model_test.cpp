@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
+#include <utility>
 
 namespace armscye {
 namespace {
@@ -120,6 +121,60 @@ TEST(ArmModel, PlaneNormalFollowsHint) {
   const ArmPosture p = bentPosture(90.0);
   EXPECT_NEAR(armPlaneNormal(p, Eigen::Vector3d::UnitZ()).z(), 1.0, 1e-12);
   EXPECT_NEAR(armPlaneNormal(p, -Eigen::Vector3d::UnitZ()).z(), -1.0, 1e-12);
+}
+
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// Near a straight arm a few millimetres of elbow error (perpendicular to the arm plane) turn
+// the measured plane by tens of degrees; the steadied plane barely moves, and lengths and psi
+// are kept exactly.
+TEST(ArmModel, SteadyBendPlaneDampsThePlaneSpinNearAStraightArm) {
+  const Eigen::Vector3d hint = Eigen::Vector3d::UnitZ();
+  const ArmPosture p0 = bentPosture(178.0);
+  ArmPosture p1 = p0;
+  p1.p_e += Eigen::Vector3d(0.0, 0.0, 0.003);  // 3 mm of elbow error, out of the plane
+  const double raw = angleBetween(armPlaneNormal(p0, hint), armPlaneNormal(p1, hint));
+  const ArmPosture s0 = steadyBendPlane(p0, hint);
+  const ArmPosture s1 = steadyBendPlane(p1, hint);
+  const double steady = angleBetween(armPlaneNormal(s0, hint), armPlaneNormal(s1, hint));
+  EXPECT_GT(raw, 30.0 * kPi / 180.0);
+  EXPECT_LT(steady, 8.0 * kPi / 180.0);
+  for (const auto& [in, out] : {std::pair{p0, s0}, std::pair{p1, s1}}) {
+    EXPECT_NEAR(upperArmLength(out), upperArmLength(in), 1e-12);
+    EXPECT_NEAR(forearmLength(out), forearmLength(in), 1e-12);
+    EXPECT_NEAR(elbowAngle(out), elbowAngle(in), 1e-9);
+    EXPECT_EQ(out.p_s, in.p_s);
+    EXPECT_EQ(out.p_h, in.p_h);
+  }
+}
+
+TEST(ArmModel, SteadyBendPlaneLeavesABentArmAlone) {
+  const Eigen::Vector3d hint = Eigen::Vector3d::UnitZ();
+  for (double psi : {60.0, 100.0, 160.98, 169.0}) {
+    const ArmPosture p = bentPosture(psi);
+    const ArmPosture s = steadyBendPlane(p, hint);
+    EXPECT_EQ(s.p_e, p.p_e) << psi;
+  }
+  // blend off, and an exactly straight arm (no elbow offset to rotate)
+  EXPECT_EQ(steadyBendPlane(bentPosture(178.0), hint, 0.0).p_e, bentPosture(178.0).p_e);
+  const ArmPosture straight = bentPosture(180.0);
+  EXPECT_TRUE(steadyBendPlane(straight, hint).p_e.allFinite());
+}
+
+// Across the blend the steadied normal turns continuously from the hint's to the measured one.
+TEST(ArmModel, SteadyBendPlaneIsContinuousInTheBend) {
+  const Eigen::Vector3d hint = Eigen::Vector3d(0.0, 0.6, 0.8);  // not normal to the bend plane
+  Eigen::Vector3d last = Eigen::Vector3d::Zero();
+  for (double psi = 179.9; psi >= 165.0; psi -= 0.05) {
+    const Eigen::Vector3d n = armPlaneNormal(steadyBendPlane(bentPosture(psi), hint), hint);
+    if (last != Eigen::Vector3d::Zero()) {
+      EXPECT_LT(angleBetween(n, last), 2.0 * kPi / 180.0) << psi;
+    }
+    last = n;
+  }
+  EXPECT_LT(angleBetween(last, armPlaneNormal(bentPosture(165.0), hint)), 1e-12);
 }
 
 TEST(ArmModel, RejectsDegeneratePosture) {

@@ -210,7 +210,8 @@ void writePolicyJson(const std::string& path, const PolicyModel& model) {
                        {"v_hint", vec3(p.v_hint)},
                        {"arc_radius", p.curve.arc_radius},
                        {"max_arc_fraction", p.curve.max_arc_fraction},
-                       {"straight_min_sin", p.curve.straight_min_sin}};
+                       {"straight_min_sin", p.curve.straight_min_sin},
+                       {"plane_blend_sin", p.curve.plane_blend_sin}};
     j["gmms"]["delta_l"] = gmmObject({dressingGmmColumns("delta_l"), m->delta_l});
     j["gmms"]["delta_theta"] = gmmObject({dressingGmmColumns("delta_theta"), m->delta_theta});
     if (m->dz)
@@ -252,6 +253,10 @@ PolicyModel readPolicyJson(const std::string& path) {
     m.params.curve.arc_radius = num("arc_radius");
     m.params.curve.max_arc_fraction = num("max_arc_fraction");
     m.params.curve.straight_min_sin = num("straight_min_sin");
+    // Optional: files written before the bend-plane blend existed keep the default, which
+    // leaves every training posture (psi < 170 deg) unchanged.
+    if (p.contains("plane_blend_sin"))
+      m.params.curve.plane_blend_sin = num("plane_blend_sin");
     const json& g = require(j, "gmms", path, "");
     auto one = [&](const std::string& name) {
       const std::string key = "gmms." + name;
