@@ -616,6 +616,11 @@ void checkPlyHeader(const std::string& path) {
                 throw std::runtime_error(path + ": PLY list count '" + token.substr(0, 32) +
                                          "' is not a count the file can hold");
               }
+              if (std::stoull(token) > kMaxPlyListCount) {  // the binary body's limit
+                throw std::runtime_error(path + ": PLY element '" + e.name + "' row " +
+                                         std::to_string(r) + ": list count " + token + " exceeds " +
+                                         std::to_string(kMaxPlyListCount));
+              }
               for (std::uintmax_t i = std::stoull(token); i > 0 && in >> token; --i) {
               }
             }

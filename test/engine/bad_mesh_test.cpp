@@ -31,6 +31,13 @@ std::string tubeObj(const std::string& first_vertex = "1 0 0") {
          "o body\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
 }
 
+std::string repeat(const std::string& s, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i)
+    out += s;
+  return out;
+}
+
 TEST(BadInputs, GarmentMesh) {
   std::vector<BadInput> cases = {
       {"empty.obj", "", "{F}: assimp could not read the mesh: "},
@@ -46,6 +53,13 @@ TEST(BadInputs, GarmentMesh) {
        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
        "0 0 0\n1 0 0\n0 1 0\n5555555555555555 0 1 2\n",
        "{F}: PLY list count '5555555555555555' is not a count the file can hold"},
+      // a count the file could back, but longer than any garment polygon (the binary limit)
+      {"ply_ascii_list_65.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+       "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n65" +
+           repeat(" 0", 65) + "\n",
+       "{F}: PLY element 'face' row 1: list count 65 exceeds 64"},
       {"ply_no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\n",
        "{F}: PLY header without end_header"},
       {"points_only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n",
