@@ -31,13 +31,13 @@
 //             linearly interpolated (slerp for the rotation) to the cloth step's end time.
 //
 // Coupling error of the multi-rate scheme (scene_bench BM_CouplingError: the default scene,
-// 1564 nodes, BimanualController, D's target pulled along the forearm at 0.15 m/s; after 0.5 s,
+// 999 nodes, BimanualController, D's target pulled along the forearm at 0.15 m/s; after 0.5 s,
 // cloth at 1/400 s with the 1 kHz robots against a single-rate run with the cloth at 1 ms):
-//   armscye ring centroid 41.7 mm apart, pull on D 0.18 N apart (|pull| 0.72 N), D's TCP
-//   0.46 mm, hand 0 (the cloth-on-arm force is not applied by default).
-// Most of the ring difference is the cloth's own step dependence, not the coupling: the bare
-// cloth on the same kinematic gripper path at 1/400 s vs 1 ms differs by 27.8 mm (ring) and
-// 0.31 N (pull), because Bullet's position iterations and kDP act per step. The robots see the
+//   armscye ring centroid 17.1 mm apart, pull on D 0.15 N apart (|pull| 0.71 N), D's TCP
+//   0.59 mm, hand 0 (the cloth-on-arm force is not applied by default).
+// The ring difference is the cloth's own step dependence, not the coupling: the bare cloth on
+// the same kinematic gripper path at 1/400 s vs 1 ms differs by 16.1 mm (ring) and 0.42 N
+// (pull), because Bullet's position iterations and kDP act per step. The robots see the
 // cloth through a < 1 N zero-order-held wrench, so their motion barely depends on the scheme.
 // The test MultiRateCouplingMatchesSingleRate bounds the same numbers on a 400-node mesh.
 //
