@@ -215,7 +215,9 @@ DressingScene::DressingScene(const DressingSceneConfig& config) {
       params.target_nodes = c.target_nodes;
       mesh = makeSleeve(params, presetName(c.garment));
     } else {
-      mesh = loadGarmentMesh(c.garment_file);
+      MeshLoadOptions options;
+      options.grasp_point = c.armscye_point;  // used only when no loop is tagged
+      mesh = loadGarmentMesh(c.garment_file, options);
     }
     // Top of the armscye ring (garment +z), where D grasps
     const Eigen::Vector3d G_c = loopCentroid(mesh, mesh.armscye());

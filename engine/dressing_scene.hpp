@@ -130,9 +130,12 @@ struct DressingSceneConfig {
 
   // --- garment
   bool with_cloth = true;  ///< false: no cloth world (robot D holds nothing)
-  /// Any mesh assimp reads whose armscye is tagged (material "armscye", as the shipped files);
-  /// empty = generate `garment` with target_nodes.
+  /// Any mesh assimp reads (garment frame: tube along +x, armscye ring at x = 0); empty =
+  /// generate `garment` with target_nodes. Its armscye is the tagged loop (mesh or material
+  /// "armscye", as the shipped files), else the boundary loop nearest armscye_point.
   std::string garment_file;
+  /// Fallback armscye locator for untagged meshes (STL, plain PLY) [m], garment frame.
+  Eigen::Vector3d armscye_point{0.0, 0.0, 0.0};
   GarmentPreset garment = GarmentPreset::kLongRigidSleeve;
   int target_nodes = 1000;  ///< node count of a generated garment
   GarmentMaterial material = materialPreset(GarmentPreset::kLongRigidSleeve);

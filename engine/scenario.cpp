@@ -338,6 +338,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     c.garment_file = s.path("file", base_dir);
     c.target_nodes = s.integer("nodes", c.target_nodes, 100, 20000);
     c.ring_offset = s.number("ring_offset_m", c.ring_offset, -0.2, 0.2);
+    c.armscye_point = s.vec3("armscye_point_m", c.armscye_point);
     s.finish();
   }
   {

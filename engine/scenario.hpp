@@ -16,7 +16,8 @@
 //                 base_yaw_deg: 180}
 //   dressing: {base_m: [x, y, z], base_yaw_deg: 90, translational_stiffness: ..,
 //              rotational_stiffness: ..}
-//   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1000}
+//   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1000,
+//             armscye_point_m: [0, 0, 0]}   # untagged meshes: the loop nearest this point
 //   material: {stretch, bend, damping, friction, mass_kg, margin_m}   # over the preset's
 //   grasp: {mu: 0.4, grip_force_N: 10, radius_m: 0.09}
 //   cloth: {dt_s: 0.0025, iterations: 10, sdf_voxel_m: 0.01}

@@ -11,6 +11,8 @@
 #include <limits>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "controllers/cartesian_impedance.hpp"
@@ -72,6 +74,36 @@ TEST(DressingScene, LoadsAShippedGarmentFile) {
   ASSERT_NE(scene.cloth(), nullptr);
   EXPECT_GT(scene.cloth()->graspedNodes().size(), 0u);
   EXPECT_LT((scene.robotD().W_T_EE().translation() - scene.model().W_p_grasp0).norm(), 1e-3);
+}
+
+// STL has no materials, so nothing tags the armscye: the loop nearest armscye_point (the garment
+// origin by default) is taken; a point at the cuff picks the cuff instead.
+TEST(DressingScene, UntaggedMeshFindsTheArmscyeNearestItsPoint) {
+  SleeveParams params = sleeveParams(GarmentPreset::kShortRigidSleeve);
+  params.target_nodes = 400;
+  const GarmentMesh sleeve = makeSleeve(params, "short");
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("armscye_untagged_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string stl = (dir / "sleeve.stl").string();
+  exportGarmentMesh(sleeve, stl);
+  const Eigen::Vector3d ring_c = loopCentroid(sleeve, sleeve.armscye());
+
+  DressingSceneConfig c;
+  c.garment_file = stl;
+  c.material = materialPreset(GarmentPreset::kShortRigidSleeve);
+  const DressingScene scene(c);
+  const GarmentMesh& m = scene.model().garment;
+  EXPECT_LT((loopCentroid(m, m.armscye()) - ring_c).norm(), 1e-4);
+  EXPECT_NEAR(loopMeanRadius(m, m.armscye()), loopMeanRadius(sleeve, sleeve.armscye()), 1e-4);
+  EXPECT_GT(scene.cloth()->graspedNodes().size(), 0u);
+
+  // The point decides: at the cuff end (x = length) the cuff loop is taken instead.
+  MeshLoadOptions at_cuff;
+  at_cuff.grasp_point = Eigen::Vector3d(params.length, 0.0, 0.0);
+  const GarmentMesh mc = loadGarmentMesh(stl, at_cuff);
+  EXPECT_GT((loopCentroid(mc, mc.armscye()) - ring_c).norm(), 0.5 * params.length);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(DressingScene, UnreachablePlacementThrows) {

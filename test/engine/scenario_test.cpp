@@ -89,6 +89,10 @@ TEST(Scenario, WrongTypeAndRange) {
   EXPECT_NE(e.find("grasp.mu: expected a finite number"), std::string::npos) << e;
   e = errorOf("posture: {shoulder_m: [0, 1]}\n" + kKnots);
   EXPECT_NE(e.find("posture.shoulder_m: expected 3 numbers, got 2"), std::string::npos) << e;
+  e = errorOf("garment: {armscye_point_m: [0, 0, .inf]}\n" + kKnots);
+  EXPECT_NE(e.find("garment.armscye_point_m[2]: expected a finite number"), std::string::npos) << e;
+  e = errorOf("cloth: {sdf_voxel_m: 0.5}\n" + kKnots);
+  EXPECT_NE(e.find("cloth.sdf_voxel_m: expected a number in"), std::string::npos) << e;
   e = errorOf("posture: 3\n" + kKnots);
   EXPECT_NE(e.find("posture: expected a map"), std::string::npos) << e;
 }
