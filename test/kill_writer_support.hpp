@@ -28,11 +28,16 @@ struct KillStats {
 };
 
 struct KillTest {
-  std::filesystem::path dir;       ///< emptied first; the child writes only `dir / target`
-  std::string target;              ///< file name of the result
-  std::string temp;                ///< file name of the writer's temporary file
-  std::uintmax_t min_size = 0;     ///< size of the shortest complete content
-  int kills = 30;                  ///< children forked and killed
+  std::filesystem::path dir;    ///< emptied first; the child writes only `dir / target`
+  std::string target;           ///< file name of the result
+  std::string temp;             ///< file name of the writer's temporary file
+  std::uintmax_t min_size = 0;  ///< size of the shortest complete content
+  int kills = 30;               ///< children forked and killed (at least)
+  /// Kills go on past `kills`, up to `max_kills`, until this holds (e.g. "a kill landed
+  /// mid-write"): where a kill lands depends on the machine's speed and load, so a fixed count
+  /// can miss the window the test is about.
+  std::function<bool(const KillStats&)> enough;
+  int max_kills = 400;
   int max_delay_us = 20000;        ///< kill delay drawn from [0, max_delay_us]
   unsigned seed = 1;               ///< delays are reproducible
   std::function<void(int)> write;  ///< in the child: writes complete content `i % 2`
@@ -49,7 +54,7 @@ inline KillStats killWriterRepeatedly(const KillTest& t) {
   std::uniform_int_distribution<int> delay_us(0, t.max_delay_us);
   KillStats s;
   bool had_target = false;
-  for (int k = 0; k < t.kills; ++k) {
+  for (int k = 0; k < t.kills || (t.enough && !t.enough(s) && k < t.max_kills); ++k) {
     const int delay = delay_us(rng);
     const pid_t pid = ::fork();
     if (pid < 0) {

@@ -45,7 +45,7 @@ bool decodesToACompleteImage(const fs::path& p) {
   return false;
 }
 
-KillStats killImageWriter(const std::string& ext) {
+KillStats killImageWriter(const std::string& ext, bool until_partial) {
   const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "atomic_image_write" / ext;
   const std::string name = "start." + ext;
   const fs::path target = dir / name;
@@ -56,6 +56,8 @@ KillStats killImageWriter(const std::string& ext) {
   t.write = [target](int i) { writeImageAtomic(target.string(), image(i)); };
   t.complete = decodesToACompleteImage;
   t.seed = 11;
+  if (until_partial)
+    t.enough = [](const KillStats& k) { return k.temp_partial > 0; };
   // Kill across about three rewrites: time one (encode and write) here first.
   fs::create_directories(dir);
   const auto t0 = std::chrono::steady_clock::now();
@@ -80,13 +82,13 @@ KillStats killImageWriter(const std::string& ext) {
 
 TEST(AtomicImageWrite, KilledPngWriterLeavesAbsentOrCompleteImage) {
   // PNG, what the episodes write; most kills land in the encoder, before any file is touched.
-  killImageWriter("png");
+  killImageWriter("png", false);
 }
 
 TEST(AtomicImageWrite, KilledBmpWriterLeavesAbsentOrCompleteImage) {
   // BMP encodes in no time, so the kills land in the file write: the case that could tear. The
   // leftover hidden ".NAME.tmp" is replaced by the next write and matches no image glob.
-  const KillStats s = killImageWriter("bmp");
+  const KillStats s = killImageWriter("bmp", true);
   EXPECT_GT(s.temp_partial, 0);
 }
 

@@ -45,8 +45,9 @@ KillTest killTest(const std::string& name, std::function<void(int)> write) {
 TEST(AtomicWrite, KilledWriterLeavesTargetAbsentOrComplete) {
   const fs::path target =
       fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "atomic_write" / "atomic" / "results.json";
-  const KillStats s = killWriterRepeatedly(
-      killTest("atomic", [&](int i) { writeFileAtomic(target.string(), content(i)); }));
+  KillTest t = killTest("atomic", [&](int i) { writeFileAtomic(target.string(), content(i)); });
+  t.enough = [](const KillStats& k) { return k.temp_partial > 0 && k.target_complete > 0; };
+  const KillStats s = killWriterRepeatedly(t);
   EXPECT_EQ(s.target_torn, 0);
   EXPECT_EQ(s.target_absent + s.target_complete, s.kills);
   // Not vacuous: some kills landed mid-write (a partial temporary, which the target never
@@ -62,10 +63,12 @@ TEST(AtomicWrite, HarnessCatchesANonAtomicWriter) {
   // The same kills on a plain overwrite in place tear the target: the harness can fail.
   const fs::path target =
       fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "atomic_write" / "in_place" / "results.json";
-  const KillStats s = killWriterRepeatedly(killTest("in_place", [&](int i) {
+  KillTest t = killTest("in_place", [&](int i) {
     std::ofstream out(target, std::ios::binary | std::ios::trunc);
     out << content(i);
-  }));
+  });
+  t.enough = [](const KillStats& k) { return k.target_torn > 0; };
+  const KillStats s = killWriterRepeatedly(t);
   EXPECT_GT(s.target_torn, 0);
 }
 
