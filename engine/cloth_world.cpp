@@ -81,25 +81,25 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
                        const ArmProxyRadii& radii, const GraspConfig& grasp)
     : cfg_(config), radii_(radii), grasp_cfg_(grasp), bt_(std::make_unique<Bullet>()) {
   // Validate everything before touching Bullet.
-  const auto finitePos = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!finitePos(cfg_.dt) || cfg_.dt > 0.02) {
+  const auto finite_pos = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!finite_pos(cfg_.dt) || cfg_.dt > 0.02) {
     throw std::invalid_argument("ClothWorldConfig: dt must be in (0, 0.02] s");
   }
-  if (cfg_.piterations < 1 || cfg_.sdf_gc_interval < 1 || !finitePos(cfg_.sdf_voxel) ||
+  if (cfg_.piterations < 1 || cfg_.sdf_gc_interval < 1 || !finite_pos(cfg_.sdf_voxel) ||
       !cfg_.gravity.allFinite() ||
       !(cfg_.contact_hardness >= 0.0 && cfg_.contact_hardness <= 1.0) ||
-      !finitePos(cfg_.max_node_speed) || !finitePos(cfg_.max_node_distance)) {
+      !finite_pos(cfg_.max_node_speed) || !finite_pos(cfg_.max_node_distance)) {
     throw std::invalid_argument(
         "ClothWorldConfig: piterations >= 1, sdf_gc_interval >= 1, sdf_voxel > 0, finite gravity, "
         "contact_hardness "
         "in [0, 1], max_node_speed and max_node_distance > 0 expected");
   }
-  if (!finitePos(radii_.upper_arm) || !finitePos(radii_.elbow) || !finitePos(radii_.forearm) ||
-      !finitePos(radii_.hand) || !(radii_.shoulder >= 0.0) || !(radii_.hand_offset >= 0.0)) {
+  if (!finite_pos(radii_.upper_arm) || !finite_pos(radii_.elbow) || !finite_pos(radii_.forearm) ||
+      !finite_pos(radii_.hand) || !(radii_.shoulder >= 0.0) || !(radii_.hand_offset >= 0.0)) {
     throw std::invalid_argument("ArmProxyRadii: radii must be > 0 (shoulder, offset >= 0)");
   }
   if (!(grasp_cfg_.grip_force >= 0.0) || !(grasp_cfg_.mu >= 0.0) ||
-      !finitePos(grasp_cfg_.grasp_stiffness) || !(grasp_cfg_.grasp_damping >= 0.0) ||
+      !finite_pos(grasp_cfg_.grasp_stiffness) || !(grasp_cfg_.grasp_damping >= 0.0) ||
       !(grasp_cfg_.slip_filter_tau >= 0.0)) {
     throw std::invalid_argument(
         "GraspConfig: grip_force, mu, damping, filter >= 0 and stiffness > 0 expected");

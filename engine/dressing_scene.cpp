@@ -273,7 +273,7 @@ DressingScene::DressingScene(const DressingSceneConfig& config) {
     cloth_ = std::make_unique<ClothWorld>(mesh, c.material, model_.W_T_garment, c.cloth,
                                           c.proxy_radii, c.grasp);
     cloth_->setArmPosture(human_.posture);
-    cloth_->setGripperPose(robot_D_->W_T_EE());
+    cloth_->setGripperPose(robot_D_->tcpPoseW());
     if (cloth_->grasp(c.grasp_radius) == 0) {
       throw std::runtime_error("DressingScene: no armscye node within grasp_radius of D's TCP");
     }
@@ -333,9 +333,9 @@ SceneTickReport DressingScene::step(const SceneCommand& command) {
   rep.cloth_steps = 0;
 
   // Interaction forces from the sensed state (soft hand now, cloth pull held)
-  const Eigen::Isometry3d W_T_EE_D_prev = robot_D_->W_T_EE();
+  const Eigen::Isometry3d W_T_EE_D_prev = robot_D_->tcpPoseW();
   const ArmPosture posture_prev = human_.posture;
-  rep.soft_hand = softHandForce(c.soft_hand, robot_I_->W_T_EE(), robot_I_->tcpTwistW(),
+  rep.soft_hand = softHandForce(c.soft_hand, robot_I_->tcpPoseW(), robot_I_->tcpTwistW(),
                                 human_.posture.p_h, human_.v_h_W);
   if (!rep.soft_hand.finite) {
     fail("soft_hand", "non-finite force");
@@ -371,7 +371,7 @@ SceneTickReport DressingScene::step(const SceneCommand& command) {
     const double t_prev = static_cast<double>(ticks_ - 1) * c.dt;
     const double t_now = static_cast<double>(ticks_) * c.dt;
     const double dt_c = cloth_->config().dt;
-    const Eigen::Isometry3d W_T_EE_D = robot_D_->W_T_EE();
+    const Eigen::Isometry3d W_T_EE_D = robot_D_->tcpPoseW();
     while (static_cast<double>(cloth_steps_ + 1) * dt_c <= t_now + 1e-9 * c.dt) {
       const double t_c = static_cast<double>(cloth_steps_ + 1) * dt_c;
       const double s = std::clamp((t_c - t_prev) / c.dt, 0.0, 1.0);

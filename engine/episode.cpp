@@ -134,7 +134,7 @@ Episode::Episode(const Scenario& scenario, std::unique_ptr<DressingPolicy> polic
   const DressingFrame f0 = makeDressingFrame(scene_->model().W_posture0, kUpW);
   s_he_ = f0.d1 / f0.length;
   s_es_ = (f0.d1 + f0.r * f0.arc_angle) / f0.length;
-  W_p_gripper_prev_ = scene_->robotD().W_T_EE().translation();
+  W_p_gripper_prev_ = scene_->robotD().tcpPoseW().translation();
   last_cmd_.estimate = scene_->initialPostureD();
   last_cmd_.psi_estimate = elbowAngle(last_cmd_.estimate);
   last_out_.x_target = toCartesianTarget(scene_->stateD()).position;
@@ -158,8 +158,8 @@ PolicyInput Episode::policyInput(const BimanualCommand& cmd) const {
                             : scene_->groundTruthIn(scenario_.scene.W_T_B_D);
   in.t = scene_->time();
   in.dt = scenario_.scene.dt;
-  const RobotState& sD = scene_->stateD();
-  const Eigen::Map<const Eigen::Matrix4d> T(sD.O_T_EE.data());
+  const RobotState& state_D = scene_->stateD();
+  const Eigen::Map<const Eigen::Matrix4d> T(state_D.O_T_EE.data());
   in.x_gripper = T.block<3, 1>(0, 3);
   in.q_gripper = Eigen::Quaterniond(T.block<3, 3>(0, 0)).normalized();
   return in;
@@ -174,7 +174,7 @@ bool Episode::vetLookahead(const PolicyInput& in) {
       std::max(1, static_cast<int>(std::lround(scenario_.outcome.lookahead_s / kRolloutDt)));
   std::vector<Eigen::Isometry3d> poses;
   poses.reserve(static_cast<std::size_t>(n) + 1);
-  poses.push_back(scene_->robotD().W_T_EE());
+  poses.push_back(scene_->robotD().tcpPoseW());
   lookahead_W_.clear();
   for (int i = 0; i < n; ++i) {
     x.t += kRolloutDt;
@@ -213,13 +213,13 @@ bool Episode::step() {
   const double dt = scenario_.scene.dt;
 
   // sense (with measurement noise on the hand, if configured) -> control
-  RobotState sI = scene_->stateI();
+  RobotState state_I = scene_->stateI();
   if (scenario_.hand_position_noise > 0.0) {
     std::normal_distribution<double> n(0.0, scenario_.hand_position_noise);
     for (int i = 12; i < 15; ++i)
-      sI.O_T_EE[static_cast<std::size_t>(i)] += n(rng_);
+      state_I.O_T_EE[static_cast<std::size_t>(i)] += n(rng_);
   }
-  last_cmd_ = controller_->update(sI, scene_->stateD(), dt);
+  last_cmd_ = controller_->update(state_I, scene_->stateD(), dt);
 
   // the dressing policy, from start_delay_s on
   if (!dressing_ && scene_->time() + 1e-12 >= scenario_.limits.start_delay_s) {
@@ -388,7 +388,7 @@ void Episode::sample() {
   s.pull = sc.lastReport().cloth.pull_filtered;
   s.contact_nodes = sc.lastReport().cloth.contact_nodes;
   s.force_on_arm = f_arm_lp_.norm();
-  const Eigen::Isometry3d W_T_EE = sc.robotD().W_T_EE();
+  const Eigen::Isometry3d W_T_EE = sc.robotD().tcpPoseW();
   s.clearance = clearance(P, scenario_.scene.arm_body.radii, gripper_, W_T_EE).distance;
   s.W_p_gripper = W_T_EE.translation();
   s.W_p_target = scenario_.scene.W_T_B_D * last_out_.x_target;

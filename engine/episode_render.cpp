@@ -45,8 +45,8 @@ RenderScene episodeRenderScene(const Episode& episode) {
   PandaData data(*m.panda);
   addPanda(scene, *m.panda, data, sc.robotI().q(), m.config.W_T_B_I);
   addPanda(scene, *m.panda, data, sc.robotD().q(), m.config.W_T_B_D);
-  addGripper(scene, sc.robotD().W_T_EE());
-  addSoftHand(scene, sc.robotI().W_T_EE());
+  addGripper(scene, sc.robotD().tcpPoseW());
+  addSoftHand(scene, sc.robotI().tcpPoseW());
 
   const EpisodeResult& r = episode.result();
   if (!r.W_planned.empty())

@@ -69,7 +69,7 @@ cv::Size textSize(const std::string& s, double scale) {
 // Text anchored by `align`: x: -1 left, 0 centre, 1 right; y: the baseline at org.y for -1,
 // vertically centred on org.y for 0.
 void text(cv::Mat& img, const std::string& s, cv::Point org, double scale, int align_x,
-          int align_y = -1, cv::Scalar ink = kInk) {
+          int align_y = -1, const cv::Scalar& ink = kInk) {
   const cv::Size ts = textSize(s, scale);
   int x = org.x;
   if (align_x == 0)
@@ -198,7 +198,7 @@ Axes layoutAxes(const PlotConfig& c, int right_extra, std::pair<double, double> 
   return ax;
 }
 
-void drawMarker(cv::Mat& img, cv::Point p, Marker m, int size, cv::Scalar ink) {
+void drawMarker(cv::Mat& img, cv::Point p, Marker m, int size, const cv::Scalar& ink) {
   switch (m) {
     case Marker::kNone:
       break;
@@ -223,7 +223,8 @@ void drawMarker(cv::Mat& img, cv::Point p, Marker m, int size, cv::Scalar ink) {
 }
 
 // Dashes of `on` px separated by `off` px along a pixel polyline, phase carried across vertices.
-void dashedPolyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, cv::Scalar ink, int thick) {
+void dashedPolyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, const cv::Scalar& ink,
+                    int thick) {
   const double on = 12.0, off = 7.0;
   double phase = 0.0;
   for (std::size_t i = 1; i < pts.size(); ++i) {
@@ -442,16 +443,16 @@ std::pair<double, double> cellExtent(const std::vector<double>& axis) {
 }  // namespace
 
 Colour paletteColour(std::size_t i) {
-  static const std::array<Colour, 10> kPalette = {{{31, 119, 180},
-                                                   {255, 127, 14},
-                                                   {44, 160, 44},
-                                                   {214, 39, 40},
-                                                   {148, 103, 189},
-                                                   {140, 86, 75},
-                                                   {227, 119, 194},
-                                                   {127, 127, 127},
-                                                   {188, 189, 34},
-                                                   {23, 190, 207}}};
+  static constexpr std::array<Colour, 10> kPalette = {{{31, 119, 180},
+                                                       {255, 127, 14},
+                                                       {44, 160, 44},
+                                                       {214, 39, 40},
+                                                       {148, 103, 189},
+                                                       {140, 86, 75},
+                                                       {227, 119, 194},
+                                                       {127, 127, 127},
+                                                       {188, 189, 34},
+                                                       {23, 190, 207}}};
   return kPalette[i % kPalette.size()];
 }
 

@@ -173,7 +173,7 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
 
   // Tube rings j = 0 (seam) .. n_along (cuff), then flange rings m = 1 .. n_flange at x = 0.
   std::vector<Eigen::Vector3d> verts;
-  const auto ringPoint = [&](double x, double r, int k) {
+  const auto ring_point = [&](double x, double r, int k) {
     const double th = 2.0 * pi * k / n_around;
     return Eigen::Vector3d(x, r * std::cos(th), r * std::sin(th));
   };
@@ -181,24 +181,24 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
     const double t = static_cast<double>(j) / n_along;
     const double r = params.r_armscye + (params.r_cuff - params.r_armscye) * t;
     for (int k = 0; k < n_around; ++k) {
-      verts.push_back(ringPoint(params.length * t, r, k));
+      verts.push_back(ring_point(params.length * t, r, k));
     }
   }
   for (int m = 1; m <= n_flange; ++m) {
     const double r = params.r_armscye + params.flange_width * m / n_flange;
     for (int k = 0; k < n_around; ++k) {
-      verts.push_back(ringPoint(0.0, r, k));
+      verts.push_back(ring_point(0.0, r, k));
     }
   }
-  const auto tubeIdx = [&](int j, int k) { return j * n_around + (k % n_around); };
-  const auto flangeIdx = [&](int m, int k) {
-    return m == 0 ? tubeIdx(0, k) : (n_along + m) * n_around + (k % n_around);
+  const auto tube_idx = [&](int j, int k) { return j * n_around + (k % n_around); };
+  const auto flange_idx = [&](int m, int k) {
+    return m == 0 ? tube_idx(0, k) : (n_along + m) * n_around + (k % n_around);
   };
 
   // Quads split along alternating diagonals (keeps the mesh free of a helical bias).
   std::vector<std::array<int, 3>> tris;
   std::vector<std::uint8_t> tags;
-  const auto addQuad = [&](int a, int b, int c, int d, bool alt, bool flip, std::uint8_t tag) {
+  const auto add_quad = [&](int a, int b, int c, int d, bool alt, bool flip, std::uint8_t tag) {
     std::array<int, 3> t1 = alt ? std::array<int, 3>{a, b, c} : std::array<int, 3>{a, b, d};
     std::array<int, 3> t2 = alt ? std::array<int, 3>{a, c, d} : std::array<int, 3>{b, c, d};
     if (flip) {
@@ -212,15 +212,15 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
   };
   for (int j = 0; j < n_along; ++j) {
     for (int k = 0; k < n_around; ++k) {
-      addQuad(tubeIdx(j, k), tubeIdx(j, k + 1), tubeIdx(j + 1, k + 1), tubeIdx(j + 1, k),
-              (j + k) % 2 == 0, false, 0);
+      add_quad(tube_idx(j, k), tube_idx(j, k + 1), tube_idx(j + 1, k + 1), tube_idx(j + 1, k),
+               (j + k) % 2 == 0, false, 0);
     }
   }
   for (int m = 0; m < n_flange; ++m) {
     for (int k = 0; k < n_around; ++k) {
       // Flipped so the shared seam edges are traversed in opposite directions.
-      addQuad(flangeIdx(m, k), flangeIdx(m, k + 1), flangeIdx(m + 1, k + 1), flangeIdx(m + 1, k),
-              (m + k) % 2 == 0, true, 1);
+      add_quad(flange_idx(m, k), flange_idx(m, k + 1), flange_idx(m + 1, k + 1),
+               flange_idx(m + 1, k), (m + k) % 2 == 0, true, 1);
     }
   }
   GarmentMesh mesh = buildGarmentMesh(verts, tris, tags, MeshLoadOptions{}, name);
@@ -544,7 +544,7 @@ void checkPlyBinaryBody(const std::string& path, std::istream& in,
 // assimp 5.2's PLY importer loops forever on some malformed headers (a property without a name,
 // test/fuzz/regressions/garment_mesh/assimp-ply-hang-*): check the header's grammar first.
 void checkPlyHeader(const std::string& path) {
-  static const std::set<std::string> kTypes = {
+  static const std::set<std::string> ply_types = {
       "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
       "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
   std::error_code ec;
@@ -591,8 +591,9 @@ void checkPlyHeader(const std::string& path) {
         elements.push_back({w[1], std::stoull(w[2]), {}});
       }
     } else if (w[0] == "property") {
-      ok = (w.size() == 3 && kTypes.count(w[1]) != 0) ||
-           (w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) != 0 && kTypes.count(w[3]) != 0);
+      ok = (w.size() == 3 && ply_types.count(w[1]) != 0) ||
+           (w.size() == 5 && w[1] == "list" && ply_types.count(w[2]) != 0 &&
+            ply_types.count(w[3]) != 0);
       ok = ok && !elements.empty();
       if (ok) {
         elements.back().properties.push_back(w.size() == 5 ? PlyProperty{true, w[2], w[3]}
@@ -664,7 +665,7 @@ GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& opti
     throw std::runtime_error(path + ": assimp found no complete mesh in the file");
   }
   const std::string tag = lower(options.armscye_tag);
-  const auto isTagged = [&](const aiMesh* m) {
+  const auto is_tagged = [&](const aiMesh* m) {
     if (tag.empty()) {
       return false;
     }
@@ -685,13 +686,13 @@ GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& opti
   std::vector<Eigen::Vector3d> verts;
   std::vector<std::array<int, 3>> tris;
   std::vector<std::uint8_t> tags;
-  const auto addMesh = [&](const aiMesh* m, const aiMatrix4x4& T) {
+  const auto add_mesh = [&](const aiMesh* m, const aiMatrix4x4& T) {
     const int base = static_cast<int>(verts.size());
     for (unsigned i = 0; i < m->mNumVertices; ++i) {
       const aiVector3D p = T * m->mVertices[i];
       verts.emplace_back(p.x, p.y, p.z);
     }
-    const std::uint8_t t = isTagged(m) ? 1 : 0;
+    const std::uint8_t t = is_tagged(m) ? 1 : 0;
     for (unsigned f = 0; f < m->mNumFaces; ++f) {
       const aiFace& face = m->mFaces[f];
       // Points and lines carry no cloth; a polygon is fanned from its first corner.
@@ -707,7 +708,7 @@ GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& opti
     const aiMatrix4x4 T = parent * node->mTransformation;
     for (unsigned i = 0; i < node->mNumMeshes; ++i) {
       if (node->mMeshes[i] < scene->mNumMeshes) {
-        addMesh(scene->mMeshes[node->mMeshes[i]], T);
+        add_mesh(scene->mMeshes[node->mMeshes[i]], T);
       }
     }
     for (unsigned c = 0; c < node->mNumChildren; ++c) {
@@ -718,7 +719,7 @@ GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& opti
     walk(walk, scene->mRootNode, aiMatrix4x4());
   } else {
     for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
-      addMesh(scene->mMeshes[i], aiMatrix4x4());
+      add_mesh(scene->mMeshes[i], aiMatrix4x4());
     }
   }
   if (tris.empty()) {

@@ -253,8 +253,8 @@ void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmIn
   // external torques: the hand force, then point forces on each body
   ws.jac_solver.JntToJac(ws.q, ws.J);
   const Eigen::Matrix<double, 6, 4> J_h = toEigen(ws.J);
-  const Eigen::Matrix<double, 3, 4> Jv_h = J_h.topRows<3>();
-  Eigen::Vector4d tau_ext = Jv_h.transpose() * in.f_hand_W;
+  const Eigen::Matrix<double, 3, 4> J_v_h = J_h.topRows<3>();
+  Eigen::Vector4d tau_ext = J_v_h.transpose() * in.f_hand_W;
   for (const PointForce& pf : in.segment_forces) {
     tau_ext +=
         pf.segment == ArmSegment::upper_arm
@@ -290,7 +290,7 @@ void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmIn
                                    b.target_damping * s.v_h_W)
                  : b.push_force_W;
     f_push = clampNorm(f_push, b.max_push_force);
-    tau_h += Jv_h.transpose() * f_push;
+    tau_h += J_v_h.transpose() * f_push;
   }
 
   // (M + dt D) dq' = M dq + dt (tau_h + tau_ext - c - g)

@@ -211,13 +211,13 @@ PandaModel::PandaModel(const std::string& urdf_path, const std::string& base_lin
   chain_ = std::move(chain);
 }
 
-PandaData::PandaData(const PandaModel& model, const Eigen::Vector3d& g_B_)
+PandaData::PandaData(const PandaModel& model, const Eigen::Vector3d& gravity_B)
     : chain(model.sharedChain()),
-      g_B(g_B_),
+      g_B(gravity_B),
       fk(std::make_unique<KDL::ChainFkSolverPos_recursive>(*chain)),
       jacobian(std::make_unique<KDL::ChainJntToJacSolver>(*chain)),
-      dynamics(
-          std::make_unique<KDL::ChainDynParam>(*chain, KDL::Vector(g_B_.x(), g_B_.y(), g_B_.z()))),
+      dynamics(std::make_unique<KDL::ChainDynParam>(
+          *chain, KDL::Vector(gravity_B.x(), gravity_B.y(), gravity_B.z()))),
       q(chain->getNrOfJoints()),
       dq(chain->getNrOfJoints()),
       tau(chain->getNrOfJoints()),

@@ -16,8 +16,7 @@ void require(bool ok, const std::string& what) {
   }
 }
 
-const std::shared_ptr<const PandaModel>& requireModel(
-    const std::shared_ptr<const PandaModel>& model) {
+std::shared_ptr<const PandaModel> requireModel(std::shared_ptr<const PandaModel> model) {
   if (!model) {
     throw std::invalid_argument("PandaSim: model must not be null");
   }
@@ -66,7 +65,7 @@ const char* toString(PandaSimFailure failure) {
 }
 
 PandaSim::PandaSim(std::shared_ptr<const PandaModel> model, const PandaSimConfig& config)
-    : model_(requireModel(model)),
+    : model_(requireModel(std::move(model))),
       config_(config),
       data_(*model_, gravityInBase(config)),
       R_BW_(config.W_T_B.linear().transpose()) {
@@ -102,7 +101,7 @@ void PandaSim::refreshState() {
   Eigen::Map<Vector7d>(state_.tau_J_d.data()) = tau_cmd_;
 }
 
-Eigen::Isometry3d PandaSim::W_T_EE() const {
+Eigen::Isometry3d PandaSim::tcpPoseW() const {
   return config_.W_T_B * isometryFromColumnMajor(state_.O_T_EE);
 }
 

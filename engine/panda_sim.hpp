@@ -83,7 +83,7 @@ class PandaSim {
   /// command without gravity.
   const RobotState& readState() const { return state_; }
   /// TCP pose in the world frame, W_T_B * O_T_EE.
-  Eigen::Isometry3d W_T_EE() const;
+  Eigen::Isometry3d tcpPoseW() const;
   /// TCP twist [v; w] in the world frame (R_WB J dq) [m/s, rad/s].
   Vector6d tcpTwistW() const;
   /// World pose of model().linkNames()[frame] at the current q (for collision shapes).

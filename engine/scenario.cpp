@@ -105,7 +105,7 @@ class Section {
   }
   std::string choice(const std::string& name, std::string value,
                      std::initializer_list<const char*> options) {
-    const std::string v = string(name, value);
+    std::string v = string(name, std::move(value));
     for (const char* o : options)
       if (v == o)
         return v;
@@ -140,7 +140,7 @@ class Section {
     return {v[0], v[1], v[2]};
   }
   std::string path(const std::string& name, const std::string& base_dir) {
-    const std::string p = string(name, "");
+    std::string p = string(name, "");
     if (p.empty())
       return p;
     std::filesystem::path fp(p);

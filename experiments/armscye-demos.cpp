@@ -114,7 +114,9 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Training demonstrations found by a path search in the twin", "armscye-demos");
   std::string scenario_path;
   std::string out = "assets/demos";

@@ -21,7 +21,9 @@
 #include "engine/scenario.hpp"
 #include "tools/io/cli_support.hpp"
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace armscye;
   CLI::App app("One closed-loop dressing episode", "armscye-dress");
   std::string scenario_path;

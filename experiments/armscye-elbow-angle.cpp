@@ -135,7 +135,9 @@ ForcedPath forcedPath(const Scenario& scenario, int side, double turn_rad) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Table I / Fig. 10: elbow angle vs inner and outer strategy", "armscye-elbow-angle");
   ExperimentOptions o;
   o.out = "out/elbow-angle";
@@ -183,6 +185,7 @@ int main(int argc, char** argv) {
     Scenario base = loadScenarioWith(scenario_path, {"knot-path", std::nullopt});
     const DressingCurveConfig curve = base.policy.knot_params.curve;
     std::vector<TransitionPoint> tps;
+    tps.reserve(demos.size());
     for (const Demonstration& d : demos)
       tps.push_back(transitionPoint(d, curve));
     std::sort(tps.begin(), tps.end(), [](const TransitionPoint& a, const TransitionPoint& b) {
@@ -279,7 +282,7 @@ int main(int argc, char** argv) {
         cells.push_back(c);
       }
     }
-    const auto cellOf = [&](double psi, const std::string& s) -> const Cell& {
+    const auto cell_of = [&](double psi, const std::string& s) -> const Cell& {
       for (const Cell& c : cells)
         if (c.psi == psi && c.strategy == s)
           return c;
@@ -288,14 +291,14 @@ int main(int argc, char** argv) {
     // crossover: smallest psi from which inner succeeds at every larger tested psi
     std::optional<double> crossover, first_inner;
     for (auto it = psis.rbegin(); it != psis.rend(); ++it) {
-      const Cell& c = cellOf(*it, "inner");
+      const Cell& c = cell_of(*it, "inner");
       if (c.tally.successes == c.tally.n && c.tally.n > 0)
         crossover = *it;
       else
         break;
     }
     for (double psi : psis) {
-      if (cellOf(psi, "inner").tally.successes > 0) {
+      if (cell_of(psi, "inner").tally.successes > 0) {
         first_inner = psi;
         break;
       }
@@ -303,6 +306,7 @@ int main(int argc, char** argv) {
 
     // --- CSVs
     std::vector<std::vector<double>> t1rows;
+    t1rows.reserve(tps.size());
     for (const TransitionPoint& tp : tps)
       t1rows.push_back({tp.psi_deg, tp.found ? tp.distance_m : std::nan(""), tp.found ? 1.0 : 0.0});
     // writeCsvAtomic wants finite cells: write -999 for "no elbow segment" (flagged by found=0)
@@ -311,6 +315,7 @@ int main(int argc, char** argv) {
         r[1] = -999.0;
     writeCsvAtomic((out / "table_I.csv").string(), {"psi_deg", "distance_m", "found"}, t1rows);
     std::vector<std::vector<double>> srows;
+    srows.reserve(cells.size());
     for (const Cell& c : cells)
       srows.push_back({c.psi,
                        c.strategy == "inner"   ? 1.0
@@ -367,11 +372,11 @@ int main(int argc, char** argv) {
       s[3].label = "outer: success (x0.5 m)";
       for (double psi : psis) {
         for (int k = 0; k < 2; ++k) {
-          const Cell& c = cellOf(psi, k == 0 ? "inner" : "outer");
+          const Cell& c = cell_of(psi, k == 0 ? "inner" : "outer");
           s[static_cast<std::size_t>(k)].x.push_back(psi);
           s[static_cast<std::size_t>(k)].y.push_back(c.path_len);
-          s[static_cast<std::size_t>(k + 2)].x.push_back(psi);
-          s[static_cast<std::size_t>(k + 2)].y.push_back(0.5 * c.tally.rate());
+          s[static_cast<std::size_t>(k) + 2].x.push_back(psi);
+          s[static_cast<std::size_t>(k) + 2].y.push_back(0.5 * c.tally.rate());
         }
       }
       s[2].line = s[3].line = LineStyle::kNone;
@@ -433,6 +438,7 @@ int main(int argc, char** argv) {
     md += "\n## Table I, ours (demonstrations in " + demos_dir + ")\n\n";
     {
       std::vector<std::vector<std::string>> rows;
+      rows.reserve(tps.size());
       for (const TransitionPoint& tp : tps)
         rows.push_back({tp.demo, fixed(tp.psi_deg, 2),
                         tp.found ? fixed(tp.distance_m, 3) : "no elbow segment",
@@ -455,9 +461,9 @@ int main(int argc, char** argv) {
     {
       std::vector<std::vector<std::string>> rows;
       for (double psi : psis) {
-        const Cell& in = cellOf(psi, "inner");
-        const Cell& ou = cellOf(psi, "outer");
-        const Cell& ov = cellOf(psi, "over");
+        const Cell& in = cell_of(psi, "inner");
+        const Cell& ou = cell_of(psi, "outer");
+        const Cell& ov = cell_of(psi, "over");
         const auto labels = [](const Cell& c) {
           std::string s;
           for (const auto& [k, v] : c.tally.labels)

@@ -55,7 +55,9 @@ std::string shortName(const std::string& name) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Fig. 15: interactive dressing over humans, garments and arms",
                "armscye-interactive");
   ExperimentOptions o;

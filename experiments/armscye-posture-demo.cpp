@@ -29,7 +29,9 @@ armscye::ArmPosture startPosture(double psi_deg, double elevation_deg) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace armscye;
   CLI::App app("Posture estimation on synthetic stretches", "armscye-posture-demo");
   std::string out = "out/posture-demo";
@@ -62,11 +64,11 @@ int main(int argc, char** argv) {
       const SyntheticStretch s = synthesizeStretch(startPosture(psi0, elev), c);
       const ArmModel model = makeArmModel(s.postures.front());
       double err[2][2] = {{0, 0}, {0, 0}};
-      const Eigen::Vector4d Qs[2] = {est_cfg.Q_diag, EstimatorConfig{}.Q_diag};
+      const Eigen::Vector4d Q_diags[2] = {est_cfg.Q_diag, EstimatorConfig{}.Q_diag};
       std::vector<std::vector<double>> rows;
       for (int v = 0; v < 2; ++v) {
         EstimatorConfig ec = est_cfg;
-        ec.Q_diag = Qs[v];
+        ec.Q_diag = Q_diags[v];
         EstimatorState est = initEstimator(model, s.postures.front());
         for (std::size_t i = 0; i < s.postures.size(); ++i) {
           if (i > 0) {

@@ -74,8 +74,8 @@ std::string stretchJob(const Scenario& base, const Pose& pose, double duration_s
       rec.push_back({scene.time(), hand.x(), hand.y(), hand.z(), truth.p_s.x(), truth.p_s.y(),
                      truth.p_s.z(), truth.p_e.x(), truth.p_e.y(), truth.p_e.z(), truth.p_h.x(),
                      truth.p_h.y(), truth.p_h.z(), est.x(), est.y(), est.z()});
-      scene.tick([&](const RobotState& sI, const RobotState& sD, double h) {
-        const BimanualCommand cmd = ctrl.update(sI, sD, h);
+      scene.tick([&](const RobotState& state_I, const RobotState& state_D, double h) {
+        const BimanualCommand cmd = ctrl.update(state_I, state_D, h);
         return SceneCommand{cmd.tau_I, cmd.tau_D};
       });
     }
@@ -118,7 +118,9 @@ Replay replay(const ArmModel& model, const ArmPosture& initial, const Record& re
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Table II / Fig. 11: posture estimation on the twin's stretches", "armscye-posture");
   ExperimentOptions o;
   o.out = "out/posture";

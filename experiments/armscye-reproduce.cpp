@@ -33,6 +33,7 @@ int runProgram(const std::vector<std::string>& args) {
     throw std::runtime_error("fork failed");
   if (pid == 0) {
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (const std::string& a : args)
       argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -77,7 +78,9 @@ std::string embed(const std::string& md, const std::string& folder) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("All four experiments and one report", "armscye-reproduce");
   ExperimentOptions o;
   o.out = "out/reproduce";

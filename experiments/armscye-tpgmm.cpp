@@ -31,7 +31,9 @@ const PaperRow kPaper[2] = {{"dressing coordinate", 12, 9, "75%", "90%"},
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
+// every failure of a run to an exit status.
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Table IV: dressing coordinate vs TP-GMM", "armscye-tpgmm");
   ExperimentOptions o;
   o.out = "out/tpgmm";
@@ -103,9 +105,9 @@ int main(int argc, char** argv) {
     std::vector<Bar> bars;
     std::vector<std::string> labels = {"success"};
     for (const nlohmann::json& l : lines) {
-      const std::string o_ = l["outcome"];
-      if (std::find(labels.begin(), labels.end(), o_) == labels.end())
-        labels.push_back(o_);
+      const std::string outcome = l["outcome"];
+      if (std::find(labels.begin(), labels.end(), outcome) == labels.end())
+        labels.push_back(outcome);
     }
     std::sort(labels.begin() + 1, labels.end());
     for (std::size_t mi = 0; mi < methods.size(); ++mi) {

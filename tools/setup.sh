@@ -52,7 +52,7 @@ case "$mode" in
     echo "== fuzzing every loader, then the controllers and I/O tests, under ASan + UBSan"
     # One clang build (build-fuzz, -O1 -g1) serves both: the fuzz targets cover every loader
     # (engine ones included), the Eigen-only controllers and the I/O layer run their tests again.
-    bash tools/fuzz.sh 6
+    bash tools/fuzz.sh 30
     mapfile -t san_tests < <(cd test && ls controllers/*_test.cpp io/*_test.cpp |
       sed -E 's|^([a-z]+)/([a-z_]+)\.cpp$|\1_\2|')
     cmake --build build-fuzz -j "$jobs" --target "${san_tests[@]}"

@@ -116,7 +116,7 @@ void BM_BareClothOneSecond(benchmark::State& state) {
     auto world = std::make_unique<ClothWorld>(mesh, c.material, m.W_T_garment, c.cloth,
                                               c.proxy_radii, c.grasp);
     world->setArmPosture(m.W_posture0);
-    Eigen::Isometry3d W_T_grip = r.scene->robotD().W_T_EE();
+    Eigen::Isometry3d W_T_grip = r.scene->robotD().tcpPoseW();
     world->setGripperPose(W_T_grip);
     world->grasp(c.grasp_radius);
     const Eigen::Vector3d dir_W = (m.W_posture0.p_e - m.W_posture0.p_h).normalized();
@@ -158,7 +158,7 @@ BareResult bareCloth(double dt, double seconds) {
   const GarmentMesh mesh = makeSleeve(params, presetName(c.garment));
   ClothWorld world(mesh, c.material, m.W_T_garment, c.cloth, c.proxy_radii, c.grasp);
   world.setArmPosture(m.W_posture0);
-  Eigen::Isometry3d W_T_grip = r.scene->robotD().W_T_EE();
+  Eigen::Isometry3d W_T_grip = r.scene->robotD().tcpPoseW();
   world.setGripperPose(W_T_grip);
   world.grasp(c.grasp_radius);
   const Eigen::Vector3d dir_W = (m.W_posture0.p_e - m.W_posture0.p_h).normalized();
@@ -202,8 +202,9 @@ void BM_CouplingError(benchmark::State& state) {
     d_ring = (ring(*a.scene) - ring(*b.scene)).norm();
     d_pull = (a.scene->lastReport().cloth.W_f_pull - b.scene->lastReport().cloth.W_f_pull).norm();
     pull = b.scene->lastReport().cloth.W_f_pull.norm();
-    d_tcp = (a.scene->robotD().W_T_EE().translation() - b.scene->robotD().W_T_EE().translation())
-                .norm();
+    d_tcp =
+        (a.scene->robotD().tcpPoseW().translation() - b.scene->robotD().tcpPoseW().translation())
+            .norm();
     d_hand = (a.scene->groundTruth().p_h - b.scene->groundTruth().p_h).norm();
   }
   state.counters["d_ring_mm"] = d_ring * 1e3;

@@ -46,8 +46,8 @@ struct HoldBoth {
 
 TEST(DressingScene, InitialTcpsAtHandAndArmscyeGrasp) {
   const DressingScene scene(quickConfig(true));
-  const Eigen::Vector3d p_I = scene.robotI().W_T_EE().translation();
-  const Eigen::Vector3d p_D = scene.robotD().W_T_EE().translation();
+  const Eigen::Vector3d p_I = scene.robotI().tcpPoseW().translation();
+  const Eigen::Vector3d p_D = scene.robotD().tcpPoseW().translation();
   EXPECT_LT((p_I - scene.groundTruth().p_h).norm(), 1e-3);
   EXPECT_LT((p_D - scene.model().W_p_grasp0).norm(), 1e-3);
   ASSERT_NE(scene.cloth(), nullptr);
@@ -73,7 +73,7 @@ TEST(DressingScene, LoadsAShippedGarmentFile) {
   const DressingScene scene(c);
   ASSERT_NE(scene.cloth(), nullptr);
   EXPECT_GT(scene.cloth()->graspedNodes().size(), 0u);
-  EXPECT_LT((scene.robotD().W_T_EE().translation() - scene.model().W_p_grasp0).norm(), 1e-3);
+  EXPECT_LT((scene.robotD().tcpPoseW().translation() - scene.model().W_p_grasp0).norm(), 1e-3);
 }
 
 // STL has no materials, so nothing tags the armscye: the loop nearest armscye_point (the garment
@@ -217,7 +217,7 @@ PullRun pullRing(double cloth_dt, double seconds) {
   for (int v : scene.cloth()->armscyeRing())
     out.ring += scene.cloth()->nodePositions()[v];
   out.ring /= static_cast<double>(scene.cloth()->armscyeRing().size());
-  out.tcp_D = scene.robotD().W_T_EE().translation();
+  out.tcp_D = scene.robotD().tcpPoseW().translation();
   return out;
 }
 

@@ -73,13 +73,13 @@ Torques jointPd(const PandaSim& sim, const Vector7d& q_d) {
 TEST(PandaSim, ZeroCommandHoldsStillUnderGravity) {
   PandaSim sim(model());
   const Vector7d q0 = sim.q();
-  const Eigen::Vector3d p0 = sim.W_T_EE().translation();
+  const Eigen::Vector3d p0 = sim.tcpPoseW().translation();
   for (int k = 0; k < 2000; ++k) {
     sim.step(zeroTorques());
   }
   EXPECT_FALSE(sim.failed());
   EXPECT_LT((sim.q() - q0).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT((sim.W_T_EE().translation() - p0).norm(), 1e-12);
+  EXPECT_LT((sim.tcpPoseW().translation() - p0).norm(), 1e-12);
   EXPECT_NEAR(sim.time(), 2.0, 1e-9);
   // The firmware's compensation is what holds it: the motors carry G(q).
   const Eigen::Map<const Vector7d> G(sim.readState().gravity.data());
@@ -90,26 +90,26 @@ TEST(PandaSim, WithoutGravityCompensationTheArmFalls) {
   PandaSimConfig config;
   config.gravity_compensation = false;
   PandaSim sim(model(), config);
-  const double z0 = sim.W_T_EE().translation().z();
+  const double z0 = sim.tcpPoseW().translation().z();
   for (int k = 0; k < 300; ++k) {
     sim.step(zeroTorques());
   }
   EXPECT_FALSE(sim.failed());
-  EXPECT_LT(sim.W_T_EE().translation().z(), z0 - 0.01);
+  EXPECT_LT(sim.tcpPoseW().translation().z(), z0 - 0.01);
 }
 
 TEST(PandaSim, JointPdHoldsPoseUnderOwnWeight) {
   PandaSim sim(model());
   const Vector7d q_d = sim.q();
-  const Eigen::Vector3d p_d = sim.W_T_EE().translation();
+  const Eigen::Vector3d p_d = sim.tcpPoseW().translation();
   // Start 0.03 rad away on every joint; it must settle and then hold within 1 mm.
   sim.reset(q_d + Vector7d::Constant(0.03));
-  ASSERT_GT((sim.W_T_EE().translation() - p_d).norm(), 0.01);
+  ASSERT_GT((sim.tcpPoseW().translation() - p_d).norm(), 0.01);
   double worst_hold = 0.0;
   for (int k = 0; k < 3000; ++k) {
     sim.step(jointPd(sim, q_d));
     if (k >= 1000) {
-      worst_hold = std::max(worst_hold, (sim.W_T_EE().translation() - p_d).norm());
+      worst_hold = std::max(worst_hold, (sim.tcpPoseW().translation() - p_d).norm());
     }
   }
   EXPECT_FALSE(sim.failed());
@@ -120,13 +120,13 @@ TEST(PandaSim, ImpedanceControlledPandaHoldsPoseUnderOwnWeight) {
   PandaSim sim(model());
   CartesianImpedanceController controller;
   controller.setTarget(toCartesianTarget(sim.readState()));
-  const Eigen::Vector3d p_d = sim.W_T_EE().translation();
+  const Eigen::Vector3d p_d = sim.tcpPoseW().translation();
 
   // Held at the target for 2 s under its own weight.
   double worst = 0.0;
   for (int k = 0; k < 2000; ++k) {
     sim.step(controller.update(sim.readState(), sim.config().dt));
-    worst = std::max(worst, (sim.W_T_EE().translation() - p_d).norm());
+    worst = std::max(worst, (sim.tcpPoseW().translation() - p_d).norm());
   }
   EXPECT_FALSE(sim.failed());
   EXPECT_LT(worst, 1e-3);
@@ -136,12 +136,12 @@ TEST(PandaSim, ImpedanceControlledPandaHoldsPoseUnderOwnWeight) {
   q_off(1) += 0.05;
   q_off(3) += 0.05;
   sim.reset(q_off);
-  ASSERT_GT((sim.W_T_EE().translation() - p_d).norm(), 0.01);
+  ASSERT_GT((sim.tcpPoseW().translation() - p_d).norm(), 0.01);
   double worst_late = 0.0;
   for (int k = 0; k < 4000; ++k) {
     sim.step(controller.update(sim.readState(), sim.config().dt));
     if (k >= 3000) {
-      worst_late = std::max(worst_late, (sim.W_T_EE().translation() - p_d).norm());
+      worst_late = std::max(worst_late, (sim.tcpPoseW().translation() - p_d).norm());
     }
   }
   EXPECT_FALSE(sim.failed());
@@ -156,13 +156,13 @@ TEST(PandaSim, ExternalWrenchMovesTheTcpAlongTheForce) {
   for (int axis = 0; axis < 3; ++axis) {
     for (double sign : {1.0, -1.0}) {
       PandaSim sim(model(), config);
-      const Eigen::Vector3d p0 = sim.W_T_EE().translation();
+      const Eigen::Vector3d p0 = sim.tcpPoseW().translation();
       Vector6d F = Vector6d::Zero();
       F(axis) = 10.0 * sign;
       for (int k = 0; k < 100; ++k) {
         sim.step(zeroTorques(), F);
       }
-      const Eigen::Vector3d d = sim.W_T_EE().translation() - p0;
+      const Eigen::Vector3d d = sim.tcpPoseW().translation() - p0;
       const Eigen::Vector3d dir = F.head<3>().normalized();
       EXPECT_GT(d.norm(), 1e-3) << "axis " << axis;
       EXPECT_GT(d.dot(dir), 0.7 * d.norm()) << "axis " << axis << " d = " << d.transpose();
@@ -176,17 +176,17 @@ TEST(PandaSim, WorldFramePosesAndTwistAreConsistent) {
       Eigen::Translation3d(0.3, 0.4, 0.05) * Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitZ());
   PandaSim sim(model(), config);
   const int tcp = static_cast<int>(sim.model().linkNames().size()) - 1;
-  EXPECT_TRUE(sim.linkPoseW(tcp).isApprox(sim.W_T_EE(), 1e-12));
+  EXPECT_TRUE(sim.linkPoseW(tcp).isApprox(sim.tcpPoseW(), 1e-12));
   EXPECT_TRUE(sim.linkPoseW(0).isApprox(config.W_T_B, 1e-12));
   // Ready TCP in the world: the base pose applied to (0.3069, 0, 0.4869).
   const Eigen::Vector3d p_W = config.W_T_B * Eigen::Vector3d(0.3069, 0.0, 0.4869);
-  EXPECT_LT((sim.W_T_EE().translation() - p_W).norm(), 1e-3);
+  EXPECT_LT((sim.tcpPoseW().translation() - p_W).norm(), 1e-3);
   // The twist integrates to the motion of the TCP over one small step.
   sim.reset(sim.q(), Vector7d::Constant(0.05));
-  const Eigen::Vector3d p0 = sim.W_T_EE().translation();
+  const Eigen::Vector3d p0 = sim.tcpPoseW().translation();
   const Vector6d V = sim.tcpTwistW();
   sim.step(zeroTorques());
-  const Eigen::Vector3d v_fd = (sim.W_T_EE().translation() - p0) / sim.config().dt;
+  const Eigen::Vector3d v_fd = (sim.tcpPoseW().translation() - p0) / sim.config().dt;
   EXPECT_LT((v_fd - V.head<3>()).norm(), 1e-3 * std::max(1.0, V.head<3>().norm()));
   EXPECT_GT(V.head<3>().norm(), 1e-3);
 }
