@@ -298,4 +298,17 @@ void validateExperimentOptions(const ExperimentOptions& o) {
     throw InputError("--trials: expected >= 0, got " + std::to_string(o.trials));
 }
 
+void applyEpisodeSizeOptions(const EpisodeSizeOptions& e, bool quick, Scenario& scenario) {
+  if (e.nodes < 0 || e.duration_s < 0.0)
+    throw InputError("--nodes/--duration: expected >= 0");
+  if (e.nodes > 0)
+    scenario.scene.target_nodes = e.nodes;
+  else if (quick)
+    scenario.scene.target_nodes = 600;
+  if (e.duration_s > 0.0)
+    scenario.limits.duration_s = e.duration_s;
+  else if (quick)
+    scenario.limits.duration_s = std::min(scenario.limits.duration_s, e.quick_duration_s);
+}
+
 }  // namespace armscye

@@ -146,6 +146,17 @@ struct ExperimentOptions {
 /// Throws InputError on negative --jobs or --trials, or an empty --out.
 void validateExperimentOptions(const ExperimentOptions& o);
 
+/// Sleeve size and time limit of the episode experiments (--nodes, --duration).
+struct EpisodeSizeOptions {
+  int nodes = 0;                   ///< sleeve nodes; 0 = the scenario's (quick: 600)
+  double duration_s = 0.0;         ///< episode time limit [s]; 0 = the scenario's
+  double quick_duration_s = 12.0;  ///< --quick caps the scenario's limit at this [s]
+};
+
+/// Applies `e` to `scenario` (the quick defaults where a value is 0). Throws InputError on a
+/// negative --nodes or --duration.
+void applyEpisodeSizeOptions(const EpisodeSizeOptions& e, bool quick, Scenario& scenario);
+
 /// Registers --out, --quick, --jobs, --trials, --seed on a CLI11 app (a template, so the engine
 /// does not depend on CLI11).
 template <class App>
@@ -156,6 +167,16 @@ void addExperimentOptions(App& app, ExperimentOptions& o) {
   app.add_option("--trials", o.trials, "trials per cell; 0 = the experiment's default")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "perturbation seed")->capture_default_str();
+}
+
+/// Registers --nodes and, with `with_duration`, --duration.
+template <class App>
+void addEpisodeSizeOptions(App& app, EpisodeSizeOptions& e, bool with_duration = true) {
+  app.add_option("--nodes", e.nodes, "sleeve nodes; 0 = the scenario's (quick: 600)");
+  if (with_duration)
+    app.add_option("--duration", e.duration_s,
+                   "episode time limit [s]; 0 = the scenario's (quick: " +
+                       std::to_string(static_cast<int>(e.quick_duration_s)) + ")");
 }
 
 }  // namespace armscye

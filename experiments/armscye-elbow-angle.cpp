@@ -144,7 +144,8 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   std::string scenario_path = sourceTreePath("assets/scenarios/demo_search.yaml");
   std::string demos_dir = sourceTreePath("assets/demos");
   double psi_min = 60.0, psi_max = 180.0, psi_step = 10.0;
-  int nodes = 0;
+  EpisodeSizeOptions size;
+  size.quick_duration_s = 9.0;
   double turn_deg = 45.0;
   double psi_cap = 179.0;
   addExperimentOptions(app, o);
@@ -160,7 +161,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       ->capture_default_str();
   app.add_option("--psi-cap", psi_cap, "largest elbow angle the twin runs (180 has no arm plane)")
       ->capture_default_str();
-  app.add_option("--nodes", nodes, "sleeve nodes; 0 = the scenario's (quick: 600)");
+  addEpisodeSizeOptions(app, size, false);
   return runCli(app, argc, argv, [&]() -> int {
     validateExperimentOptions(o);
     if (!(psi_cap >= 30.0 && psi_cap <= 179.0))
@@ -199,14 +200,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     if (o.quick && psis.size() > 3)
       psis = {psis.front(), psis[psis.size() / 2], psis.back()};
     const int trials = o.trialsOr(1, 1);
-    if (nodes > 0)
-      base.scene.target_nodes = nodes;
-    else if (o.quick)
-      base.scene.target_nodes = 600;
+    applyEpisodeSizeOptions(size, o.quick, base);
     base.scene.behaviour.mode = HumanMode::static_arm;
     base.controller.stretch_enabled = false;
-    if (o.quick)
-      base.limits.duration_s = std::min(base.limits.duration_s, 9.0);
 
     std::vector<EpisodeJob> jobs;
     for (double psi : psis) {

@@ -64,31 +64,19 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   o.out = "out/interactive";
   std::string scenario_path = sourceTreePath("assets/scenarios/default.yaml");
   std::string policy_path = sourceTreePath("assets/policies/dressing_coordinate.json");
-  int nodes = 0;
-  double duration_s = 0.0;
+  EpisodeSizeOptions size;
   addExperimentOptions(app, o);
   app.add_option("--scenario", scenario_path, "base scenario")->capture_default_str();
   app.add_option("--policy", policy_path, "dressing-coordinate policy (trained on the mannequin)")
       ->capture_default_str();
-  app.add_option("--nodes", nodes, "sleeve nodes; 0 = the scenario's (quick: 600)");
-  app.add_option("--duration", duration_s,
-                 "episode time limit [s]; 0 = the scenario's (quick: 12)");
+  addEpisodeSizeOptions(app, size);
   return runCli(app, argc, argv, [&]() -> int {
     validateExperimentOptions(o);
-    if (nodes < 0 || duration_s < 0.0)
-      throw InputError("--nodes/--duration: expected >= 0");
     const double t0 = wallClockSeconds();
     const std::filesystem::path out(o.out);
     std::filesystem::create_directories(out);
     Scenario base = loadScenarioWith(scenario_path, {"dressing-coordinate", policy_path});
-    if (nodes > 0)
-      base.scene.target_nodes = nodes;
-    else if (o.quick)
-      base.scene.target_nodes = 600;
-    if (duration_s > 0.0)
-      base.limits.duration_s = duration_s;
-    else if (o.quick)
-      base.limits.duration_s = std::min(base.limits.duration_s, 12.0);
+    applyEpisodeSizeOptions(size, o.quick, base);
     const int trials = o.trialsOr(4, 1);
     const PerturbationConfig pert;
 

@@ -40,19 +40,14 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   std::string scenario_path = sourceTreePath("assets/scenarios/default.yaml");
   std::string dc_path = sourceTreePath("assets/policies/dressing_coordinate.json");
   std::string tp_path = sourceTreePath("assets/policies/tpgmm.json");
-  int nodes = 0;
-  double duration_s = 0.0;
+  EpisodeSizeOptions size;
   addExperimentOptions(app, o);
   app.add_option("--scenario", scenario_path, "base scenario")->capture_default_str();
   app.add_option("--policy", dc_path, "dressing-coordinate policy")->capture_default_str();
   app.add_option("--tpgmm", tp_path, "TP-GMM policy")->capture_default_str();
-  app.add_option("--nodes", nodes, "sleeve nodes; 0 = the scenario's (quick: 600)");
-  app.add_option("--duration", duration_s,
-                 "episode time limit [s]; 0 = the scenario's (quick: 12)");
+  addEpisodeSizeOptions(app, size);
   return runCli(app, argc, argv, [&]() -> int {
     validateExperimentOptions(o);
-    if (nodes < 0 || duration_s < 0.0)
-      throw InputError("--nodes/--duration: expected >= 0");
     const double t0 = wallClockSeconds();
     const std::filesystem::path out(o.out);
     std::filesystem::create_directories(out);
@@ -69,14 +64,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     std::vector<EpisodeJob> jobs;
     for (Method& m : methods) {
       Scenario& b = m.base;
-      if (nodes > 0)
-        b.scene.target_nodes = nodes;
-      else if (o.quick)
-        b.scene.target_nodes = 600;
-      if (duration_s > 0.0)
-        b.limits.duration_s = duration_s;
-      else if (o.quick)
-        b.limits.duration_s = std::min(b.limits.duration_s, 12.0);
+      applyEpisodeSizeOptions(size, o.quick, b);
       b.scene.behaviour.mode = HumanMode::compliant;
       for (int trial = 0; trial < trials; ++trial) {
         EpisodeJob job;
