@@ -13,6 +13,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tools/io/csv_table.hpp"
+
 namespace armscye {
 namespace {
 
@@ -738,24 +740,11 @@ void writeImageAtomic(const std::string& path, const cv::Mat& image) {
   }
   if (!ok)
     throw std::runtime_error("writeImageAtomic: cannot encode " + path + " as " + ext);
-  // Temporary file in the same folder, so the rename stays on one file system (atomic).
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw std::runtime_error("writeImageAtomic: cannot open " + tmp.string());
-    out.write(reinterpret_cast<const char*>(buffer.data()),
-              static_cast<std::streamsize>(buffer.size()));
-    out.close();
-    if (!out)
-      throw std::runtime_error("writeImageAtomic: write failed for " + tmp.string());
-  }
+  // Images go only into folders that exist (a typo in --out should not grow a tree of them).
   std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("writeImageAtomic: cannot rename to " + path);
-  }
+  if (target.has_parent_path() && !fs::is_directory(target.parent_path(), ec))
+    throw std::runtime_error("writeImageAtomic: no folder " + target.parent_path().string());
+  writeFileAtomic(path, std::string(buffer.begin(), buffer.end()));
 }
 
 cv::Mat makeFilmstrip(const std::vector<cv::Mat>& frames, const std::vector<std::string>& labels,
