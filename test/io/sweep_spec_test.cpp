@@ -130,6 +130,10 @@ TEST(SweepSpec, ErrorsNameFileLineAndKey) {
   EXPECT_NE(errorOf("base: b.yaml\naxes: [ {key: a, values: [1, {x: 1}]} ]\n")
                 .find("key 'axes[0].values[1]': expected a scalar"),
             std::string::npos);
+  // a span no integer holds (fuzz regression: the count overflowed its cast)
+  EXPECT_NE(errorOf("base: b.yaml\naxes:\n  - {key: a, range: {start: 0, stop: 1e300, step: 1}}\n")
+                .find("more than 100000 values"),
+            std::string::npos);
   EXPECT_NE(errorOf("base: [b\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(errorOf("base: b.yaml\naxes:\n  - {key: a., values: [1]}\n").find("dotted key path"),
             std::string::npos);

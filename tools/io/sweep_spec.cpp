@@ -134,9 +134,11 @@ SweepAxis parseAxis(const Ctx& ctx, const YAML::Node& n, const std::string& wher
     if (stop < start)
       ctx.fail(r["stop"], p + ".stop", "expected stop >= start");
     // The small tolerance keeps a stop that lies on the grid despite rounding (0.1 steps).
-    const auto count = static_cast<std::int64_t>(std::floor((stop - start) / step + 1e-9)) + 1;
-    if (count > 100000)
+    // Checked as a double first: a huge span would overflow the integer cast.
+    const double span = std::floor((stop - start) / step + 1e-9);
+    if (!(span < 100000.0))
       ctx.fail(r, p, "more than 100000 values");
+    const auto count = static_cast<std::int64_t>(span) + 1;
     for (std::int64_t i = 0; i < count; ++i)
       axis.values.push_back(formatNumber(start + static_cast<double>(i) * step, 12));
   } else {
