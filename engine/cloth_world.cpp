@@ -36,6 +36,46 @@ double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return (p - (a + t * ab)).norm();
 }
 
+struct LinkSpec {
+  int a = 0;
+  int b = 0;
+  bool bending = false;
+};
+
+// Bullet's position solver walks the links in array order, Gauss-Seidel. Sorted by vertex,
+// consecutive links share a node, so each waits for the previous one's store. Greedy edge
+// colouring (each link takes the lowest colour free at both of its nodes), then colour by
+// colour in the input order, makes neighbouring links disjoint and lets the CPU overlap them;
+// the solve stays Gauss-Seidel between colours. Deterministic.
+std::vector<LinkSpec> orderLinksByColour(const std::vector<LinkSpec>& links, int node_count) {
+  std::vector<std::vector<int>> used(static_cast<std::size_t>(node_count));  // colours per node
+  std::vector<int> colour(links.size(), 0);
+  int colours = 0;
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    auto& ua = used[static_cast<std::size_t>(links[i].a)];
+    auto& ub = used[static_cast<std::size_t>(links[i].b)];
+    int c = 0;
+    while (std::find(ua.begin(), ua.end(), c) != ua.end() ||
+           std::find(ub.begin(), ub.end(), c) != ub.end()) {
+      ++c;
+    }
+    colour[i] = c;
+    ua.push_back(c);
+    ub.push_back(c);
+    colours = std::max(colours, c + 1);
+  }
+  std::vector<LinkSpec> ordered;
+  ordered.reserve(links.size());
+  for (int c = 0; c < colours; ++c) {
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      if (colour[i] == c) {
+        ordered.push_back(links[i]);
+      }
+    }
+  }
+  return ordered;
+}
+
 enum ProxyId { kShoulder = 0, kUpperArm, kElbow, kForearm, kHand, kProxyCount };
 
 }  // namespace
@@ -62,6 +102,80 @@ struct ClothWorld::Bullet {
   std::array<Proxy, kProxyCount> proxies;
   bool arm_in_world = false;
   std::vector<btVector3> grasp_force;  // per grasped node, this step [N]
+
+  // Internal tick callback: runs after Bullet's collision detection (predicted node positions
+  // in m_x, the previous ones in m_q, kinematic proxy velocities known) and before the soft
+  // body solve, and appends one rigid contact per (node, proxy) overlap, built exactly as
+  // btSoftColliders::CollideSDF_RS::DoNode builds it from the SDF, but from the closed-form
+  // distance: d = |x - closest point of the segment| - radius - margin < 0, normal from the
+  // closest point to the node, offset so the contact plane passes through the surface.
+  static void exactContacts(btDynamicsWorld* w, btScalar /*dt*/) {
+    Bullet& self = *static_cast<Bullet*>(w->getWorldUserInfo());
+    if (!self.arm_in_world || self.body == nullptr) {
+      return;
+    }
+    btSoftBody& sb = *self.body;
+    const btScalar margin = sb.getCollisionShape()->getMargin();
+    const btScalar sdt = sb.m_sst.sdt;
+    const btScalar fc_scale = sb.m_cfg.kDF;
+    for (const Proxy& p : self.proxies) {
+      if (!p.body || !p.body->isInWorld()) {
+        continue;
+      }
+      const btRigidBody& rb = *p.body;
+      const btVector3 a = toBt(p.a);
+      const btVector3 ab = toBt(p.b - p.a);
+      const btScalar ab2 = ab.length2();
+      const btScalar reach = static_cast<btScalar>(p.radius) + margin;
+      const btTransform& wtr = rb.getWorldTransform();
+      const btScalar fc = fc_scale * rb.getFriction();
+      const btScalar khr = sb.m_cfg.kKHR;  // the proxies are kinematic
+      for (int i = 0; i < sb.m_nodes.size(); ++i) {
+        btSoftBody::Node& n = sb.m_nodes[i];
+        if (n.m_battach != 0 || n.m_im <= 0) {
+          continue;
+        }
+        const btVector3 ax = n.m_x - a;
+        const btScalar t = ab2 > 0 ? btClamped(btDot(ax, ab) / ab2, btScalar(0), btScalar(1)) : 0;
+        const btVector3 r = ax - ab * t;  // closest point -> node
+        const btScalar r2 = r.length2();
+        if (r2 >= reach * reach) {
+          continue;
+        }
+        const btScalar len = btSqrt(r2);
+        btVector3 nrm;
+        if (len > btScalar(1e-9)) {
+          nrm = r / len;
+        } else {  // on the axis: push out perpendicular to it
+          btVector3 u;
+          btVector3 v;
+          btPlaneSpace1(ab2 > 0 ? ab.normalized() : btVector3(0, 0, 1), u, v);
+          nrm = u;
+        }
+        const btScalar dst = len - reach;
+        btSoftBody::RContact c;
+        c.m_cti.m_colObj = &rb;
+        c.m_cti.m_normal = nrm;
+        c.m_cti.m_offset = -btDot(nrm, n.m_x - nrm * dst);
+        const btVector3 ra = n.m_x - wtr.getOrigin();
+        const btVector3 va = rb.getVelocityInLocalPoint(ra) * sdt;
+        const btVector3 vr = (n.m_x - n.m_q) - va;
+        const btScalar dn = btDot(vr, nrm);
+        const btVector3 fv = vr - nrm * dn;
+        c.m_node = &n;
+        // ImpulseMatrix(sdt, ima, 0, 0, ra) of a kinematic body: diagonal 1 / (sdt ima).
+        const btScalar c0 = 1 / (sdt * n.m_im);
+        c.m_c0 = btMatrix3x3(c0, 0, 0, 0, c0, 0, 0, 0, c0);
+        c.m_c1 = ra;
+        c.m_c2 = n.m_im * sdt;
+        c.m_c3 = fv.length2() < (dn * fc * dn * fc) ? 0 : 1 - fc;
+        c.m_c4 = khr;
+        c.t1 = btVector3(0, 0, 0);  // multibody tangents, unused with a rigid body
+        c.t2 = btVector3(0, 0, 0);
+        sb.m_rcontacts.push_back(c);
+      }
+    }
+  }
 
   ~Bullet() {
     for (auto& p : proxies) {
@@ -123,6 +237,9 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
   wi.water_density = 0;
   wi.m_broadphase = &b.broadphase;
   wi.m_dispatcher = &b.dispatcher;
+  if (cfg_.arm_contact == ArmContact::kExact) {
+    b.world.setInternalTickCallback(&Bullet::exactContacts, &b);
+  }
   wi.m_sparsesdf.Initialize(
       24593);  // more buckets than the default 2383: 5 mm voxels make many cells
   wi.m_sparsesdf.setDefaultVoxelsz(static_cast<btScalar>(cfg_.sdf_voxel));
@@ -150,8 +267,10 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   sb.m_materials[0]->m_kLST = static_cast<btScalar>(material.stretch);
+  std::vector<LinkSpec> links;
+  links.reserve(2 * edges.size());
   for (const auto& [a, c] : edges) {
-    sb.appendLink(a, c);
+    links.push_back({a, c, false});
   }
   for (const auto& t : mesh.triangles) {
     sb.appendFace(t[0], t[1], t[2]);
@@ -161,8 +280,9 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
   // it (the usual cloth bending pair; about half of Bullet's all-pairs-at-distance-2, and the
   // links dominate the solver's cost). Distance 3..4: every pair exactly that many edges apart
   // (breadth-first search; Bullet's own generator is O(n^3) beyond distance 2).
+  btSoftBody::Material* bend = nullptr;
   if (material.bend > 0.0) {
-    btSoftBody::Material* bend = sb.appendMaterial();
+    bend = sb.appendMaterial();
     bend->m_kLST = static_cast<btScalar>(material.bend);
     bend->m_kAST = 1;
     bend->m_kVST = 1;
@@ -227,9 +347,12 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     for (const auto& pr : pairs) {
       if (!std::binary_search(edges.begin(), edges.end(), pr)) {
-        sb.appendLink(pr.first, pr.second, bend);
+        links.push_back({pr.first, pr.second, true});
       }
     }
+  }
+  for (const LinkSpec& l : orderLinksByColour(links, n)) {
+    sb.appendLink(l.a, l.b, l.bending ? bend : nullptr);
   }
 
   // Solver settings (see bullet-notes: margin, SDF voxel and piterations decide tunnelling).
@@ -364,7 +487,12 @@ void ClothWorld::setArmPosture(const ArmPosture& W_posture) {
       p.body->setAngularVelocity(btVector3(0, 0, 0));
     }
     if (!p.body->isInWorld()) {
-      b.world.addRigidBody(p.body.get());
+      if (cfg_.arm_contact == ArmContact::kExact) {
+        // No broadphase pair with the cloth: the tick callback makes the contacts.
+        b.world.addRigidBody(p.body.get(), btBroadphaseProxy::KinematicFilter, 0);
+      } else {
+        b.world.addRigidBody(p.body.get());
+      }
     }
   }
   b.arm_in_world = true;

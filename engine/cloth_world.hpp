@@ -45,13 +45,25 @@
 
 namespace armscye {
 
+/// How cloth nodes find the arm proxies.
+enum class ArmContact {
+  /// Closed-form distance to the proxies' capsules and spheres, handed to Bullet's rigid-contact
+  /// solver as the same node-plane contacts its SDF path builds. Exact and ~8x cheaper.
+  kExact,
+  /// Bullet's own SDF_RS path: a sparse signed-distance grid of each shape (sdf_voxel), cells
+  /// built by GJK, trilinear distance and gradient per node.
+  kSparseSdf,
+};
+
 /// Solver settings of the cloth world (classic Bullet soft body, see bullet-notes).
 struct ClothWorldConfig {
   double dt = 1.0 / 400.0;                                     ///< cloth step [s]
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< [m/s^2], world frame
   int piterations = 10;  ///< position iterations; 5 let nodes through the arm
-  /// Sparse SDF voxel [m]. Bullet's 0.25 m default tunnels; 5 mm gave the same penetration and
-  /// ring motion as 10 mm on the arm's 35-55 mm radii at 1.5x the cost (cell building by GJK).
+  ArmContact arm_contact = ArmContact::kExact;  ///< node-arm contact detection
+  /// Sparse SDF voxel [m] (ArmContact::kSparseSdf only). Bullet's 0.25 m default tunnels; 5 mm gave
+  /// the same penetration and ring motion as 10 mm on the arm's 35-55 mm radii at 1.5x the cost
+  /// (cell building by GJK).
   double sdf_voxel = 0.01;
   int sdf_gc_interval = 8;          ///< steps between SDF cache sweeps (cells live 256 steps)
   double contact_hardness = 1.0;    ///< kCHR and kKHR, [0, 1]

@@ -363,6 +363,9 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     Section s = top.sub("cloth");
     c.cloth.dt = s.number("dt_s", c.cloth.dt, 1e-4, 0.01);
     c.cloth.piterations = s.integer("iterations", c.cloth.piterations, 1, 100);
+    c.cloth.arm_contact = s.choice("arm_contact", "exact", {"exact", "sparse_sdf"}) == "exact"
+                              ? ArmContact::kExact
+                              : ArmContact::kSparseSdf;
     c.cloth.sdf_voxel = s.number("sdf_voxel_m", c.cloth.sdf_voxel, 1e-3, 0.05);
     s.finish();
   }

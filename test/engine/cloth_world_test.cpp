@@ -42,12 +42,17 @@ Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& x) {
   return c / static_cast<double>(x.size());
 }
 
-TEST(ClothWorld, SleeveDrapesOnHorizontalArmAndStays) {
+// Both contact paths: the closed-form one (default) and Bullet's sparse SDF.
+class ClothWorldDrape : public ::testing::TestWithParam<ArmContact> {};
+
+TEST_P(ClothWorldDrape, SleeveDrapesOnHorizontalArmAndStays) {
   const GarmentPreset preset = GarmentPreset::kLongRigidSleeve;
   SleeveParams params = sleeveParams(preset);
   params.target_nodes = 1000;  // the low end of the preset's range: quick under sanitizers
   const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
-  ClothWorld world(mesh, materialPreset(preset), coaxialPlacement());
+  ClothWorldConfig cfg;
+  cfg.arm_contact = GetParam();
+  ClothWorld world(mesh, materialPreset(preset), coaxialPlacement(), cfg);
   world.setArmPosture(horizontalArm());
   EXPECT_DOUBLE_EQ(world.maxArmPenetration(), 0.0);
 
@@ -84,6 +89,50 @@ TEST(ClothWorld, SleeveDrapesOnHorizontalArmAndStays) {
   EXPECT_NEAR(f_arm_mean.z(), -weight, 0.15 * weight);
   EXPECT_NEAR(f_arm_mean.x(), 0.0, 0.15 * weight);
   EXPECT_NEAR(f_arm_mean.y(), 0.0, 0.15 * weight);
+}
+
+INSTANTIATE_TEST_SUITE_P(Contact, ClothWorldDrape,
+                         ::testing::Values(ArmContact::kExact, ArmContact::kSparseSdf),
+                         [](const ::testing::TestParamInfo<ArmContact>& info) {
+                           return info.param == ArmContact::kExact ? std::string("Exact")
+                                                                   : std::string("SparseSdf");
+                         });
+
+// The two contact paths describe the same arm: after 2 s of draping their node clouds agree to
+// within the SDF's own interpolation error plus the solver's response to it (~1 mm measured).
+TEST(ClothWorld, ExactContactsAgreeWithSparseSdf) {
+  const GarmentPreset preset = GarmentPreset::kLongRigidSleeve;
+  SleeveParams params = sleeveParams(preset);
+  params.target_nodes = 1000;
+  const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
+  const auto drape = [&](ArmContact contact) {
+    ClothWorldConfig cfg;
+    cfg.arm_contact = contact;
+    ClothWorld world(mesh, materialPreset(preset), coaxialPlacement(), cfg);
+    world.setArmPosture(horizontalArm());
+    const int steps = static_cast<int>(std::lround(2.0 / world.config().dt));
+    int contacts = 0;
+    for (int i = 0; i < steps; ++i) {
+      contacts = world.step().contact_nodes;
+    }
+    return std::make_pair(world.nodePositions(), contacts);
+  };
+  const auto [exact, n_exact] = drape(ArmContact::kExact);
+  const auto [sdf, n_sdf] = drape(ArmContact::kSparseSdf);
+  ASSERT_EQ(exact.size(), sdf.size());
+  double mean = 0.0;
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    mean += (exact[i] - sdf[i]).norm() / static_cast<double>(exact.size());
+  }
+  const double centroid_gap = (centroid(exact) - centroid(sdf)).norm();
+  std::printf(
+      "exact vs sdf: mean node distance %.2f mm, centroid gap %.2f mm, contact nodes %d "
+      "vs %d\n",
+      mean * 1e3, centroid_gap * 1e3, n_exact, n_sdf);
+  EXPECT_LT(centroid_gap, 0.003);
+  EXPECT_LT(mean, 0.005);
+  EXPECT_GT(n_exact, 0);
+  EXPECT_NEAR(n_exact, n_sdf, 0.25 * n_sdf);
 }
 
 struct HangResult {

@@ -35,7 +35,8 @@ TEST(Scenario, DefaultsAndOverrides) {
       "format_version: 1\nseed: 7\nposture: {elbow_angle_deg: 120}\n"
       "human: {mode: static}\ninteractive: {stretch: false, k_x: 300}\n"
       "garment: {preset: short_rigid_sleeve, nodes: 800}\n"
-      "grasp: {mu: 0.2}\nestimator: {source: ground_truth, q_weights: identity}\n" +
+      "grasp: {mu: 0.2}\nestimator: {source: ground_truth, q_weights: identity}\n"
+      "cloth: {arm_contact: sparse_sdf}\n" +
       kKnots);
   EXPECT_EQ(s.scene.seed, 7u);
   EXPECT_NEAR(s.scene.elbow_angle, 120.0 * kDeg, 1e-12);
@@ -45,12 +46,14 @@ TEST(Scenario, DefaultsAndOverrides) {
   EXPECT_EQ(s.scene.garment, GarmentPreset::kShortRigidSleeve);
   EXPECT_EQ(s.scene.target_nodes, 800);
   EXPECT_EQ(s.scene.grasp.mu, 0.2);
+  EXPECT_EQ(s.scene.cloth.arm_contact, ArmContact::kSparseSdf);
   EXPECT_EQ(s.posture_source, PostureSource::ground_truth);
   EXPECT_EQ(s.q_weights, QWeights::identity);
   EXPECT_EQ(s.policy.type, PolicyType::knot_path);
   // untouched keys keep the config structs' defaults
   EXPECT_EQ(s.scene.grasp.grip_force, GraspConfig{}.grip_force);
   EXPECT_EQ(s.limits.duration_s, EpisodeLimits{}.duration_s);
+  EXPECT_EQ(parse(kKnots).scene.cloth.arm_contact, ArmContact::kExact);
 }
 
 TEST(Scenario, ShippedScenariosLoad) {
@@ -93,6 +96,8 @@ TEST(Scenario, WrongTypeAndRange) {
   EXPECT_NE(e.find("garment.armscye_point_m[2]: expected a finite number"), std::string::npos) << e;
   e = errorOf("cloth: {sdf_voxel_m: 0.5}\n" + kKnots);
   EXPECT_NE(e.find("cloth.sdf_voxel_m: expected a number in"), std::string::npos) << e;
+  e = errorOf("cloth: {arm_contact: voxels}\n" + kKnots);
+  EXPECT_NE(e.find("cloth.arm_contact: expected one of exact, sparse_sdf"), std::string::npos) << e;
   e = errorOf("posture: 3\n" + kKnots);
   EXPECT_NE(e.find("posture: expected a map"), std::string::npos) << e;
 }
