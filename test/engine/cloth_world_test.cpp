@@ -98,41 +98,67 @@ INSTANTIATE_TEST_SUITE_P(Contact, ClothWorldDrape,
                                                                    : std::string("SparseSdf");
                          });
 
-// The two contact paths describe the same arm: after 2 s of draping their node clouds agree to
-// within the SDF's own interpolation error plus the solver's response to it (~1 mm measured).
+// The two contact paths describe the same arm: 1 s of draping on a still arm, then 1 s with the arm
+// lifted 5 cm and swung 10 deg about the shoulder (the proxies' velocities enter both paths'
+// contacts and friction). The node clouds agree to about the SDF's interpolation error plus the
+// solver's response to it (~1-2 mm measured); the cloth rides up with the arm in both.
 TEST(ClothWorld, ExactContactsAgreeWithSparseSdf) {
   const GarmentPreset preset = GarmentPreset::kLongRigidSleeve;
   SleeveParams params = sleeveParams(preset);
   params.target_nodes = 1000;
   const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
+  struct Drape {
+    std::vector<Eigen::Vector3d> x;
+    int contacts = 0;
+    double worst = 0.0;  // deepest node while the arm moves [m]
+  };
   const auto drape = [&](ArmContact contact) {
     ClothWorldConfig cfg;
     cfg.arm_contact = contact;
     ClothWorld world(mesh, materialPreset(preset), coaxialPlacement(), cfg);
-    world.setArmPosture(horizontalArm());
-    const int steps = static_cast<int>(std::lround(2.0 / world.config().dt));
-    int contacts = 0;
-    for (int i = 0; i < steps; ++i) {
-      contacts = world.step().contact_nodes;
+    const ArmPosture rest = horizontalArm();
+    world.setArmPosture(rest);
+    const int steps = static_cast<int>(std::lround(1.0 / world.config().dt));
+    Drape out;
+    for (int i = 0; i < 2 * steps; ++i) {
+      if (i >= steps) {  // lift and swing over 1 s
+        const double u = static_cast<double>(i + 1 - steps) / steps;
+        const Eigen::AngleAxisd swing(u * 10.0 * std::numbers::pi / 180.0,
+                                      Eigen::Vector3d::UnitZ());
+        ArmPosture p;
+        p.p_s = rest.p_s + Eigen::Vector3d(0.0, 0.0, 0.05 * u);
+        p.p_e = p.p_s + swing * (rest.p_e - rest.p_s);
+        p.p_h = p.p_s + swing * (rest.p_h - rest.p_s);
+        world.setArmPosture(p);
+      }
+      out.contacts = world.step().contact_nodes;
+      if (i >= steps) {
+        out.worst = std::max(out.worst, world.maxArmPenetration());
+      }
     }
-    return std::make_pair(world.nodePositions(), contacts);
+    out.x = world.nodePositions();
+    return out;
   };
-  const auto [exact, n_exact] = drape(ArmContact::kExact);
-  const auto [sdf, n_sdf] = drape(ArmContact::kSparseSdf);
-  ASSERT_EQ(exact.size(), sdf.size());
+  const Drape exact = drape(ArmContact::kExact);
+  const Drape sdf = drape(ArmContact::kSparseSdf);
+  ASSERT_EQ(exact.x.size(), sdf.x.size());
   double mean = 0.0;
-  for (std::size_t i = 0; i < exact.size(); ++i) {
-    mean += (exact[i] - sdf[i]).norm() / static_cast<double>(exact.size());
+  for (std::size_t i = 0; i < exact.x.size(); ++i) {
+    mean += (exact.x[i] - sdf.x[i]).norm() / static_cast<double>(exact.x.size());
   }
-  const double centroid_gap = (centroid(exact) - centroid(sdf)).norm();
+  const double centroid_gap = (centroid(exact.x) - centroid(sdf.x)).norm();
   std::printf(
-      "exact vs sdf: mean node distance %.2f mm, centroid gap %.2f mm, contact nodes %d "
-      "vs %d\n",
-      mean * 1e3, centroid_gap * 1e3, n_exact, n_sdf);
+      "exact vs sdf: mean node distance %.2f mm, centroid gap %.2f mm, contact nodes %d vs %d, "
+      "worst penetration while moving %.2f vs %.2f mm, centroid z %.3f vs %.3f m\n",
+      mean * 1e3, centroid_gap * 1e3, exact.contacts, sdf.contacts, exact.worst * 1e3,
+      sdf.worst * 1e3, centroid(exact.x).z(), centroid(sdf.x).z());
   EXPECT_LT(centroid_gap, 0.003);
   EXPECT_LT(mean, 0.005);
-  EXPECT_GT(n_exact, 0);
-  EXPECT_NEAR(n_exact, n_sdf, 0.25 * n_sdf);
+  EXPECT_GT(exact.contacts, 0);
+  EXPECT_NEAR(exact.contacts, sdf.contacts, 0.25 * sdf.contacts);
+  EXPECT_LE(exact.worst, 0.005);
+  // Carried up: at rest the centroid is below the axis (the drape test); the arm rose 5 cm.
+  EXPECT_GT(centroid(exact.x).z(), 0.0);
 }
 
 struct HangResult {
