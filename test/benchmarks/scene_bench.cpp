@@ -1,9 +1,10 @@
 // One simulated second of the default dressing scene: both Pandas under BimanualController
 // (robot I holding the compliant arm, robot D's impedance target pulled along the forearm
-// towards the elbow at 0.15 m/s), the long rigid sleeve (~1500 nodes) at the cloth's own dt.
+// towards the elbow at 0.15 m/s), the long rigid sleeve (~1000 nodes) at the cloth's own dt.
 // One iteration = one simulated second, so the iteration time is the wall time per simulated
 // second; the bare cloth (same mesh, material, solver settings and gripper path, static arm)
-// runs alongside so the overhead of robots, arm and coupling is visible. BM_CouplingError runs
+// runs alongside so the overhead of robots, arm and coupling is visible, once with the default
+// exact arm contacts (sdf:0) and once with Bullet's sparse SDF (sdf:1). BM_CouplingError runs
 // the scene once multi-rate (cloth 1/400 s) and once single-rate (cloth 1 ms) and reports their
 // differences after 0.5 s as counters.
 #include <benchmark/benchmark.h>
@@ -105,7 +106,8 @@ BENCHMARK(BM_SceneWithoutCloth)
 
 // The bare cloth at the scene's settings: the same garment, placement, grasp and gripper path.
 void BM_BareClothOneSecond(benchmark::State& state) {
-  const DressingSceneConfig c;
+  DressingSceneConfig c;
+  c.cloth.arm_contact = state.range(0) == 0 ? ArmContact::kExact : ArmContact::kSparseSdf;
   for (auto _ : state) {
     state.PauseTiming();
     Run r = makeRun(c);  // only for the identical placement
@@ -135,6 +137,9 @@ void BM_BareClothOneSecond(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BareClothOneSecond)
+    ->ArgName("sdf")
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime()
