@@ -36,19 +36,22 @@ double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return (p - (a + t * ab)).norm();
 }
 
-struct LinkSpec {
-  int a = 0;
-  int b = 0;
-  bool bending = false;
-};
+enum ProxyId { kShoulder = 0, kUpperArm, kElbow, kForearm, kHand, kProxyCount };
 
-// Bullet's position solver walks the links in array order, Gauss-Seidel. Sorted by vertex,
-// consecutive links share a node, so each waits for the previous one's store. Greedy edge
-// colouring (each link takes the lowest colour free at both of its nodes), then colour by
-// colour in the input order, makes neighbouring links disjoint and lets the CPU overlap them;
-// the solve stays Gauss-Seidel between colours. Deterministic.
-std::vector<LinkSpec> orderLinksByColour(const std::vector<LinkSpec>& links, int node_count) {
+}  // namespace
+
+std::vector<ClothLink> orderLinksByColour(const std::vector<ClothLink>& links, int node_count) {
+  if (node_count < 0) {
+    throw std::invalid_argument("orderLinksByColour: negative node count");
+  }
   std::vector<std::vector<int>> used(static_cast<std::size_t>(node_count));  // colours per node
+  for (const ClothLink& l : links) {
+    if (l.a < 0 || l.b < 0 || l.a >= node_count || l.b >= node_count || l.a == l.b) {
+      throw std::invalid_argument("orderLinksByColour: link (" + std::to_string(l.a) + ", " +
+                                  std::to_string(l.b) + ") is not a pair of distinct nodes below " +
+                                  std::to_string(node_count));
+    }
+  }
   std::vector<int> colour(links.size(), 0);
   int colours = 0;
   for (std::size_t i = 0; i < links.size(); ++i) {
@@ -64,7 +67,7 @@ std::vector<LinkSpec> orderLinksByColour(const std::vector<LinkSpec>& links, int
     ub.push_back(c);
     colours = std::max(colours, c + 1);
   }
-  std::vector<LinkSpec> ordered;
+  std::vector<ClothLink> ordered;
   ordered.reserve(links.size());
   for (int c = 0; c < colours; ++c) {
     for (std::size_t i = 0; i < links.size(); ++i) {
@@ -75,10 +78,6 @@ std::vector<LinkSpec> orderLinksByColour(const std::vector<LinkSpec>& links, int
   }
   return ordered;
 }
-
-enum ProxyId { kShoulder = 0, kUpperArm, kElbow, kForearm, kHand, kProxyCount };
-
-}  // namespace
 
 // Everything Bullet, kept out of the header. Members are destroyed in reverse order: bodies are
 // removed from the world in the destructor first.
@@ -267,7 +266,7 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   sb.m_materials[0]->m_kLST = static_cast<btScalar>(material.stretch);
-  std::vector<LinkSpec> links;
+  std::vector<ClothLink> links;
   links.reserve(2 * edges.size());
   for (const auto& [a, c] : edges) {
     links.push_back({a, c, false});
@@ -351,7 +350,7 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
       }
     }
   }
-  for (const LinkSpec& l : orderLinksByColour(links, n)) {
+  for (const ClothLink& l : orderLinksByColour(links, n)) {
     sb.appendLink(l.a, l.b, l.bending ? bend : nullptr);
   }
 

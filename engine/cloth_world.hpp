@@ -116,6 +116,22 @@ struct ClothStepReport {
   bool ok = true;                                      ///< false once a physics failure was flagged
 };
 
+/// A distance constraint between two nodes (mesh vertex indices); bending links carry the bend
+/// material.
+struct ClothLink {
+  int a = 0;
+  int b = 0;
+  bool bending = false;
+};
+
+/// The links in the order Bullet's position solver should walk them. It sweeps them Gauss-Seidel
+/// in array order; sorted by vertex, consecutive links share a node and each waits for the
+/// previous one's store. Greedy edge colouring (each link takes the lowest colour free at both
+/// its nodes), then colour by colour in the input order, makes neighbouring links disjoint so the
+/// CPU overlaps them; still Gauss-Seidel between colours. Deterministic; a permutation of `links`.
+/// Throws std::invalid_argument on a link that is not two distinct nodes in [0, node_count).
+std::vector<ClothLink> orderLinksByColour(const std::vector<ClothLink>& links, int node_count);
+
 /// One garment in a classic Bullet soft-rigid world, with arm proxies and a gripper.
 class ClothWorld {
  public:

@@ -2,6 +2,7 @@
 // failure flagging.
 #include "engine/cloth_world.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -205,6 +206,73 @@ HangResult hang(double grip_force, double mu, double seconds) {
   out.grasped_end = static_cast<int>(world.graspedNodes().size());
   out.centroid_z = centroid(world.nodePositions()).z();
   return out;
+}
+
+TEST(OrderLinksByColour, PathIsSplitIntoDisjointRuns) {
+  // 0-1-2-3: colours 0, 1, 0 -> (0,1), (2,3), then (1,2).
+  const std::vector<ClothLink> out = orderLinksByColour({{0, 1}, {1, 2, true}, {2, 3}}, 4);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].a, 0);
+  EXPECT_EQ(out[1].a, 2);
+  EXPECT_EQ(out[2].a, 1);
+  EXPECT_TRUE(out[2].bending);  // the flag travels with its link
+}
+
+TEST(OrderLinksByColour, SleeveLinksArePermutedAndNeighboursRarelyShareANode) {
+  SleeveParams params = sleeveParams(GarmentPreset::kLongRigidSleeve);
+  params.target_nodes = 1000;
+  const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& t : mesh.triangles) {
+    for (int e = 0; e < 3; ++e) {
+      const int a = t[static_cast<std::size_t>(e)];
+      const int b = t[static_cast<std::size_t>((e + 1) % 3)];
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<ClothLink> links;
+  for (const auto& [a, b] : edges) {
+    links.push_back({a, b, false});
+  }
+  const int n = static_cast<int>(mesh.vertices.size());
+  const auto shared = [](const std::vector<ClothLink>& v) {
+    int count = 0;
+    for (std::size_t i = 1; i < v.size(); ++i) {
+      const ClothLink& p = v[i - 1];
+      const ClothLink& q = v[i];
+      count += (p.a == q.a || p.a == q.b || p.b == q.a || p.b == q.b) ? 1 : 0;
+    }
+    return count;
+  };
+  const std::vector<ClothLink> out = orderLinksByColour(links, n);
+  ASSERT_EQ(out.size(), links.size());
+  std::vector<std::pair<int, int>> back;
+  for (const ClothLink& l : out) {
+    back.emplace_back(l.a, l.b);
+  }
+  std::sort(back.begin(), back.end());
+  EXPECT_EQ(back, edges);
+  // Vertex order: most neighbours share a node; colour order: only at colour boundaries.
+  std::printf("links %zu: neighbours sharing a node, vertex order %d, colour order %d\n",
+              links.size(), shared(links), shared(out));
+  EXPECT_GT(shared(links), static_cast<int>(links.size()) / 2);
+  EXPECT_LT(shared(out), 32);
+  // Deterministic.
+  const std::vector<ClothLink> again = orderLinksByColour(links, n);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    ASSERT_EQ(out[i].a, again[i].a);
+    ASSERT_EQ(out[i].b, again[i].b);
+  }
+}
+
+TEST(OrderLinksByColour, RejectsLinksOutsideTheNodes) {
+  EXPECT_THROW(orderLinksByColour({{0, 4}}, 4), std::invalid_argument);
+  EXPECT_THROW(orderLinksByColour({{-1, 2}}, 4), std::invalid_argument);
+  EXPECT_THROW(orderLinksByColour({{2, 2}}, 4), std::invalid_argument);
+  EXPECT_THROW(orderLinksByColour({}, -1), std::invalid_argument);
+  EXPECT_TRUE(orderLinksByColour({}, 0).empty());
 }
 
 TEST(ClothWorld, GraspBelowLimitHolds) {
