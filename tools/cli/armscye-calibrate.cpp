@@ -113,7 +113,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     std::printf("mismatch %.3f -> %.3f (rms relative), %d measurements\n", r.start_mismatch,
                 r.mismatch, r.measurements);
     std::printf(
-        "scenario keys:\n  cloth: {dt_s: %.17g, iterations: %d}\n  material: {stretch: "
+        "scenario keys:\n  cloth: {dt_s: %.10g, iterations: %d}\n  material: {stretch: "
         "%.3f, bend: %.3f, friction: %.3f}\n",
         dt, iterations, r.material.stretch, r.material.bend, r.material.friction);
     if (!out.empty()) {
