@@ -1,6 +1,7 @@
 # Cloth solver settings: Bullet's classic cloth acts per step and per position iteration, so the
-# outcome of an episode depends on them (README, "What the twin finds"). Rerun this before trusting
-# a success rate at one setting.
+# outcome of an episode depends on them (README, "What the twin finds"): here with the one preset
+# material at every setting. Rerun this before trusting a success rate at one setting; to compare
+# settings, give each the material armscye-calibrate finds for it.
 # jobs: 12 (4 steps x 3 iteration counts; the main job has no noise, so one seed)
 name: cloth_solver
 base: ../scenarios/default.yaml
