@@ -255,16 +255,7 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
   btSoftBody& sb = *b.body;
 
   // Structural links: every unique mesh edge, in sorted order (deterministic).
-  std::vector<std::pair<int, int>> edges;
-  for (const auto& t : mesh.triangles) {
-    for (int e = 0; e < 3; ++e) {
-      const int a = t[static_cast<std::size_t>(e)];
-      const int c = t[static_cast<std::size_t>((e + 1) % 3)];
-      edges.emplace_back(std::min(a, c), std::max(a, c));
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  const std::vector<std::pair<int, int>> edges = uniqueEdges(mesh.triangles);
   sb.m_materials[0]->m_kLST = static_cast<btScalar>(material.stretch);
   std::vector<ClothLink> links;
   links.reserve(2 * edges.size());

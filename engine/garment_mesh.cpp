@@ -228,10 +228,7 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
   return mesh;
 }
 
-std::vector<std::vector<int>> boundaryLoops(int vertex_count,
-                                            const std::vector<std::array<int, 3>>& triangles,
-                                            const std::string& source) {
-  // Count edge uses with a sorted edge list (deterministic, no hashing).
+std::vector<std::pair<int, int>> edgeUses(const std::vector<std::array<int, 3>>& triangles) {
   std::vector<std::pair<int, int>> edges;
   edges.reserve(triangles.size() * 3);
   for (const auto& t : triangles) {
@@ -242,6 +239,20 @@ std::vector<std::vector<int>> boundaryLoops(int vertex_count,
     }
   }
   std::sort(edges.begin(), edges.end());
+  return edges;
+}
+
+std::vector<std::pair<int, int>> uniqueEdges(const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<std::pair<int, int>> edges = edgeUses(triangles);
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  return edges;
+}
+
+std::vector<std::vector<int>> boundaryLoops(int vertex_count,
+                                            const std::vector<std::array<int, 3>>& triangles,
+                                            const std::string& source) {
+  // Count edge uses with a sorted edge list (deterministic, no hashing).
+  const std::vector<std::pair<int, int>> edges = edgeUses(triangles);
   std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(vertex_count));
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -80,6 +81,12 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
                              const std::vector<std::array<int, 3>>& triangles,
                              const std::vector<std::uint8_t>& armscye_tagged,
                              const MeshLoadOptions& options, const std::string& source);
+
+/// Every triangle edge as a (smaller, larger) vertex pair, sorted, once per triangle using it.
+std::vector<std::pair<int, int>> edgeUses(const std::vector<std::array<int, 3>>& triangles);
+
+/// The edges of a triangle list, each once, sorted.
+std::vector<std::pair<int, int>> uniqueEdges(const std::vector<std::array<int, 3>>& triangles);
 
 /// Ordered boundary loops of a triangle list (edges used by exactly one triangle). Throws
 /// std::runtime_error naming `source` on an edge used by more than two triangles or a vertex

@@ -222,16 +222,7 @@ TEST(OrderLinksByColour, SleeveLinksArePermutedAndNeighboursRarelyShareANode) {
   SleeveParams params = sleeveParams(GarmentPreset::kLongRigidSleeve);
   params.target_nodes = 1000;
   const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
-  std::vector<std::pair<int, int>> edges;
-  for (const auto& t : mesh.triangles) {
-    for (int e = 0; e < 3; ++e) {
-      const int a = t[static_cast<std::size_t>(e)];
-      const int b = t[static_cast<std::size_t>((e + 1) % 3)];
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  const std::vector<std::pair<int, int>> edges = uniqueEdges(mesh.triangles);
   std::vector<ClothLink> links;
   for (const auto& [a, b] : edges) {
     links.push_back({a, b, false});

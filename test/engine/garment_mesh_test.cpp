@@ -42,6 +42,15 @@ const std::vector<GarmentPreset> kPresets = {GarmentPreset::kShortRigidSleeve,
                                              GarmentPreset::kLongRigidSleeve,
                                              GarmentPreset::kLongSoftSleeve};
 
+TEST(GarmentMesh, EdgesOfATriangleList) {
+  const std::vector<std::array<int, 3>> quad = {{0, 1, 2}, {2, 3, 0}};
+  const std::vector<std::pair<int, int>> uses = edgeUses(quad);
+  EXPECT_EQ(uses,
+            (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {0, 2}, {0, 3}, {1, 2}, {2, 3}}));
+  EXPECT_EQ(uniqueEdges(quad),
+            (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {0, 3}, {1, 2}, {2, 3}}));
+}
+
 TEST(GarmentMesh, PresetsHaveArmscyeAndCuff) {
   for (GarmentPreset preset : kPresets) {
     const SleeveParams p = sleeveParams(preset);
