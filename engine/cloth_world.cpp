@@ -577,8 +577,9 @@ ClothStepReport ClothWorld::step() {
 
   b.world.stepSimulation(static_cast<btScalar>(dt), 0, static_cast<btScalar>(dt));
   // Bullet never frees SDF cells itself; a sweep walks every cell, so sweep every few steps
-  // with the lifetime scaled to keep unused cells for about 256 steps.
-  if (++steps_ % cfg_.sdf_gc_interval == 0) {
+  // with the lifetime scaled to keep unused cells for about 256 steps. The exact contacts build
+  // no cells: nothing to sweep.
+  if (++steps_ % cfg_.sdf_gc_interval == 0 && cfg_.arm_contact == ArmContact::kSparseSdf) {
     b.world.getWorldInfo().m_sparsesdf.GarbageCollect(std::max(1, 256 / cfg_.sdf_gc_interval));
   }
   t_ += dt;
