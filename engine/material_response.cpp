@@ -8,7 +8,6 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <tuple>
 #include <vector>
 
 #include "engine/process_pool.hpp"
@@ -100,22 +99,16 @@ MaterialResponse measureMaterialResponse(const GarmentMesh& mesh, const GarmentM
     return std::max(1, static_cast<int>(std::lround(seconds / cloth.dt)));
   };
 
-  // Held all round the ring by a still gripper at the garment origin.
+  // Held all round the ring by a still gripper at the garment origin for hold_s: node positions.
   const auto hold = [&](const Eigen::Isometry3d& W_T_garment, const char* what) {
     ClothWorld world(mesh, material, W_T_garment, cloth);
     world.setGripperPose(Eigen::Isometry3d::Identity());
     world.grasp(1e3);
-    const Eigen::Vector3d rest =
-        meanOf(world.nodePositions(), ring) - meanOf(world.nodePositions(), cuff);
     for (int i = 0, n = steps(config.hold_s); i < n; ++i) {
       world.step();
     }
     check(world, what);
-    const Eigen::Vector3d cuff_end = meanOf(world.nodePositions(), cuff);
-    const Eigen::Vector3d cuff_start = W_T_garment * meanOf(mesh.vertices, cuff);
-    return std::make_tuple(rest.norm(),
-                           Eigen::Vector3d(meanOf(world.nodePositions(), ring) - cuff_end),
-                           cuff_start.z() - cuff_end.z());
+    return world.nodePositions();
   };
 
   MaterialResponse out;
@@ -123,12 +116,13 @@ MaterialResponse measureMaterialResponse(const GarmentMesh& mesh, const GarmentM
     Eigen::Isometry3d W_T_garment = Eigen::Isometry3d::Identity();
     W_T_garment.linear() =
         Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    const auto [rest, end, sink] = hold(W_T_garment, "hanging sleeve");
-    out.hang_elongation = end.z() / rest - 1.0;
+    const std::vector<Eigen::Vector3d> x = hold(W_T_garment, "hanging sleeve");
+    const double rest = (meanOf(mesh.vertices, ring) - meanOf(mesh.vertices, cuff)).norm();
+    out.hang_elongation = (meanOf(x, ring) - meanOf(x, cuff)).z() / rest - 1.0;
   }
   {  // cantilever: the garment frame is the world frame
-    const auto [rest, end, sink] = hold(Eigen::Isometry3d::Identity(), "cantilever");
-    out.droop_m = sink;
+    const std::vector<Eigen::Vector3d> x = hold(Eigen::Isometry3d::Identity(), "cantilever");
+    out.droop_m = meanOf(mesh.vertices, cuff).z() - meanOf(x, cuff).z();
   }
   {  // drag along a straight horizontal arm, ring 3 cm from the shoulder
     Eigen::Isometry3d W_T_garment = Eigen::Isometry3d::Identity();
@@ -193,6 +187,7 @@ CalibrationResult calibrateMaterial(const GarmentMesh& mesh, const GarmentMateri
   best.material = withParams(start, p);
   best.response = measureMaterialResponse(mesh, best.material, cloth, response);
   best.mismatch = responseMismatch(best.response, target);
+  best.start_response = best.response;
   best.start_mismatch = best.mismatch;
   best.measurements = 1;
   ProcessPoolConfig pool;

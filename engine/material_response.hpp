@@ -61,9 +61,10 @@ struct CalibrationConfig {
 };
 
 struct CalibrationResult {
-  GarmentMaterial material;   ///< the best found (the start's other fields kept)
-  MaterialResponse response;  ///< its response
-  double mismatch = 0.0;      ///< its mismatch to the target
+  GarmentMaterial material;         ///< the best found (the start's other fields kept)
+  MaterialResponse response;        ///< its response
+  double mismatch = 0.0;            ///< its mismatch to the target
+  MaterialResponse start_response;  ///< the start material's response (clamped into range)
   double start_mismatch = 0.0;
   int measurements = 0;  ///< responses measured, the start included
 };

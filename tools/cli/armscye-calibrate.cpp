@@ -103,11 +103,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     print("reference", material, target);
     const armscye::CalibrationResult r =
         armscye::calibrateMaterial(mesh, material, setting, target, cal);
-    const armscye::MaterialResponse start =
-        r.measurements == 1 && r.material.stretch == material.stretch &&
-                r.material.bend == material.bend && r.material.friction == material.friction
-            ? r.response
-            : armscye::measureMaterialResponse(mesh, material, setting);
+    const armscye::MaterialResponse& start = r.start_response;
     print("start", material, start);
     print("calibrated", r.material, r.response);
     std::printf("mismatch %.3f -> %.3f (rms relative), %d measurements\n", r.start_mismatch,
