@@ -26,9 +26,9 @@ include(ArmscyeDefaults)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(controllers)
+add_subdirectory(engine)
 add_subdirectory(tools)
 if(ARMSCYE_BUILD_ENGINE)
-  add_subdirectory(engine)
   add_subdirectory(experiments)
 endif()
 

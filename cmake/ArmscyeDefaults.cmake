@@ -13,13 +13,14 @@ if(ARMSCYE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# One executable per source file; the file stem is the program name (EXCLUDE: stems to skip).
+# One executable per source file; the file stem is the program name (EXCLUDE: stems to skip;
+# ONLY: just these stems).
 function(armscye_add_programs dir)
-  cmake_parse_arguments(ARG "" "" "LIBS;EXCLUDE" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;EXCLUDE;ONLY" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
   foreach(src IN LISTS sources)
     get_filename_component(name ${src} NAME_WE)
-    if(name IN_LIST ARG_EXCLUDE)
+    if(name IN_LIST ARG_EXCLUDE OR (ARG_ONLY AND NOT name IN_LIST ARG_ONLY))
       continue()
     endif()
     add_executable(${name} ${src})

@@ -1,4 +1,4 @@
-// Four-DOF kinematics of the human arm being dressed (method.md section 4).
+// Four-DOF kinematics of the human arm being dressed (controllers/README.md §2, §4).
 //
 // Convention. All positions are in one Cartesian frame (the estimator uses the dressing robot's
 // base frame; any frame works). A constant reference frame R_ref, fixed when the model is built,
@@ -22,6 +22,16 @@
 #include <Eigen/Geometry>
 
 namespace armscye {
+
+/// Collision radii of the capsule arm [m].
+struct ArmRadii {
+  double upper_arm = 0.045;  ///< upper-arm capsule radius [m]
+  double forearm = 0.035;    ///< forearm capsule radius [m]
+  double shoulder = 0.05;    ///< sphere at the shoulder [m]
+  double elbow = 0.04;       ///< sphere at the elbow [m]
+  double hand = 0.04;        ///< sphere of the hand [m]
+  double hand_offset = 0.0;  ///< hand-sphere centre beyond p_h along the forearm [m]
+};
 
 /// Shoulder, elbow and hand positions [m], all in one frame.
 struct ArmPosture {

@@ -5,7 +5,7 @@ namespace armscye {
 BimanualController::BimanualController(const BimanualConfig& config, const ArmPosture& initial_D,
                                        const RobotState& state_I)
     : config_(config),
-      model_(makeArmModel(initial_D, config.towards_body_D)),
+      model_(makeArmModel(initial_D, config.D_towards_body)),
       est_(initEstimator(model_, initial_D)),
       I_T_D_(config.calibration.D_T_I.inverse()),
       stretch_(config.stretch),
@@ -13,7 +13,7 @@ BimanualController::BimanualController(const BimanualConfig& config, const ArmPo
       dressing_(config.dressing) {
   stretch_.holdCurrentOrientation(state_I);
   hold_I_.setTarget(toCartesianTarget(state_I));
-  frame_ = makeDressingFrame(est_.posture, config_.towards_body_D, config_.curve);
+  frame_ = makeDressingFrame(est_.posture, config_.D_towards_body, config_.curve);
 }
 
 BimanualCommand BimanualController::update(const RobotState& state_I, const RobotState& state_D,
@@ -34,7 +34,7 @@ BimanualCommand BimanualController::update(const RobotState& state_I, const Robo
   }
 
   // 3. the gripper in the dressing coordinate of the estimated posture
-  frame_ = makeDressingFrame(est_.posture, config_.towards_body_D, config_.curve);
+  frame_ = makeDressingFrame(est_.posture, config_.D_towards_body, config_.curve);
   const Eigen::Vector3d x_D(state_D.O_T_EE[12], state_D.O_T_EE[13], state_D.O_T_EE[14]);
   cmd.gripper = toDressingCoordinate(frame_, x_D);
 

@@ -1,4 +1,4 @@
-// One 1 kHz tick of the bimanual scheme (method.md section 1): the posture estimator (from the
+// One 1 kHz tick of the bimanual scheme (controllers/README.md §7): the posture estimator (from the
 // interactive robot's end effector only), the optimal stretch controller on the interactive
 // robot I, the dressing coordinate of the dressing robot's gripper, and the Cartesian impedance
 // controller on the dressing robot D. The dressing policy sets D's target between ticks.
@@ -25,7 +25,7 @@ struct BimanualConfig {
   DressingCurveConfig curve{};
   Calibration calibration{};  ///< D_T_I
   /// Direction towards the body in D's base frame [unit]; orients the arm-plane normal v.
-  Eigen::Vector3d towards_body_D = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d D_towards_body = Eigen::Vector3d::UnitY();
   bool stretch_enabled = true;  ///< false: robot I only holds its pose (ablation)
 };
 

@@ -119,7 +119,7 @@ ImpedanceTerms computeImpedance(const CartesianImpedanceConfig& config,
     const Vector7d z = k_ns * (config.q_d_nullspace - q) - 2.0 * std::sqrt(k_ns) * dq;
     const double lambda2 = config.singular_damping * config.singular_damping;
     t.projector_used = config.projector;
-    if (config.projector == NullspaceProjector::kDynamicallyConsistent) {
+    if (config.projector == NullspaceProjector::dynamically_consistent) {
       // With M = L L^T and Y = L^-1 J^T: Lambda^-1 = Y^T Y, J M^-1 z = Y^T (L^-1 z);
       // tau_ns = z - J^T Lambda (J M^-1 z).
       const Eigen::LLT<Matrix7d> mass_llt(M);
@@ -134,10 +134,10 @@ ImpedanceTerms computeImpedance(const CartesianImpedanceConfig& config,
         const Eigen::LLT<Matrix6d> lambda_llt(lambda_inv);
         t.tau_nullspace = z - J.transpose() * lambda_llt.solve(Y.transpose() * w);
       } else {
-        t.projector_used = NullspaceProjector::kPseudoInverse;
+        t.projector_used = NullspaceProjector::pseudo_inverse;
       }
     }
-    if (t.projector_used == NullspaceProjector::kPseudoInverse) {
+    if (t.projector_used == NullspaceProjector::pseudo_inverse) {
       // pinv(J^T) = (J J^T + lambda^2 I)^-1 J; tau_ns = z - J^T pinv(J^T) z.
       Matrix6d gram = J * J.transpose();
       gram.diagonal().array() += lambda2;

@@ -1,4 +1,4 @@
-// Hardware-agnostic Cartesian impedance controller for a Franka Panda (method.md section 3).
+// Hardware-agnostic Cartesian impedance controller for a Franka Panda (controllers/README.md §3).
 //
 // It reproduces libfranka's cartesian_impedance_control example (and the franka_ros
 // cartesian_impedance_example_controller) as a pure callback from a RobotState to a torque
@@ -56,8 +56,8 @@ Matrix6d diagonalStiffness(double k_trans, double k_rot);
 Matrix6d criticalDamping(const Matrix6d& stiffness);
 
 enum class NullspaceProjector {
-  kDynamicallyConsistent,  ///< J^T# = Lambda J M^-1 (uses RobotState::mass)
-  kPseudoInverse,          ///< J^T# = pinv(J^T), as libfranka's example
+  dynamically_consistent,  ///< J^T# = Lambda J M^-1 (uses RobotState::mass)
+  pseudo_inverse,          ///< J^T# = pinv(J^T), as libfranka's example
 };
 
 /// Gains and limits. All defaults are libfranka's cartesian_impedance_control example unless
@@ -72,7 +72,7 @@ struct CartesianImpedanceConfig {
   double nullspace_stiffness = 0.5;
   /// q_d_ns [rad], nullspace posture target. Default: Panda ready posture.
   Vector7d q_d_nullspace = pandaReadyPosture();
-  NullspaceProjector projector = NullspaceProjector::kDynamicallyConsistent;
+  NullspaceProjector projector = NullspaceProjector::dynamically_consistent;
   /// lambda in the damped inverses of the projector (dimension of the Jacobian's singular
   /// values). 0 = undamped.
   double singular_damping = 1e-3;
@@ -113,7 +113,7 @@ struct ImpedanceTerms {
   Vector7d tau_unsaturated = Vector7d::Zero();  ///< sum of the three, before any limit [Nm]
   Vector7d tau_command = Vector7d::Zero();      ///< after torque and rate limits [Nm]
   /// Projector actually used (kPseudoInverse after a mass-matrix fallback).
-  NullspaceProjector projector_used = NullspaceProjector::kDynamicallyConsistent;
+  NullspaceProjector projector_used = NullspaceProjector::dynamically_consistent;
   /// False when a term was not finite; the command then repeats state.tau_J_d.
   bool finite = true;
 };

@@ -73,14 +73,14 @@ Eigen::Vector3d curvePoint(const DressingFrame& f, double s, Eigen::Vector3d* ta
     if (tangent)
       *tangent = f.e_fore;
     if (segment)
-      *segment = CurveSegment::kForearm;
+      *segment = CurveSegment::forearm;
     return f.posture.p_h + sigma * f.e_fore;
   }
   if (sigma >= f.d1 + arc_len) {
     if (tangent)
       *tangent = f.e_upper;
     if (segment)
-      *segment = CurveSegment::kUpperArm;
+      *segment = CurveSegment::upper_arm;
     return f.p_es + (sigma - f.d1 - arc_len) * f.e_upper;
   }
   const double omega = (sigma - f.d1) / f.r;
@@ -88,7 +88,7 @@ Eigen::Vector3d curvePoint(const DressingFrame& f, double s, Eigen::Vector3d* ta
   if (tangent)
     *tangent = -std::sin(omega) * a0 + std::cos(omega) * f.e_fore;
   if (segment)
-    *segment = CurveSegment::kElbow;
+    *segment = CurveSegment::elbow;
   return f.c + f.r * (std::cos(omega) * a0 + std::sin(omega) * f.e_fore);
 }
 
@@ -102,34 +102,34 @@ DressingCoordinate toDressingCoordinate(const DressingFrame& f, const Eigen::Vec
 
   CurveSegment seg;
   if (d_fore < f.d1 && d_upper > f.d2) {
-    seg = CurveSegment::kForearm;
+    seg = CurveSegment::forearm;
   } else if (d_upper < f.d2 && d_fore > f.d1) {
-    seg = CurveSegment::kUpperArm;
+    seg = CurveSegment::upper_arm;
   } else if (d_fore >= f.d1 && d_upper >= f.d2) {
-    seg = CurveSegment::kElbow;
+    seg = CurveSegment::elbow;
   } else {
     // Inner wedge opposite the arc (small psi, deep inside the elbow): (12) says "elbow", but the
     // line through the arc centre meets the far side of the circle there; take the nearer axis.
     const Eigen::Vector3d off_fore = x_arm - (p.p_h + d_fore * f.e_fore);
     const Eigen::Vector3d off_upper = x_arm - (p.p_s - d_upper * f.e_upper);
-    seg = off_fore.norm() <= off_upper.norm() ? CurveSegment::kForearm : CurveSegment::kUpperArm;
+    seg = off_fore.norm() <= off_upper.norm() ? CurveSegment::forearm : CurveSegment::upper_arm;
   }
 
   Eigen::Vector3d x_c;
   Eigen::Vector3d t;
   double sigma;  // arc length from the hand [m]
   switch (seg) {
-    case CurveSegment::kForearm:
+    case CurveSegment::forearm:
       x_c = p.p_h + d_fore * f.e_fore;
       t = f.e_fore;
       sigma = d_fore;
       break;
-    case CurveSegment::kUpperArm:
+    case CurveSegment::upper_arm:
       x_c = p.p_s - d_upper * f.e_upper;
       t = f.e_upper;
       sigma = f.length - d_upper;
       break;
-    case CurveSegment::kElbow:
+    case CurveSegment::elbow:
     default: {
       // (13) foot point: where the line from the arc centre through x_arm meets the arc
       const Eigen::Vector3d a0 = arcStart(f);
@@ -165,6 +165,12 @@ Eigen::Vector3d fromDressingCoordinate(const DressingFrame& f, const DressingCoo
   const Eigen::Vector3d x_c = curvePoint(f, c.s, &t);
   const Eigen::Vector3d w = t.cross(f.v);
   return x_c - c.l * (std::cos(c.theta) * f.v + std::sin(c.theta) * w);
+}
+
+ElbowArcProgress elbowArcProgress(const DressingFrame& frame) {
+  if (!(frame.length > 0.0))
+    return {0.5, 0.5};
+  return {frame.d1 / frame.length, (frame.d1 + frame.r * frame.arc_angle) / frame.length};
 }
 
 }  // namespace armscye

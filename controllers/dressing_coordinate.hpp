@@ -1,4 +1,4 @@
-// The dressing coordinate (s, l, theta) of method.md section 5, eqs. (11)-(14), and the
+// The dressing coordinate (s, l, theta) of controllers/README.md §5, eqs. (11)-(14), and the
 // progress dynamics (20).
 //
 // Progress curve. In the arm plane (normal v) the curve runs from the hand p_h along the forearm
@@ -54,13 +54,23 @@ struct DressingFrame {
   double length = 0.0;                                 ///< |d_curve| = d1 + r * arc_angle + d2 [m]
 };
 
+/// Where the elbow arc lies on the progress curve: s at its two ends [-].
+struct ElbowArcProgress {
+  double s_begin = 0.0;  ///< forearm -> arc (p_he)
+  double s_end = 0.0;    ///< arc -> upper arm (p_es)
+  double middle() const { return 0.5 * (s_begin + s_end); }
+};
+
+/// s of the arc's ends on `frame`'s progress curve; a zero-length curve gives 0.5 for both.
+ElbowArcProgress elbowArcProgress(const DressingFrame& frame);
+
 struct DressingCoordinate {
   double s = 0.0;      ///< progress [-]
   double l = 0.0;      ///< distance to the progress curve [m]
   double theta = 0.0;  ///< angle about the curve [rad]
 };
 
-enum class CurveSegment { kForearm, kElbow, kUpperArm };
+enum class CurveSegment { forearm, elbow, upper_arm };
 
 /// Builds the progress curve of `posture`; `v_hint` orients the plane normal (towards the body)
 /// and replaces it when the arm is straight. Near a straight arm the posture is first steadied

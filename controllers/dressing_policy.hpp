@@ -1,5 +1,5 @@
-// Dressing policies of robot D (method.md section 6) behind one interface, so an experiment swaps
-// the dressing-coordinate policy for the TP-GMM baseline and nothing else changes.
+// Dressing policies of robot D (controllers/README.md §6) behind one interface, so an experiment
+// swaps the dressing-coordinate policy for the TP-GMM baseline and nothing else changes.
 //
 // Dressing-coordinate policy. Three GMMs on the inputs (s, psi): delta_l, delta_theta and
 // (optionally) dz, the gripper's rotation about its own z axis, all relative to the start of the

@@ -1,5 +1,5 @@
 // Gaussian mixture models: k-means++ seeded EM, then split-and-merge moves, with a diagonal
-// regulariser, log-sum-exp likelihoods, and model selection by BIC (method.md section 6).
+// regulariser, log-sum-exp likelihoods, and model selection by BIC (controllers/README.md §6).
 //
 // Data are N x D matrices, one sample per row. Log-likelihoods are natural logs [nats].
 // Degenerate data never give NaN: fewer distinct points than K reduces K to the number of
@@ -49,10 +49,9 @@ struct GmmFitConfig {
   /// Split-and-merge EM (Ueda et al. 2000) after each initialisation's EM converges: per round
   /// up to this many moves (merge the two most overlapping components, split the one that
   /// fits its samples worst, EM again) are tried; the first that raises the log-likelihood is
-  /// kept. 0 = plain EM. On the 8 x 500 benchmark data plain EM ends in an optimum that
-  /// depends on the k-means++ seed (8.1 to 9.66 nats/sample over seeds 0-29); with
-  /// split-and-merge seeds 0-7 all end at 9.69-9.72, at about 5x the plain fit's time.
-  /// Not applied with TP-GMM's time-binned initialisation.
+  /// kept. 0 = plain EM. Why: plain EM ends in an optimum that depends on the k-means++
+  /// seed; split-and-merge makes the fit nearly seed-independent at a few times the cost
+  /// (gmm_bench; figures in the README). Not applied with TP-GMM's time-binned initialisation.
   int split_merge_candidates = 5;
   int split_merge_rounds = 10;  ///< at most this many accepted moves per initialisation
 };

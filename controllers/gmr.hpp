@@ -1,5 +1,5 @@
-// Gaussian mixture regression: condition a GMM on a subset of its dimensions (method.md
-// section 6). For input dims I and output dims O of component k
+// Gaussian mixture regression: condition a GMM on a subset of its dimensions
+// (controllers/README.md §6). For input dims I and output dims O of component k
 //   h_k(x)   ∝ w_k N(x | mu_k^I, Sigma_k^II)
 //   mu_k(x)  = mu_k^O + Sigma_k^OI (Sigma_k^II)^-1 (x - mu_k^I)
 //   Sigma_k^O|I = Sigma_k^OO - Sigma_k^OI (Sigma_k^II)^-1 Sigma_k^IO

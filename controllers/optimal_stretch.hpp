@@ -1,4 +1,4 @@
-// Optimal stretch controller of the interactive robot (method.md section 3, eq. (2)).
+// Optimal stretch controller of the interactive robot (controllers/README.md §3, eq. (2)).
 //
 // The hand displacement that opens the elbow fastest is along d = (p_h - p_s) / |p_h - p_s|.
 // The controller is a CartesianImpedanceController whose translational stiffness pulls only

@@ -1,4 +1,4 @@
-// Vision-free posture estimation from the hand position alone (method.md section 4).
+// Vision-free posture estimation from the hand position alone (controllers/README.md §4).
 //
 // Each tick the hand displacement dp is mapped to the joint step that moves the hand by dp with
 // the smallest Q-weighted norm, eq. (9):  min dq^T Q dq  s.t.  J(q) dq = dp.  Its closed form

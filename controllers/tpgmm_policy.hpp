@@ -1,4 +1,4 @@
-// The TP-GMM baseline policy of the paper (method.md section 6) behind the DressingPolicy
+// The TP-GMM baseline policy of the paper (controllers/README.md §6) behind the DressingPolicy
 // interface. Data dimensions [tau, x, y, z]: tau = (t - t_start) / duration is the phase
 // (0 at the start, 1 at the end of a demonstration), x, y, z the gripper position [m].
 // Task frames at shoulder, elbow and hand of the (estimated) posture, A = diag(1, R), b = (0, p):

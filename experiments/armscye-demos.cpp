@@ -26,12 +26,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/episode.hpp"
-#include "engine/process_pool.hpp"
-#include "engine/scenario.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
-#include "tools/io/demonstration_csv.hpp"
+#include "engine/batch/process_pool.hpp"
+#include "engine/episode/episode.hpp"
+#include "engine/episode/scenario.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/io/demonstration_csv.hpp"
 
 namespace {
 

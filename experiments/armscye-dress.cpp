@@ -14,12 +14,12 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "engine/episode.hpp"
-#include "engine/episode_render.hpp"
-#include "engine/episode_report.hpp"
-#include "engine/figures.hpp"
-#include "engine/scenario.hpp"
-#include "tools/io/cli_support.hpp"
+#include "engine/episode/episode.hpp"
+#include "engine/episode/episode_render.hpp"
+#include "engine/episode/episode_report.hpp"
+#include "engine/episode/scenario.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/report/figures.hpp"
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.

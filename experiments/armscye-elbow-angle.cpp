@@ -15,19 +15,19 @@
 #include <vector>
 
 #include "controllers/dressing_coordinate.hpp"
-#include "engine/dressing_scene.hpp"
-#include "engine/experiment_support.hpp"
-#include "engine/figures.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
-#include "tools/io/demonstration_csv.hpp"
+#include "engine/episode/experiment_support.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/io/demonstration_csv.hpp"
+#include "engine/report/figures.hpp"
+#include "engine/sim/dressing_scene.hpp"
 
 namespace {
 
 using namespace armscye;
 constexpr double kDeg = M_PI / 180.0;
 
-// The paper's Table I (method.md section 7).
+// The paper's Table I (controllers/README.md §8).
 const std::vector<double> kPaperPsiDeg = {80.47, 81.65, 87.49, 106.07, 143.46, 149.30};
 const std::vector<double> kPaperDistanceM = {-0.099, -0.11, -0.10, -0.07, 0.107, 0.105};
 
@@ -68,9 +68,9 @@ TransitionPoint transitionPoint(const Demonstration& demo, const DressingCurveCo
   tp.psi_deg = f.psi / kDeg;
   std::vector<std::size_t> elbow;
   for (std::size_t i = 0; i < demo.x.size(); ++i) {
-    CurveSegment seg = CurveSegment::kForearm;
+    CurveSegment seg = CurveSegment::forearm;
     toDressingCoordinate(f, demo.x[i], &seg);
-    if (seg == CurveSegment::kElbow)
+    if (seg == CurveSegment::elbow)
       elbow.push_back(i);
   }
   if (elbow.empty())
@@ -343,14 +343,14 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
         path.y.push_back(q.y());
       }
       path.colour = col;
-      path.line = LineStyle::kDashed;
+      path.line = LineStyle::dashed;
       path.label = "psi " + fixed(f.psi / kDeg, 1);
       series.push_back(arm);
       series.push_back(path);
       const TransitionPoint tp = transitionPoint(demos[i], curve);
       if (tp.found) {
         const Eigen::Vector2d q = pf(tp.x_arm);
-        points.push_back({fixed(tp.distance_m, 3), q.x(), q.y(), col, Marker::kCross, 9});
+        points.push_back({fixed(tp.distance_m, 3), q.x(), q.y(), col, Marker::cross, 9});
       }
     }
     if (!series.empty()) {
@@ -375,10 +375,10 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
           s[static_cast<std::size_t>(k) + 2].y.push_back(0.5 * c.tally.rate());
         }
       }
-      s[2].line = s[3].line = LineStyle::kNone;
-      s[2].marker = Marker::kCircle;
-      s[3].marker = Marker::kSquare;
-      s[0].marker = s[1].marker = Marker::kTriangle;
+      s[2].line = s[3].line = LineStyle::none;
+      s[2].marker = Marker::circle;
+      s[3].marker = Marker::square;
+      s[0].marker = s[1].marker = Marker::triangle;
       PlotConfig pc;
       pc.title = "Forced inner vs outer path: executed length and success";
       pc.x_label = "elbow angle psi [deg]";

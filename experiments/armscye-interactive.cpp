@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/experiment_support.hpp"
-#include "engine/figures.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
+#include "engine/episode/experiment_support.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/report/figures.hpp"
 
 namespace {
 
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
             Scenario& s = job.scenario;
             s = base;
             s.scene.arm_body = armPreset(armPresetFromName(arm));
-            s.scene.garment = presetFromName(garment);
+            s.scene.garment = garmentPresetFromName(garment);
             s.scene.material = materialPreset(s.scene.garment);
             s.scene.garment_file.clear();
             s.scene.behaviour.mode = mode == "static"          ? HumanMode::static_arm

@@ -1,6 +1,6 @@
 // armscye-posture-demo: the vision-free posture estimator on synthetic stretches.
 // A stretch is synthesised from each starting posture by a joint-stiffness arm that is *not*
-// the estimator's rule (engine/synthetic_stretch.hpp); Q is fitted on a separate training
+// the estimator's rule (engine/sim/synthetic_stretch.hpp); Q is fitted on a separate training
 // stretch, and the estimated elbow is compared with the ground truth (Table II's metric).
 #include <cmath>
 #include <cstdio>
@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "controllers/posture_estimator.hpp"
-#include "engine/synthetic_stretch.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/posture_csv.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/posture_csv.hpp"
+#include "engine/sim/synthetic_stretch.hpp"
 
 namespace {
 

@@ -17,19 +17,20 @@
 
 #include "controllers/bimanual_controller.hpp"
 #include "controllers/posture_estimator.hpp"
-#include "engine/dressing_scene.hpp"
-#include "engine/experiment_support.hpp"
-#include "engine/figures.hpp"
-#include "engine/process_pool.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
+#include "engine/batch/process_pool.hpp"
+#include "engine/episode/experiment_support.hpp"
+#include "engine/episode/scheme_setup.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/report/figures.hpp"
+#include "engine/sim/dressing_scene.hpp"
 
 namespace {
 
 using namespace armscye;
 constexpr double kDeg = M_PI / 180.0;
 
-// The paper's Table II (method.md section 7).
+// The paper's Table II (controllers/README.md §8).
 const std::vector<double> kPaperMaxMm = {28, 26, 32, 28};
 const std::vector<double> kPaperAvgMm = {17, 14, 23, 15};
 constexpr double kRnnPosMaxMm = 44, kRnnPosAvgMm = 41, kRnnFeatMaxMm = 25, kRnnFeatAvgMm = 24;
@@ -56,8 +57,7 @@ std::string stretchJob(const Scenario& base, const Pose& pose, double duration_s
   nlohmann::json j;
   try {
     DressingScene scene(c);
-    BimanualConfig bc = base.controller;
-    bc.calibration = scene.model().calibration;
+    BimanualConfig bc = makeDressingSchemeConfig(base, scene.model()).bimanual;
     bc.stretch_enabled = true;
     BimanualController ctrl(bc, scene.initialPostureD(), scene.stateI());
     ctrl.setDressingTarget(toCartesianTarget(scene.stateD()));  // D holds still
@@ -196,7 +196,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       throw std::runtime_error("the Q-fitting stretch (pose 0) failed: " + cases[0].status);
 
     // Q from the first stretch's true angles, at 100 Hz (a motion-capture rate)
-    const Eigen::Vector3d hint = base.controller.towards_body_D;
+    const Eigen::Vector3d hint = base.controller.D_towards_body;
     const ArmModel fit_model = makeArmModel(cases[0].initial, hint);
     std::vector<ArmPosture> fit_postures;
     for (std::size_t i = 0; i < cases[0].rec.size(); i += 10) {
@@ -271,7 +271,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
         tr.label = std::string("true ") + axes[a];
         es.label = std::string("estimated ") + axes[a];
         tr.colour = es.colour = paletteColour(static_cast<std::size_t>(a));
-        es.line = LineStyle::kDashed;
+        es.line = LineStyle::dashed;
         for (const auto& row : rows) {
           tr.x.push_back(row[0]);
           tr.y.push_back(row[1 + a]);

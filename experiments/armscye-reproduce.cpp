@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/experiment_support.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
+#include "engine/episode/experiment_support.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
 
 namespace {
 

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "engine/experiment_support.hpp"
-#include "engine/figures.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
+#include "engine/episode/experiment_support.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/report/figures.hpp"
 
 namespace {
 
@@ -25,7 +25,7 @@ struct PaperRow {
   const char* rate;
   const char* excluding_slip;
 };
-// The paper's Table IV (method.md section 7).
+// The paper's Table IV (controllers/README.md §8).
 const PaperRow kPaper[2] = {{"dressing coordinate", 12, 9, "75%", "90%"},
                             {"TP-GMM", 6, 3, "50%", "50%"}};
 

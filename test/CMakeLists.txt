@@ -1,8 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# test/<component>/<name>_test.cpp tests <component>/<name>.{hpp,cpp}; one executable each,
-# so a test that replaces operator new (allocation counting) stays isolated.
+# test/<component>/<name>_test.cpp tests <component>/<name>.{hpp,cpp} (component: controllers,
+# engine/io, engine/sim, ...); one executable each, so a test that replaces operator new
+# (allocation counting) stays isolated. Target engine_sim_cloth_world_test, tests
+# engine.sim.ClothWorld.*
 function(armscye_add_tests component)
   cmake_parse_arguments(ARG "" "" "LIBS;ONLY" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${component}/*_test.cpp)
@@ -11,21 +13,25 @@ function(armscye_add_tests component)
     if(ARG_ONLY AND NOT name IN_LIST ARG_ONLY)
       continue()
     endif()
-    set(target ${component}_${name})
+    string(REPLACE "/" "_" target "${component}_${name}")
+    string(REPLACE "/" "." prefix "${component}.")
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
     target_compile_definitions(${target} PRIVATE
       ARMSCYE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ARMSCYE_BINARY_DIR="${PROJECT_BINARY_DIR}")
     armscye_target_defaults(${target})
-    gtest_discover_tests(${target} TEST_PREFIX "${component}." DISCOVERY_TIMEOUT 60
+    gtest_discover_tests(${target} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60
                          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
   endforeach()
 endfunction()
 
 armscye_add_tests(controllers LIBS armscye::controllers)
-armscye_add_tests(io LIBS armscye::io)
+armscye_add_tests(engine/io LIBS armscye::io)
+armscye_add_tests(engine/batch LIBS armscye::batch)
 if(ARMSCYE_BUILD_ENGINE)
-  armscye_add_tests(engine LIBS armscye::engine)
+  armscye_add_tests(engine/report LIBS armscye::report)
+  armscye_add_tests(engine/sim LIBS armscye::sim)
+  armscye_add_tests(engine/episode LIBS armscye::episode)
   armscye_add_tests(tools LIBS armscye::engine armscye::io)
   armscye_add_tests(experiments LIBS armscye::engine armscye::io)
   # The default episode twice in fresh processes: identical results.json and time series.
@@ -44,6 +50,11 @@ else()
   # Without the engine: the tools tests that need only the I/O layer.
   armscye_add_tests(tools ONLY armscye_sweep_test LIBS armscye::io)
 endif()
+
+# No include runs upwards between the layers (and the check catches one that does).
+add_test(NAME tools.check_layers
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layers_test.sh
+                 ${PROJECT_SOURCE_DIR}/tools/check_layers.sh ${PROJECT_SOURCE_DIR})
 
 # armscye-sweep runs this stand-in for armscye-dress in its tests (same command line and
 # results.json contract; labels, sleeps, crashes and hangs chosen by scenario keys).

@@ -53,12 +53,12 @@ case "$mode" in
     # One clang build (build-fuzz, -O1 -g1) serves both: the fuzz targets cover every loader
     # (engine ones included), the Eigen-only controllers and the I/O layer run their tests again.
     bash tools/fuzz.sh 30
-    mapfile -t san_tests < <(cd test && ls controllers/*_test.cpp io/*_test.cpp |
-      sed -E 's|^([a-z]+)/([a-z_]+)\.cpp$|\1_\2|')
+    mapfile -t san_tests < <(cd test && ls controllers/*_test.cpp engine/io/*_test.cpp |
+      sed -E 's|\.cpp$||; s|/|_|g')
     cmake --build build-fuzz -j "$jobs" --target "${san_tests[@]}"
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-fuzz --output-on-failure -j "$jobs" --timeout 900 \
-      -R "^(controllers|io)\." -LE no_sanitize
+      -R "^(controllers|engine\.io)\." -LE no_sanitize
     echo "== clang-tidy"
     bash tools/tidy.sh
     echo "== installed package consumed by a separate project"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # clang-tidy (checks in .clang-tidy) over the project's code; exits non-zero on any finding.
 #   tools/tidy.sh              the project's code: controllers/, engine/, experiments/,
-#                              tools/io/ and tools/cli/ (not the tests), committed files only
+#                              tools/cli/ (not the tests), committed files only
 #   tools/tidy.sh --all        every committed .cpp of the project (several minutes on 2 cores)
 #   tools/tidy.sh FILE...      just these files
 # Uses build-tidy/compile_commands.json (configured here; nothing is compiled).
@@ -17,8 +17,8 @@ elif (($#)); then
   files=("$@")
 else
   # Files not committed yet are never in the list.
-  mapfile -t files < <(git ls-files -- 'controllers/*.cpp' 'engine/*.cpp' 'experiments/*.cpp' \
-    'tools/io/*.cpp' 'tools/cli/*.cpp')
+  mapfile -t files < <(git ls-files -- 'controllers/*.cpp' 'engine/*/*.cpp' 'experiments/*.cpp' \
+    'tools/cli/*.cpp')
 fi
 ((${#files[@]})) || exit 0
 # run-clang-tidy takes regular expressions; anchor each file so only these are checked.

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <memory>
 
-#include "engine/cloth_world.hpp"
-#include "engine/material_response.hpp"
+#include "engine/sim/cloth_world.hpp"
+#include "engine/sim/material_response.hpp"
 
 namespace {
 
@@ -22,10 +22,10 @@ struct Scene {
 };
 
 Scene makeScene(int nodes, double dt, int piterations, double bend) {
-  armscye::SleeveParams params = armscye::sleeveParams(GarmentPreset::kLongRigidSleeve);
+  armscye::SleeveParams params = armscye::sleeveParams(GarmentPreset::long_rigid_sleeve);
   params.target_nodes = nodes;
   const armscye::GarmentMesh mesh = armscye::makeSleeve(params, "long_rigid_sleeve");
-  armscye::GarmentMaterial material = armscye::materialPreset(GarmentPreset::kLongRigidSleeve);
+  armscye::GarmentMaterial material = armscye::materialPreset(GarmentPreset::long_rigid_sleeve);
   material.bend = bend;
   armscye::ClothWorldConfig cfg;
   cfg.dt = dt;
@@ -88,7 +88,7 @@ BENCHMARK(BM_ClothPullAlongArm)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
 
-// What the solver settings do to the material (engine/material_response.hpp: hang elongation,
+// What the solver settings do to the material (engine/sim/material_response.hpp: hang elongation,
 // cantilever droop, drag per weight of the long rigid sleeve, 1000 nodes). Args: cloth steps per
 // second, position iterations, then stretch, bend and friction x 100 (the preset: 90, 50, 50).
 // Counters, not times, are the result. The rows after the default's are materials matched to
@@ -98,10 +98,10 @@ void BM_MaterialResponse(benchmark::State& state) {
   armscye::ClothWorldConfig cfg;
   cfg.dt = 1.0 / static_cast<double>(state.range(0));
   cfg.piterations = static_cast<int>(state.range(1));
-  armscye::SleeveParams params = armscye::sleeveParams(GarmentPreset::kLongRigidSleeve);
+  armscye::SleeveParams params = armscye::sleeveParams(GarmentPreset::long_rigid_sleeve);
   params.target_nodes = 1000;
   const armscye::GarmentMesh mesh = armscye::makeSleeve(params, "long_rigid_sleeve");
-  armscye::GarmentMaterial material = armscye::materialPreset(GarmentPreset::kLongRigidSleeve);
+  armscye::GarmentMaterial material = armscye::materialPreset(GarmentPreset::long_rigid_sleeve);
   material.stretch = static_cast<double>(state.range(2)) / 100.0;
   material.bend = static_cast<double>(state.range(3)) / 100.0;
   material.friction = static_cast<double>(state.range(4)) / 100.0;

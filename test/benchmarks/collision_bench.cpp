@@ -7,8 +7,8 @@
 #include <numbers>
 #include <vector>
 
-#include "engine/collision.hpp"
-#include "engine/human_arm.hpp"
+#include "engine/sim/collision.hpp"
+#include "engine/sim/human_arm.hpp"
 
 namespace {
 
@@ -83,7 +83,7 @@ void BM_HumanArmStep(benchmark::State& state) {
   const HumanArmModel model = makeHumanArmModel(kin, inverseKinematics(kin, p));
   HumanArmState s = makeHumanArmState(model);
   HumanArmInput in;
-  in.f_hand_W = 10.0 * (p.p_h - p.p_s).normalized();
+  in.W_f_hand = 10.0 * (p.p_h - p.p_s).normalized();
   const std::vector<PointForce> cloth{
       {ArmSegment::forearm, p.p_e + Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d(0.0, 0.0, -0.5)}};
   in.segment_forces = cloth;

@@ -72,7 +72,7 @@ void perCall(benchmark::State& state, Tick&& tick) {
 
 void BM_Impedance_DynamicallyConsistent_Update(benchmark::State& state) {
   const Inputs& in = inputs();
-  CartesianImpedanceController ctrl = impedance(NullspaceProjector::kDynamicallyConsistent);
+  CartesianImpedanceController ctrl = impedance(NullspaceProjector::dynamically_consistent);
   int i = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(ctrl.update(in.states[i], 1e-3));
@@ -82,7 +82,7 @@ void BM_Impedance_DynamicallyConsistent_Update(benchmark::State& state) {
 
 void BM_Impedance_PseudoInverse_Update(benchmark::State& state) {
   const Inputs& in = inputs();
-  CartesianImpedanceController ctrl = impedance(NullspaceProjector::kPseudoInverse);
+  CartesianImpedanceController ctrl = impedance(NullspaceProjector::pseudo_inverse);
   int i = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(ctrl.update(in.states[i], 1e-3));
@@ -103,7 +103,7 @@ void BM_OptimalStretch_Update(benchmark::State& state) {
 
 void BM_Impedance_DynamicallyConsistent_PerCall(benchmark::State& state) {
   const Inputs& in = inputs();
-  CartesianImpedanceController ctrl = impedance(NullspaceProjector::kDynamicallyConsistent);
+  CartesianImpedanceController ctrl = impedance(NullspaceProjector::dynamically_consistent);
   perCall(state, [&](int i) { return ctrl.update(in.states[i], 1e-3); });
 }
 

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "controllers/cartesian_impedance.hpp"
-#include "engine/panda_model.hpp"
-#include "engine/panda_sim.hpp"
+#include "engine/sim/panda_model.hpp"
+#include "engine/sim/panda_sim.hpp"
 
 namespace {
 

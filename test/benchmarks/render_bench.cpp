@@ -10,9 +10,9 @@
 #include <numbers>
 #include <vector>
 
-#include "engine/garment_mesh.hpp"
-#include "engine/panda_model.hpp"
-#include "engine/renderer.hpp"
+#include "engine/report/renderer.hpp"
+#include "engine/sim/garment_mesh.hpp"
+#include "engine/sim/panda_model.hpp"
 
 namespace {
 
@@ -77,8 +77,8 @@ RenderScene defaultLikeScene() {
 void BM_RenderFrame1280x720(benchmark::State& state) {
   const RenderScene scene = defaultLikeScene();
   armscye::Camera cam;
-  cam.eye_W = Vector3d(1.8, -1.6, 1.9);
-  cam.target_W = Vector3d(0.3, 0.0, 1.1);
+  cam.W_eye = Vector3d(1.8, -1.6, 1.9);
+  cam.W_target = Vector3d(0.3, 0.0, 1.1);
   cam.vertical_fov_rad = 0.75;
   const armscye::RenderConfig cfg;  // 1280x720
   for (auto _ : state) {

@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "controllers/bimanual_controller.hpp"
-#include "engine/dressing_scene.hpp"
+#include "engine/sim/dressing_scene.hpp"
 
 namespace {
 
@@ -107,26 +107,26 @@ BENCHMARK(BM_SceneWithoutCloth)
 // The bare cloth at the scene's settings: the same garment, placement, grasp and gripper path.
 void BM_BareClothOneSecond(benchmark::State& state) {
   DressingSceneConfig c;
-  c.cloth.arm_contact = state.range(0) == 0 ? ArmContact::kExact : ArmContact::kSparseSdf;
+  c.cloth.arm_contact = state.range(0) == 0 ? ArmContact::exact : ArmContact::sparse_sdf;
   for (auto _ : state) {
     state.PauseTiming();
     Run r = makeRun(c);  // only for the identical placement
     const SceneModel& m = r.scene->model();
     SleeveParams params = sleeveParams(c.garment);
     params.target_nodes = c.target_nodes;
-    const GarmentMesh mesh = makeSleeve(params, presetName(c.garment));
+    const GarmentMesh mesh = makeSleeve(params, garmentPresetName(c.garment));
     auto world = std::make_unique<ClothWorld>(mesh, c.material, m.W_T_garment, c.cloth,
                                               c.proxy_radii, c.grasp);
     world->setArmPosture(m.W_posture0);
     Eigen::Isometry3d W_T_grip = r.scene->robotD().tcpPoseW();
     world->setGripperPose(W_T_grip);
     world->grasp(c.grasp_radius);
-    const Eigen::Vector3d dir_W = (m.W_posture0.p_e - m.W_posture0.p_h).normalized();
+    const Eigen::Vector3d W_dir = (m.W_posture0.p_e - m.W_posture0.p_h).normalized();
     const Eigen::Vector3d start = W_T_grip.translation();
     const int steps = static_cast<int>(std::lround(1.0 / c.cloth.dt));
     state.ResumeTiming();
     for (int i = 0; i < steps; ++i) {
-      W_T_grip.translation() = start + kPullSpeed * (i + 1) * c.cloth.dt * dir_W;
+      W_T_grip.translation() = start + kPullSpeed * (i + 1) * c.cloth.dt * W_dir;
       world->setGripperPose(W_T_grip);
       world->step();
     }
@@ -160,18 +160,18 @@ BareResult bareCloth(double dt, double seconds) {
   const SceneModel& m = r.scene->model();
   SleeveParams params = sleeveParams(c.garment);
   params.target_nodes = c.target_nodes;
-  const GarmentMesh mesh = makeSleeve(params, presetName(c.garment));
+  const GarmentMesh mesh = makeSleeve(params, garmentPresetName(c.garment));
   ClothWorld world(mesh, c.material, m.W_T_garment, c.cloth, c.proxy_radii, c.grasp);
   world.setArmPosture(m.W_posture0);
   Eigen::Isometry3d W_T_grip = r.scene->robotD().tcpPoseW();
   world.setGripperPose(W_T_grip);
   world.grasp(c.grasp_radius);
-  const Eigen::Vector3d dir_W = (m.W_posture0.p_e - m.W_posture0.p_h).normalized();
+  const Eigen::Vector3d W_dir = (m.W_posture0.p_e - m.W_posture0.p_h).normalized();
   const Eigen::Vector3d start = W_T_grip.translation();
   const int steps = static_cast<int>(std::lround(seconds / dt));
   BareResult out;
   for (int i = 0; i < steps; ++i) {
-    W_T_grip.translation() = start + kPullSpeed * (i + 1) * dt * dir_W;
+    W_T_grip.translation() = start + kPullSpeed * (i + 1) * dt * W_dir;
     world.setGripperPose(W_T_grip);
     out.pull = world.step().W_f_pull;
   }

@@ -130,7 +130,7 @@ TEST(CartesianImpedance, OrientationErrorMatchesAxisAngleOracle) {
 TEST(CartesianImpedance, TermsMatchDenseOracle) {
   Random r(4);
   for (const NullspaceProjector projector :
-       {NullspaceProjector::kDynamicallyConsistent, NullspaceProjector::kPseudoInverse}) {
+       {NullspaceProjector::dynamically_consistent, NullspaceProjector::pseudo_inverse}) {
     for (int trial = 0; trial < 50; ++trial) {
       CartesianImpedanceConfig c = unlimitedConfig();
       c.projector = projector;
@@ -150,7 +150,7 @@ TEST(CartesianImpedance, TermsMatchDenseOracle) {
       const Vector7d tau_task = J.transpose() * (-c.stiffness * e - c.damping * J * dq);
       const double l2 = c.singular_damping * c.singular_damping;
       Eigen::Matrix<double, 6, 7> JtPinv;
-      if (projector == NullspaceProjector::kDynamicallyConsistent) {
+      if (projector == NullspaceProjector::dynamically_consistent) {
         const Matrix7d Minv = M.inverse();
         JtPinv = (J * Minv * J.transpose() + l2 * Matrix6d::Identity()).inverse() * J * Minv;
       } else {
@@ -205,10 +205,10 @@ double nullspaceLeak(NullspaceProjector projector, double singular_damping, Rand
     const Jacobian6x7 J = jacobianOf(s);
     const Vector7d z = 2.0 * (c.q_d_nullspace - vec(s.q)) - 2.0 * std::sqrt(2.0) * vec(s.dq);
     EXPECT_GT(t.tau_nullspace.norm(), 1e-6 * z.norm());  // not trivially zero
-    const Vector6d leak = projector == NullspaceProjector::kDynamicallyConsistent
+    const Vector6d leak = projector == NullspaceProjector::dynamically_consistent
                               ? Vector6d(J * massOf(s).llt().solve(t.tau_nullspace))
                               : Vector6d(J * t.tau_nullspace);
-    const double scale = projector == NullspaceProjector::kDynamicallyConsistent
+    const double scale = projector == NullspaceProjector::dynamically_consistent
                              ? (J * massOf(s).llt().solve(z)).norm()
                              : (J * z).norm();
     worst = std::max(worst, leak.norm() / scale);
@@ -218,14 +218,14 @@ double nullspaceLeak(NullspaceProjector projector, double singular_damping, Rand
 
 TEST(CartesianImpedance, DynamicallyConsistentNullspaceCausesNoEndEffectorAcceleration) {
   Random r(6);
-  EXPECT_LT(nullspaceLeak(NullspaceProjector::kDynamicallyConsistent, 0.0, r), 1e-10);
-  EXPECT_LT(nullspaceLeak(NullspaceProjector::kDynamicallyConsistent, 1e-3, r), 1e-4);
+  EXPECT_LT(nullspaceLeak(NullspaceProjector::dynamically_consistent, 0.0, r), 1e-10);
+  EXPECT_LT(nullspaceLeak(NullspaceProjector::dynamically_consistent, 1e-3, r), 1e-4);
 }
 
 TEST(CartesianImpedance, PseudoInverseNullspaceCausesNoEndEffectorWrench) {
   Random r(7);
-  EXPECT_LT(nullspaceLeak(NullspaceProjector::kPseudoInverse, 0.0, r), 1e-10);
-  EXPECT_LT(nullspaceLeak(NullspaceProjector::kPseudoInverse, 1e-3, r), 1e-4);
+  EXPECT_LT(nullspaceLeak(NullspaceProjector::pseudo_inverse, 0.0, r), 1e-10);
+  EXPECT_LT(nullspaceLeak(NullspaceProjector::pseudo_inverse, 1e-3, r), 1e-4);
 }
 
 TEST(CartesianImpedance, SingularMassFallsBackToPseudoInverse) {
@@ -233,7 +233,7 @@ TEST(CartesianImpedance, SingularMassFallsBackToPseudoInverse) {
   RobotState s = randomState(r);
   s.mass.fill(0.0);  // a simulator that does not fill the mass matrix
   const ImpedanceTerms t = computeImpedance(unlimitedConfig(), {}, s, 1e-3);
-  EXPECT_EQ(t.projector_used, NullspaceProjector::kPseudoInverse);
+  EXPECT_EQ(t.projector_used, NullspaceProjector::pseudo_inverse);
   EXPECT_TRUE(t.finite);
   EXPECT_TRUE(t.tau_command.allFinite());
   EXPECT_LT((jacobianOf(s) * t.tau_nullspace).norm(), 1e-4 * t.tau_nullspace.norm());
@@ -244,7 +244,7 @@ TEST(CartesianImpedance, SingularJacobianStaysFinite) {
   RobotState s = randomState(r);
   s.zero_jacobian.fill(0.0);
   for (const NullspaceProjector p :
-       {NullspaceProjector::kDynamicallyConsistent, NullspaceProjector::kPseudoInverse}) {
+       {NullspaceProjector::dynamically_consistent, NullspaceProjector::pseudo_inverse}) {
     CartesianImpedanceConfig c = unlimitedConfig();
     c.projector = p;
     const ImpedanceTerms t = computeImpedance(c, {}, s, 1e-3);
@@ -373,7 +373,7 @@ TEST(CartesianImpedance, UpdateDoesNotAllocate) {
   RobotState no_mass = states[0];
   no_mass.mass.fill(0.0);
   CartesianImpedanceConfig pinv;
-  pinv.projector = NullspaceProjector::kPseudoInverse;
+  pinv.projector = NullspaceProjector::pseudo_inverse;
   CartesianImpedanceController a, b(pinv);
   const Matrix6d K = diagonalStiffness(300, 20);
   const Matrix6d D = criticalDamping(K);

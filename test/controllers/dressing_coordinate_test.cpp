@@ -114,7 +114,7 @@ TEST(DressingCoordinate, ElbowRegionUsesTheArcCentre) {
   const Eigen::Vector3d x = f.posture.p_e + 0.05 * b_out;
   CurveSegment seg;
   const auto c = toDressingCoordinate(f, x, &seg);
-  EXPECT_EQ(seg, CurveSegment::kElbow);
+  EXPECT_EQ(seg, CurveSegment::elbow);
   EXPECT_NEAR(c.s, (f.d1 + 0.5 * f.r * f.arc_angle) / f.length, 1e-12);
   EXPECT_NEAR(c.l, (x - f.c).norm() - f.r, 1e-12);
   // The arc centre is the horn-torus centre: |c - p_he| = |c - p_es| = r.

@@ -2,8 +2,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "engine/io/demonstration_csv.hpp"
 #include "test/fuzz/fuzz_support.hpp"
-#include "tools/io/demonstration_csv.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = armscye::fuzz::writeInput(data, size, ".csv");

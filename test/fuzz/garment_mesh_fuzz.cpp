@@ -6,7 +6,7 @@
 #include <cstring>
 #include <string>
 
-#include "engine/garment_mesh.hpp"
+#include "engine/sim/garment_mesh.hpp"
 #include "test/fuzz/fuzz_support.hpp"
 
 namespace {

@@ -4,8 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "engine/io/model_json.hpp"
 #include "test/fuzz/fuzz_support.hpp"
-#include "tools/io/model_json.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string path = armscye::fuzz::writeInput(data, size, ".json");

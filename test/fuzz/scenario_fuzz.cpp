@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/scenario.hpp"
+#include "engine/episode/scenario.hpp"
 #include "test/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "engine/io/sweep_spec.hpp"
 #include "test/fuzz/fuzz_support.hpp"
-#include "tools/io/sweep_spec.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

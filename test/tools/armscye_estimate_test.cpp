@@ -8,9 +8,9 @@
 #include <fstream>
 #include <string>
 
-#include "engine/synthetic_stretch.hpp"
+#include "engine/io/posture_csv.hpp"
+#include "engine/sim/synthetic_stretch.hpp"
 #include "test/tools/tool_runner.hpp"
-#include "tools/io/posture_csv.hpp"
 
 namespace armscye {
 namespace {

@@ -5,9 +5,9 @@
 #include <fstream>
 #include <random>
 
+#include "engine/io/csv_table.hpp"
+#include "engine/io/model_json.hpp"
 #include "test/tools/tool_runner.hpp"
-#include "tools/io/csv_table.hpp"
-#include "tools/io/model_json.hpp"
 
 namespace armscye {
 namespace {

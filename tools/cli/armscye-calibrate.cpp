@@ -1,5 +1,5 @@
 // armscye-calibrate: the garment material that behaves at one cloth solver setting as the preset
-// material does at a reference setting (engine/material_response.hpp). Bullet's classic cloth
+// material does at a reference setting (engine/sim/material_response.hpp). Bullet's classic cloth
 // acts per step and per position iteration, so comparing settings without this compares
 // different materials (README, "What the twin finds").
 //   armscye-calibrate --dt 0.001 --iterations 10 [--preset long_rigid_sleeve] [--nodes 1000]
@@ -12,10 +12,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
 
-#include "engine/material_response.hpp"
+#include "engine/sim/material_response.hpp"
 
 namespace {
 
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   return armscye::runCli(app, argc, argv, [&] {
     armscye::GarmentPreset p{};
     try {
-      p = armscye::presetFromName(preset);
+      p = armscye::garmentPresetFromName(preset);
     } catch (const std::exception& e) {
       throw armscye::InputError(std::string("--preset: ") + e.what());
     }

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "controllers/dressing_coordinate.hpp"
-#include "tools/io/cli_support.hpp"
-#include "tools/io/posture_csv.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/posture_csv.hpp"
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.

@@ -8,12 +8,12 @@
 
 #include <cstdio>
 #include <iostream>
-#include "tools/io/cli_support.hpp"
+#include "engine/io/cli_support.hpp"
 
 #include "controllers/gmm.hpp"
 #include "controllers/gmr.hpp"
-#include "tools/io/csv_table.hpp"
-#include "tools/io/model_json.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/io/model_json.hpp"
 
 namespace {
 

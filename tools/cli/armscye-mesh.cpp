@@ -8,9 +8,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "tools/io/cli_support.hpp"
+#include "engine/io/cli_support.hpp"
 
-#include "engine/garment_mesh.hpp"
+#include "engine/sim/garment_mesh.hpp"
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.
@@ -28,7 +28,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     return rc;
   }
   try {
-    armscye::SleeveParams params = armscye::sleeveParams(armscye::presetFromName(preset));
+    armscye::SleeveParams params = armscye::sleeveParams(armscye::garmentPresetFromName(preset));
     if (nodes > 0) {
       params.target_nodes = nodes;
     }

@@ -18,13 +18,13 @@
 #include <string>
 #include <vector>
 
-#include "tools/io/cli_support.hpp"
-#include "tools/io/csv_table.hpp"
-#include "tools/io/sweep_runner.hpp"
-#include "tools/io/sweep_spec.hpp"
-#include "tools/io/sweep_summary.hpp"
-#ifdef ARMSCYE_WITH_ENGINE
-#include "engine/sweep_heatmaps.hpp"
+#include "engine/batch/sweep_runner.hpp"
+#include "engine/io/cli_support.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/io/sweep_spec.hpp"
+#include "engine/io/sweep_summary.hpp"
+#ifdef ARMSCYE_WITH_REPORT
+#include "engine/report/sweep_heatmaps.hpp"
 #endif
 
 namespace {
@@ -147,7 +147,7 @@ int summarizeCommand(const std::string& dir, std::string out, const std::string&
   if (out.empty())
     out = (fs::path(dir) / "summary").string();
   auto files = writeSummaryCsv(s, out);
-#ifdef ARMSCYE_WITH_ENGINE
+#ifdef ARMSCYE_WITH_REPORT
   for (auto& f : writeSweepHeatMaps(s, out))
     files.push_back(f);
 #endif

@@ -9,13 +9,13 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
-#include "tools/io/cli_support.hpp"
+#include "engine/io/cli_support.hpp"
 
 #include "controllers/dressing_policy.hpp"
 #include "controllers/tpgmm_policy.hpp"
-#include "tools/io/csv_table.hpp"
-#include "tools/io/demonstration_csv.hpp"
-#include "tools/io/model_json.hpp"
+#include "engine/io/csv_table.hpp"
+#include "engine/io/demonstration_csv.hpp"
+#include "engine/io/model_json.hpp"
 
 namespace {
 

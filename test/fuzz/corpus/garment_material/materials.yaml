@@ -1,5 +1,5 @@
 # Cloth materials of the three garments of the paper's interactive dressing study, in the terms of
-# Bullet's classic soft body (see engine/garment_material.hpp). Keys left out keep the defaults.
+# Bullet's classic soft body (see engine/sim/garment_material.hpp). Keys left out keep the defaults.
 #   stretch           kLST of the mesh edges, (0, 1]
 #   bend              kLST of the bending links, [0, 1] (0 = none)
 #   bending_distance  bending links join nodes this many edges apart, 2..4

@@ -1,0 +1,82 @@
+#include "controllers/dressing_scheme.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace armscye {
+
+DressingScheme::DressingScheme(const DressingSchemeConfig& config, const ArmPosture& initial_D,
+                               const RobotState& state_I, const RobotState& state_D,
+                               std::unique_ptr<DressingPolicy> policy)
+    : config_(config), bimanual_(config.bimanual, initial_D, state_I), policy_(std::move(policy)) {
+  if (!policy_)
+    throw std::invalid_argument("DressingScheme: no policy");
+  const CartesianTarget start = toCartesianTarget(state_D);
+  bimanual_.setDressingTarget(start);
+  target_.x_target = start.position;
+  target_.q_target = start.orientation;
+}
+
+SchemeCommand DressingScheme::update(const RobotState& state_I, const RobotState& state_D, double t,
+                                     double dt, const ArmPosture* measured_posture_D) {
+  // 1. estimator, stretch and D's impedance towards the previous tick's target
+  const BimanualCommand b = bimanual_.update(state_I, state_D, dt);
+  SchemeCommand cmd;
+  cmd.tau_I = b.tau_I;
+  cmd.tau_D = b.tau_D;
+  cmd.estimate = b.estimate;
+  cmd.psi_estimate = b.psi_estimate;
+  cmd.gripper = b.gripper;
+  cmd.halt = halt_;
+  if (halt_ != SchemeHalt::none) {
+    cmd.dressing = dressing_;
+    cmd.target = target_;
+    return cmd;
+  }
+
+  // 2. the policy's input: the posture and D's gripper pose, D's base frame
+  PolicyInput in;
+  in.posture_estimate = measured_posture_D ? *measured_posture_D : b.estimate;
+  in.t = t;
+  in.dt = dt;
+  const Eigen::Map<const Eigen::Matrix4d> O_T_EE(state_D.O_T_EE.data());
+  in.x_gripper = O_T_EE.block<3, 1>(0, 3);
+  in.q_gripper = Eigen::Quaterniond(O_T_EE.block<3, 3>(0, 0)).normalized();
+
+  // 3. start once the robots have settled
+  if (!dressing_ && t + 1e-12 >= config_.start_delay_s) {
+    policy_->reset(in);
+    dressing_ = true;
+    cmd.started_now = true;
+    if (monitor_)
+      monitor_->started(*policy_, in);
+  }
+  cmd.dressing = dressing_;
+  if (!dressing_) {
+    cmd.target = target_;
+    return cmd;
+  }
+
+  // 4. one policy step, if the monitor lets it; its target is D's from the next tick
+  if (monitor_ && !monitor_->approve(*policy_, in)) {
+    halt_ = cmd.halt = SchemeHalt::vetoed;
+    cmd.target = target_;
+    return cmd;
+  }
+  const PolicyOutput out = policy_->step(in);
+  if (!out.x_target.allFinite() || !out.q_target.coeffs().allFinite()) {
+    halt_ = cmd.halt = SchemeHalt::non_finite_target;
+    cmd.target = target_;
+    return cmd;
+  }
+  target_ = out;
+  bimanual_.setDressingTarget({out.x_target, out.q_target});
+  if (out.converged && !converged_) {
+    converged_ = true;
+    cmd.converged_now = true;
+  }
+  cmd.target = target_;
+  return cmd;
+}
+
+}  // namespace armscye

@@ -1,0 +1,85 @@
+// The whole bimanual dressing scheme as one control callback, the way a dual-arm libfranka loop
+// would call it: update(state_I, state_D, t) -> {tau_I, tau_D, diagnostics}.
+//
+// Each tick, in this order:
+//   1. BimanualController: the posture estimate from I's end effector alone, the optimal
+//      stretch (or a pose hold) on I, D's impedance towards the target of the previous tick;
+//   2. from start_delay_s on, the dressing policy: reset() once on the first tick, then one
+//      step() per tick on the estimated posture (or a measured one, when the caller gives it);
+//      its target becomes D's impedance target for the next tick.
+// A PolicyMonitor (e.g. a collision look-ahead) sees the policy before each step and may veto
+// it: the scheme then halts, D keeps its last target, and the policy is not stepped again. A
+// non-finite policy target halts it the same way. Allocation free after construction, except
+// in what a monitor does.
+#pragma once
+
+#include <memory>
+
+#include "controllers/bimanual_controller.hpp"
+#include "controllers/dressing_policy.hpp"
+
+namespace armscye {
+
+struct DressingSchemeConfig {
+  BimanualConfig bimanual{};
+  double start_delay_s = 0.3;  ///< the robots settle (and I stretches) before D moves [s]
+};
+
+/// Sees the dressing policy at the start of the motion and before each of its steps.
+class PolicyMonitor {
+ public:
+  virtual ~PolicyMonitor() = default;
+  /// Once, after the policy's reset() and before its first step().
+  virtual void started(const DressingPolicy& /*policy*/, const PolicyInput& /*in*/) {}
+  /// Before each step(); false vetoes it and halts the scheme.
+  virtual bool approve(const DressingPolicy& /*policy*/, const PolicyInput& /*in*/) { return true; }
+};
+
+enum class SchemeHalt { none, vetoed, non_finite_target };
+
+/// One tick's command and what the scheme knows.
+struct SchemeCommand {
+  Torques tau_I;               ///< interactive robot, gravity excluded [Nm]
+  Torques tau_D;               ///< dressing robot, gravity excluded [Nm]
+  ArmPosture estimate;         ///< estimated posture, D's base frame [m]
+  double psi_estimate = 0.0;   ///< estimated elbow angle [rad]
+  DressingCoordinate gripper;  ///< D's gripper in the estimated dressing coordinate
+  PolicyOutput target;         ///< D's current target, D's base frame (the start pose at first)
+  bool dressing = false;       ///< the policy has started
+  bool started_now = false;    ///< it started in this tick
+  bool converged_now = false;  ///< it reported convergence for the first time in this tick
+  SchemeHalt halt = SchemeHalt::none;  ///< set in the tick that halted the scheme, and after
+};
+
+class DressingScheme {
+ public:
+  /// `initial_D`: the known starting posture in D's base frame; the robots' first states. Throws
+  /// on a degenerate posture or no policy.
+  DressingScheme(const DressingSchemeConfig& config, const ArmPosture& initial_D,
+                 const RobotState& state_I, const RobotState& state_D,
+                 std::unique_ptr<DressingPolicy> policy);
+
+  /// One control tick at time t [s] with period dt [s]. `measured_posture_D`, when given,
+  /// replaces the estimate as the policy's input (motion capture; the ablation's ground truth).
+  SchemeCommand update(const RobotState& state_I, const RobotState& state_D, double t, double dt,
+                       const ArmPosture* measured_posture_D = nullptr);
+
+  /// Not owned; may be null. Set before the first update.
+  void setMonitor(PolicyMonitor* monitor) { monitor_ = monitor; }
+
+  const DressingPolicy& policy() const { return *policy_; }
+  const BimanualController& bimanual() const { return bimanual_; }
+  const DressingSchemeConfig& config() const { return config_; }
+
+ private:
+  DressingSchemeConfig config_;
+  BimanualController bimanual_;
+  std::unique_ptr<DressingPolicy> policy_;
+  PolicyMonitor* monitor_ = nullptr;
+  PolicyOutput target_;
+  bool dressing_ = false;
+  bool converged_ = false;
+  SchemeHalt halt_ = SchemeHalt::none;
+};
+
+}  // namespace armscye

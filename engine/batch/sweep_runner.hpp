@@ -1,0 +1,90 @@
+// Runs a sweep's jobs as separate episode processes: a pool of N workers (fork/exec), each
+// episode in its own process group with a wall-time limit, so a crash or a hang becomes that
+// job's outcome and the sweep goes on. Every finished job appends one JSON line to the results
+// file (write + fsync), so a killed sweep loses at most the jobs that were running; running the
+// same sweep into the same folder resumes: finished jobs are skipped, a torn last line is cut.
+//
+// Folder layout (DIR):
+//   sweep.json                       axes, values and job count (summarize reads it)
+//   results.jsonl                    one line per finished job (shard I/N of N > 1:
+//                                    results.shard-I-of-N.jsonl; merge combines them)
+//   jobs/<id>/scenario.yaml          the episode's scenario
+//   jobs/<id>/episode.log            its stdout and stderr
+//   jobs/<id>/results.json, ...      what the episode wrote
+//
+// Labels: the episode's own label (exit 0 and a results.json with a label), or
+//   crash           killed by a signal or exited with a code other than 0 and 2
+//   bad_scenario    exit 2 (the episode rejected the scenario; see episode.log)
+//   invalid_result  exit 0 without a readable results.json label
+//   wall_timeout    ran past the wall-time limit (its process group got SIGKILL)
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/io/sweep_spec.hpp"
+
+namespace armscye {
+
+struct SweepRunConfig {
+  std::filesystem::path out_dir;
+  std::filesystem::path episode;   ///< program run as `EPISODE --scenario S --out D --render R`
+  int workers = 0;                 ///< worker processes; 0: the machine's online cores
+  double episode_timeout_s = 0.0;  ///< 0: the spec's episode_timeout_s
+  Shard shard;
+  bool progress_bar = false;  ///< true: a redrawn bar (terminal); false: one line per job
+  std::FILE* log = stderr;    ///< progress and the final line
+};
+
+struct SweepRunStats {
+  std::size_t jobs_in_shard = 0;
+  std::size_t skipped = 0;  ///< finished before (resume)
+  std::size_t ran = 0;
+  std::map<std::string, std::size_t> labels;  ///< outcome counts of the jobs run now
+  int workers = 0;
+  double wall_s = 0.0;               ///< the whole run
+  std::size_t timed = 0;             ///< jobs whose episode reported its wall_time_s
+  double episode_sum_s = 0.0;        ///< sum of those episodes' own wall_time_s
+  double timed_process_sum_s = 0.0;  ///< sum of those jobs' fork-to-reap times
+  double process_sum_s = 0.0;        ///< sum of fork-to-reap times of all jobs run
+  bool interrupted = false;          ///< stopped by SIGINT/SIGTERM
+};
+
+/// Results file name of a shard: results.jsonl, or results.shard-I-of-N.jsonl when N > 1.
+std::string resultsFileName(const Shard& shard);
+
+/// Parsed lines of a results file; a last line without its newline or that does not parse (torn
+/// by a kill) is left out, as is any other line that does not parse (counted in `bad_lines`).
+std::vector<nlohmann::json> readResultsFile(const std::filesystem::path& path,
+                                            std::size_t* bad_lines = nullptr);
+
+/// Results of every results*.jsonl in `dir` (sorted by file name), first line of each job ID
+/// kept.
+std::vector<nlohmann::json> readSweepResults(const std::filesystem::path& dir);
+
+/// Writes DIR/sweep.json (name, spec path, base scenario, seed key, axes and values, job count).
+void writeSweepManifest(const std::filesystem::path& dir, const SweepSpec& spec,
+                        std::size_t job_count);
+
+/// Runs the shard's jobs not yet finished in `config.out_dir`. Throws std::runtime_error when the
+/// folder cannot be written or the episode program cannot be started at all.
+SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
+                       const SweepRunConfig& config);
+
+/// Merges the results of `inputs` (folders: their results*.jsonl; or .jsonl files) into
+/// `out_file`, one line per job ID (first seen wins), sorted by job index then ID; written
+/// through a temporary file. Returns the number of jobs written.
+std::size_t mergeResults(const std::vector<std::filesystem::path>& inputs,
+                         const std::filesystem::path& out_file);
+
+/// The executable an argument names: a path (must be executable), or a bare name on PATH.
+/// Empty when not found.
+std::filesystem::path findExecutable(const std::string& name_or_path);
+
+}  // namespace armscye

@@ -1,0 +1,141 @@
+#include "engine/episode/episode_recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace armscye {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// The progress curve's v points up in the world: the shipped policies use v_hint = +z of D's
+// base, and robot bases are only yawed.
+const Eigen::Vector3d kUpW = Eigen::Vector3d::UnitZ();
+
+}  // namespace
+
+double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& axis) {
+  if (loop.size() < 3)
+    return 0.0;
+  const Eigen::Vector3d a = axis.normalized();
+  Eigen::Vector3d b1 = a.unitOrthogonal();
+  const Eigen::Vector3d b2 = a.cross(b1);
+  double sum = 0.0;
+  double prev = 0.0;
+  bool have_prev = false;
+  double first = 0.0;
+  for (const Eigen::Vector3d& x : loop) {
+    const Eigen::Vector3d u = x - origin;
+    const double ang = std::atan2(u.dot(b2), u.dot(b1));
+    if (!have_prev) {
+      first = ang;
+      have_prev = true;
+    } else {
+      sum += std::remainder(ang - prev, 2.0 * kPi);
+    }
+    prev = ang;
+  }
+  sum += std::remainder(first - prev, 2.0 * kPi);
+  return sum / (2.0 * kPi);
+}
+
+RingProgress ringProgress(const DressingFrame& frame, const std::vector<Eigen::Vector3d>& nodes,
+                          const std::vector<int>& ring) {
+  RingProgress out;
+  if (ring.empty())
+    return out;
+  std::vector<Eigen::Vector3d> loop;
+  loop.reserve(ring.size());
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  out.s_min = 1e9;
+  out.s_max = -1e9;
+  for (int v : ring) {
+    const Eigen::Vector3d& x = nodes[static_cast<std::size_t>(v)];
+    loop.push_back(x);
+    c += x;
+    const double s = toDressingCoordinate(frame, x).s;
+    out.s_min = std::min(out.s_min, s);
+    out.s_max = std::max(out.s_max, s);
+  }
+  c /= static_cast<double>(ring.size());
+  out.s_centroid = toDressingCoordinate(frame, c).s;
+  const ArmPosture& P = frame.posture;
+  out.winding = windingNumber(loop, P.p_e, P.p_s - P.p_e);
+  return out;
+}
+
+EpisodeRecorder::EpisodeRecorder(const Scenario& scenario)
+    : radii_(scenario.scene.arm_body.radii),
+      interval_s_(scenario.outcome.sample_interval_s),
+      gripper_(pandaGripperPrimitives(0.0)) {}
+
+bool EpisodeRecorder::due(double t) const {
+  return t - t_last_ >= interval_s_ - 1e-9;
+}
+
+const EpisodeSample& EpisodeRecorder::record(const DressingScene& scene,
+                                             const ControlSnapshot& control,
+                                             EpisodeResult& result) {
+  EpisodeSample s;
+  s.t = scene.time();
+  t_last_ = s.t;
+  s.s_policy = control.s_policy;
+  const ArmPosture& P = scene.groundTruth();
+  frame_ = makeDressingFrame(P, kUpW);
+  if (const ClothWorld* cloth = scene.cloth()) {
+    const RingProgress rp = ringProgress(frame_, cloth->nodePositions(), cloth->armscyeRing());
+    s.s_ring = rp.s_centroid;
+    s.s_ring_min = rp.s_min;
+    s.s_ring_max = rp.s_max;
+    s.winding = rp.winding;
+    s.grasped_nodes = static_cast<int>(cloth->graspedNodes().size());
+  }
+  s.psi = elbowAngle(P);
+  s.psi_estimate = control.psi_estimate;
+  s.W_p_elbow_estimate = control.W_estimate.p_e;
+  s.W_p_elbow = P.p_e;
+  s.estimator_error = (control.W_estimate.p_e - P.p_e).norm();
+  s.pull = scene.lastReport().cloth.pull_filtered;
+  s.contact_nodes = scene.lastReport().cloth.contact_nodes;
+  s.force_on_arm = control.W_f_arm.norm();
+  const Eigen::Isometry3d W_T_EE = scene.robotD().tcpPoseW();
+  s.clearance = clearance(P, radii_, gripper_, W_T_EE).distance;
+  s.W_p_gripper = W_T_EE.translation();
+  s.W_p_target = control.W_p_target;
+
+  EpisodeMetrics& m = result.metrics;
+  if (result.samples.empty()) {
+    m.psi_initial_deg = s.psi / kDeg;
+    m.min_clearance_m = s.clearance;
+  }
+  m.estimator_error_max_m = std::max(m.estimator_error_max_m, s.estimator_error);
+  error_sum_ += s.estimator_error;
+  ++error_n_;
+  m.peak_pull_N = std::max(m.peak_pull_N, s.pull);
+  m.peak_force_on_arm_N = std::max(m.peak_force_on_arm_N, s.force_on_arm);
+  m.min_clearance_m = std::min(m.min_clearance_m, s.clearance);
+  m.progress_max = result.samples.empty() ? s.s_ring : std::max(m.progress_max, s.s_ring);
+  if (have_prev_)
+    m.path_length_m += (s.W_p_gripper - W_p_gripper_prev_).norm();
+  W_p_gripper_prev_ = s.W_p_gripper;
+  have_prev_ = true;
+  result.samples.push_back(s);
+  return result.samples.back();
+}
+
+void EpisodeRecorder::finish(const DressingScene& scene, EpisodeResult& result) const {
+  EpisodeMetrics& m = result.metrics;
+  const EpisodeSample& s = result.samples.back();
+  m.progress_final = s.s_ring;
+  m.progress_min_final = s.s_ring_min;
+  m.winding_final = s.winding;
+  m.psi_final_deg = s.psi / kDeg;
+  m.estimator_error_avg_m = error_n_ > 0 ? error_sum_ / static_cast<double>(error_n_) : 0.0;
+  m.policy_progress_final = s.s_policy;
+  m.sim_time_s = scene.time();
+  result.state_hash = scene.stateHash();
+}
+
+}  // namespace armscye

@@ -1,0 +1,73 @@
+// The episode's recorder: every sample_interval_s it measures the scene against the ground
+// truth (world frame) and keeps the time series and the running metrics:
+//   ring progress  s of the armscye ring's centroid on the true posture's progress curve, and
+//                  of its least- and most-advanced nodes;
+//   winding        the ring's winding number about the upper-arm axis (the signed angle swept
+//                  by the ring's nodes projected on the plane normal to p_e -> p_s, over 2 pi);
+//   estimator      |p_e_hat - p_e|; psi true and estimated;
+//   forces         the grasp's filtered pull, the low-passed cloth-on-arm estimate;
+//   clearance      FCL signed distance from the gripper to the true arm.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "controllers/dressing_coordinate.hpp"
+#include "engine/episode/episode_result.hpp"
+#include "engine/episode/scenario.hpp"
+#include "engine/sim/collision.hpp"
+#include "engine/sim/dressing_scene.hpp"
+
+namespace armscye {
+
+/// Progress, least progress and winding of a ring of points around a posture (world frame).
+struct RingProgress {
+  double s_centroid = 0.0;
+  double s_min = 0.0;
+  double s_max = 0.0;
+  double winding = 0.0;
+};
+RingProgress ringProgress(const DressingFrame& frame, const std::vector<Eigen::Vector3d>& nodes,
+                          const std::vector<int>& ring);
+
+/// Winding number of a closed polyline about the line through `origin` along unit `axis`.
+double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& axis);
+
+/// What the controllers knew at the sample (world frame).
+struct ControlSnapshot {
+  double s_policy = 0.0;                                 ///< policy progress; 0 before the start
+  double psi_estimate = 0.0;                             ///< [rad]
+  ArmPosture W_estimate;                                 ///< estimated posture [m]
+  Eigen::Vector3d W_p_target = Eigen::Vector3d::Zero();  ///< D's target [m]
+  Eigen::Vector3d W_f_arm = Eigen::Vector3d::Zero();     ///< low-passed cloth-on-arm force [N]
+};
+
+class EpisodeRecorder {
+ public:
+  explicit EpisodeRecorder(const Scenario& scenario);
+
+  /// True when a sample is due at time t [s].
+  bool due(double t) const;
+  /// Measures the scene now, appends the sample to `result` and updates its metrics.
+  const EpisodeSample& record(const DressingScene& scene, const ControlSnapshot& control,
+                              EpisodeResult& result);
+  /// The metrics read from the last sample at the end of the episode.
+  void finish(const DressingScene& scene, EpisodeResult& result) const;
+  /// The true posture's dressing frame of the last sample.
+  const DressingFrame& frame() const { return frame_; }
+
+ private:
+  ArmRadii radii_;
+  double interval_s_ = 0.01;
+  std::vector<Primitive> gripper_;
+  double t_last_ = -1.0;
+  DressingFrame frame_;
+  double error_sum_ = 0.0;
+  long long error_n_ = 0;
+  Eigen::Vector3d W_p_gripper_prev_ = Eigen::Vector3d::Zero();
+  bool have_prev_ = false;
+};
+
+}  // namespace armscye

@@ -1,0 +1,116 @@
+#include "engine/episode/episode_report.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/io/csv_table.hpp"
+
+namespace armscye {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+std::string hex(std::uint64_t v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+}  // namespace
+
+nlohmann::json episodeResultsJson(const Scenario& sc, const EpisodeResult& r) {
+  nlohmann::json j;
+  j["format_version"] = kResultsFormatVersion;
+  j["label"] = outcomeName(r.outcome);
+  j["detail"] = r.detail;
+  nlohmann::json events = nlohmann::json::array();
+  for (const EpisodeEvent& e : r.events)
+    events.push_back({{"t_s", e.t}, {"type", e.type}, {"detail", e.detail}, {"value", e.value}});
+  j["events"] = events;
+  const EpisodeMetrics& m = r.metrics;
+  j["metrics"] = {
+      {"progress_final", m.progress_final},
+      {"progress_min_final", m.progress_min_final},
+      {"progress_max", m.progress_max},
+      {"winding_final", m.winding_final},
+      {"psi_initial_deg", m.psi_initial_deg},
+      {"psi_final_deg", m.psi_final_deg},
+      {"psi_at_elbow_passage_deg", m.psi_at_elbow_passage_deg},
+      {"estimator_error_max_m", m.estimator_error_max_m},
+      {"estimator_error_avg_m", m.estimator_error_avg_m},
+      {"peak_pull_N", m.peak_pull_N},
+      {"peak_force_on_arm_N", m.peak_force_on_arm_N},
+      {"min_clearance_m", m.min_clearance_m},
+      {"path_length_m", m.path_length_m},
+      {"policy_progress_final", m.policy_progress_final},
+      {"sim_time_s", m.sim_time_s},
+      {"cloth_steps", m.cloth_steps},
+  };
+  j["wall_time_s"] = m.wall_time_s;
+  j["state_hash"] = hex(r.state_hash);
+  const DressingSceneConfig& c = sc.scene;
+  j["scenario"] = {
+      {"source", sc.source},
+      {"seed", c.seed},
+      {"elbow_angle_deg", c.elbow_angle / kDeg},
+      {"arm_upper_m", c.arm_body.l_upper},
+      {"arm_fore_m", c.arm_body.l_fore},
+      {"human_mode", c.behaviour.mode == HumanMode::compliant       ? "compliant"
+                     : c.behaviour.mode == HumanMode::non_compliant ? "non_compliant"
+                                                                    : "static"},
+      {"stretch", sc.controller.stretch_enabled},
+      {"k_x", sc.controller.stretch.k_x},
+      {"garment", c.garment_file.empty() ? garmentPresetName(c.garment) : c.garment_file},
+      {"policy", policyTypeName(sc.policy.type)},
+      {"posture_source", postureSourceName(sc.posture_source)},
+      {"grasp_limit_N", c.grasp.grip_force * c.grasp.mu},
+  };
+  return j;
+}
+
+void writeEpisodeOutputs(const std::string& dir, const Scenario& sc, const EpisodeResult& r) {
+  std::filesystem::create_directories(dir);
+  const std::vector<std::string> cols = {
+      "t_s",           "s_policy",      "s_ring",         "s_ring_min",
+      "s_ring_max",    "winding",       "psi_deg",        "psi_est_deg",
+      "est_error_m",   "pull_N",        "force_on_arm_N", "clearance_m",
+      "grasped_nodes", "contact_nodes", "gripper_x_m",    "gripper_y_m",
+      "gripper_z_m",   "target_x_m",    "target_y_m",     "target_z_m",
+      "elbow_x_m",     "elbow_y_m",     "elbow_z_m",      "elbow_est_x_m",
+      "elbow_est_y_m", "elbow_est_z_m"};
+  std::vector<std::vector<double>> rows;
+  rows.reserve(r.samples.size());
+  for (const EpisodeSample& s : r.samples) {
+    rows.push_back({s.t,
+                    s.s_policy,
+                    s.s_ring,
+                    s.s_ring_min,
+                    s.s_ring_max,
+                    s.winding,
+                    s.psi / kDeg,
+                    s.psi_estimate / kDeg,
+                    s.estimator_error,
+                    s.pull,
+                    s.force_on_arm,
+                    s.clearance,
+                    static_cast<double>(s.grasped_nodes),
+                    static_cast<double>(s.contact_nodes),
+                    s.W_p_gripper.x(),
+                    s.W_p_gripper.y(),
+                    s.W_p_gripper.z(),
+                    s.W_p_target.x(),
+                    s.W_p_target.y(),
+                    s.W_p_target.z(),
+                    s.W_p_elbow.x(),
+                    s.W_p_elbow.y(),
+                    s.W_p_elbow.z(),
+                    s.W_p_elbow_estimate.x(),
+                    s.W_p_elbow_estimate.y(),
+                    s.W_p_elbow_estimate.z()});
+  }
+  writeCsvAtomic((std::filesystem::path(dir) / "timeseries.csv").string(), cols, rows);
+  writeFileAtomic((std::filesystem::path(dir) / "results.json").string(),
+                  episodeResultsJson(sc, r).dump(2) + "\n");
+}
+
+}  // namespace armscye

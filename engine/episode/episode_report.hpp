@@ -1,0 +1,24 @@
+// What an episode leaves on disk: DIR/results.json (label, events, metrics, scenario summary)
+// and DIR/timeseries.csv (one row per sample). Both are written atomically (temporary name,
+// then rename), so a killed run never leaves a truncated file under the final name.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/episode/episode.hpp"
+#include "engine/episode/scenario.hpp"
+
+namespace armscye {
+
+inline constexpr int kResultsFormatVersion = 1;
+
+/// The results.json document. Timing fields: metrics.wall_time_s only.
+nlohmann::json episodeResultsJson(const Scenario& scenario, const EpisodeResult& result);
+
+/// Writes results.json and timeseries.csv into `dir` (created if missing).
+void writeEpisodeOutputs(const std::string& dir, const Scenario& scenario,
+                         const EpisodeResult& result);
+
+}  // namespace armscye

@@ -1,0 +1,314 @@
+#include "engine/episode/experiment_support.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+#include "engine/batch/process_pool.hpp"
+#include "engine/episode/episode_report.hpp"
+#include "engine/io/csv_table.hpp"
+
+namespace armscye {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// Uniform in [0, 1) from the top 53 bits: the same on every standard library, unlike
+// std::uniform_real_distribution.
+double unit(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+double symmetric(std::mt19937_64& rng, double half_range) {
+  return half_range * (2.0 * unit(rng) - 1.0);
+}
+
+}  // namespace
+
+std::string sourceTreePath(const std::string& relative) {
+  return (std::filesystem::path(ARMSCYE_SOURCE_DIR) / relative).lexically_normal().string();
+}
+
+Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& overrides) {
+  std::ifstream in(path);
+  if (!in)
+    throw InputError(path + ": cannot open the scenario file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  const std::string base_dir = dir.empty() ? "." : dir.string();
+  try {
+    if (!overrides.policy_type && !overrides.policy_file)
+      return parseScenario(ss.str(), path, base_dir);
+    // Edit the policy map, then validate the edited text (line numbers then refer to it).
+    YAML::Node root = YAML::Load(ss.str());
+    if (!root.IsMap())
+      throw InputError(path + ": the scenario is not a YAML map");
+    YAML::Node policy = root["policy"];
+    if (!policy || !policy.IsMap())
+      policy = YAML::Node(YAML::NodeType::Map);
+    if (overrides.policy_type)
+      policy["type"] = *overrides.policy_type;
+    if (overrides.policy_type && *overrides.policy_type == "knot-path") {
+      policy.remove("file");
+      if (!policy["knots"])
+        policy["knots"] = YAML::Load("{s: [0], delta_l_m: [0], delta_theta_deg: [0]}");
+    } else if (overrides.policy_file) {
+      policy["file"] = std::filesystem::absolute(*overrides.policy_file).string();
+    }
+    root["policy"] = policy;
+    YAML::Emitter out;
+    out << root;
+    return parseScenario(out.c_str(), path + " (with overrides)", base_dir);
+  } catch (const ScenarioError& e) {
+    throw InputError(e.what());
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+nlohmann::json episodeLine(const EpisodeJob& job, const EpisodeResult& result, double s_he,
+                           double s_es) {
+  const nlohmann::json full = episodeResultsJson(job.scenario, result);
+  nlohmann::json events = nlohmann::json::array();
+  for (const EpisodeEvent& e : result.events)
+    events.push_back(e.type);
+  return {{"name", job.name},
+          {"params", job.params},
+          {"outcome", outcomeName(result.outcome)},
+          {"detail", result.detail},
+          {"metrics", full["metrics"]},
+          {"wall_time_s", result.metrics.wall_time_s},
+          {"state_hash", full["state_hash"]},
+          {"s_elbow_begin", s_he},
+          {"s_elbow_end", s_es},
+          {"events", events}};
+}
+
+std::vector<nlohmann::json> runEpisodes(const std::vector<EpisodeJob>& jobs,
+                                        const EpisodeRunConfig& config) {
+  const auto job = [&](int i) -> std::string {
+    const EpisodeJob& j = jobs[static_cast<std::size_t>(i)];
+    EpisodeJob local = j;
+    std::unique_ptr<Episode> episode;
+    try {
+      if (local.prepare)
+        local.prepare(local.scenario);
+      episode = std::make_unique<Episode>(local.scenario, makePolicy(local.scenario));
+    } catch (const std::exception& e) {
+      return nlohmann::json{{"name", j.name},
+                            {"params", j.params},
+                            {"outcome", kSetupFailureLabel},
+                            {"detail", e.what()}}
+          .dump();
+    }
+    const EpisodeResult& r = episode->run();
+    if (!config.episodes_dir.empty()) {
+      writeEpisodeOutputs((std::filesystem::path(config.episodes_dir) / j.name).string(),
+                          local.scenario, r);
+    }
+    return episodeLine(local, r, episode->sElbowBegin(), episode->sElbowEnd()).dump();
+  };
+  ProcessPoolConfig pc;
+  pc.workers = config.workers;
+  pc.wall_limit_s = config.wall_limit_s;
+  int finished = 0;
+  const auto done = [&](int i, const std::optional<std::string>& r) {
+    ++finished;
+    if (!config.progress)
+      return;
+    std::string label = kCrashedLabel;
+    if (r) {
+      try {
+        label = nlohmann::json::parse(*r).value("outcome", std::string(kCrashedLabel));
+      } catch (const std::exception&) {
+      }
+    }
+    std::printf("  [%d/%zu] %s: %s\n", finished, jobs.size(),
+                jobs[static_cast<std::size_t>(i)].name.c_str(), label.c_str());
+    std::fflush(stdout);
+  };
+  const std::vector<std::optional<std::string>> raw =
+      runInChildren(static_cast<int>(jobs.size()), job, pc, done);
+  std::vector<nlohmann::json> lines;
+  lines.reserve(jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    nlohmann::json line;
+    if (raw[i]) {
+      try {
+        line = nlohmann::json::parse(*raw[i]);
+      } catch (const std::exception&) {
+      }
+    }
+    if (!line.is_object()) {
+      line = {{"name", jobs[i].name},
+              {"params", jobs[i].params},
+              {"outcome", kCrashedLabel},
+              {"detail", "the child process crashed, was killed or exceeded the wall limit"}};
+    }
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+std::size_t LabelTally::count(const std::string& label) const {
+  const auto it = labels.find(label);
+  return it == labels.end() ? 0 : it->second;
+}
+
+std::optional<double> LabelTally::rateExcluding(const std::string& label) const {
+  const std::size_t left = n - count(label);
+  if (left == 0)
+    return std::nullopt;
+  return static_cast<double>(successes) / static_cast<double>(left);
+}
+
+LabelTally tallyLabels(const std::vector<std::string>& outcomes, const std::string& success_label) {
+  LabelTally t;
+  for (const std::string& o : outcomes) {
+    ++t.n;
+    ++t.labels[o];
+    if (o == success_label)
+      ++t.successes;
+  }
+  return t;
+}
+
+LabelTally tallyLines(const std::vector<nlohmann::json>& lines, const std::string& success_label) {
+  std::vector<std::string> outcomes;
+  outcomes.reserve(lines.size());
+  for (const nlohmann::json& l : lines)
+    outcomes.push_back(l.value("outcome", std::string(kCrashedLabel)));
+  return tallyLabels(outcomes, success_label);
+}
+
+nlohmann::json tallyJson(const LabelTally& tally) {
+  const WilsonInterval w = tally.wilson();
+  nlohmann::json j = {
+      {"n", tally.n},          {"successes", tally.successes}, {"success_rate", tally.rate()},
+      {"wilson95_low", w.low}, {"wilson95_high", w.high},      {"labels", tally.labels}};
+  const std::optional<double> ex = tally.rateExcluding("slip");
+  j["success_rate_excluding_slip"] = ex ? nlohmann::json(*ex) : nlohmann::json(nullptr);
+  return j;
+}
+
+Perturbation drawPerturbation(const PerturbationConfig& config, std::uint64_t seed, int trial) {
+  // One stream per (seed, trial): a trial's draw does not depend on how many came before.
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(trial), 0x5EEDu};
+  std::mt19937_64 rng(seq);
+  Perturbation p;
+  p.seed = rng() >> 12;  // fits the scenario loader's integer range (< 2^53)
+  p.d_elbow_angle_deg = symmetric(rng, config.elbow_angle_deg);
+  p.d_upper_arm_yaw_deg = symmetric(rng, config.upper_arm_yaw_deg);
+  p.friction_scale = 1.0 + symmetric(rng, config.friction_fraction);
+  const double magnitude = config.push_min_N + (config.push_max_N - config.push_min_N) * unit(rng);
+  p.push_N = unit(rng) < 0.5 ? -magnitude : magnitude;
+  p.calibration_translation_m = config.calibration_translation_m;
+  p.calibration_rotation_deg = config.calibration_rotation_deg;
+  return p;
+}
+
+void applyPerturbation(Scenario& scenario, const Perturbation& p) {
+  DressingSceneConfig& c = scenario.scene;
+  c.seed = p.seed;
+  c.elbow_angle = std::clamp(c.elbow_angle + p.d_elbow_angle_deg * kDeg, 30.0 * kDeg, 179.0 * kDeg);
+  c.upper_arm_yaw += p.d_upper_arm_yaw_deg * kDeg;
+  c.material.friction = std::clamp(c.material.friction * p.friction_scale, 0.0, 1.0);
+  c.calibration_noise_translation = p.calibration_translation_m;
+  c.calibration_noise_rotation = p.calibration_rotation_deg * kDeg;
+  if (c.behaviour.mode == HumanMode::non_compliant) {
+    // Sideways: horizontal and perpendicular to the upper arm's heading.
+    c.behaviour.push_to_target = false;
+    c.behaviour.W_push_force =
+        p.push_N * Eigen::Vector3d(-std::sin(c.upper_arm_yaw), std::cos(c.upper_arm_yaw), 0.0);
+  }
+}
+
+nlohmann::json perturbationJson(const Perturbation& p) {
+  return {{"seed", p.seed},
+          {"d_elbow_angle_deg", p.d_elbow_angle_deg},
+          {"d_upper_arm_yaw_deg", p.d_upper_arm_yaw_deg},
+          {"friction_scale", p.friction_scale},
+          {"push_N", p.push_N},
+          {"calibration_translation_m", p.calibration_translation_m},
+          {"calibration_rotation_deg", p.calibration_rotation_deg}};
+}
+
+std::string markdownTable(const std::vector<std::string>& header,
+                          const std::vector<std::vector<std::string>>& rows) {
+  if (header.empty())
+    throw std::invalid_argument("markdownTable: empty header");
+  std::string s = "|";
+  for (const std::string& h : header)
+    s += " " + h + " |";
+  s += "\n|";
+  for (std::size_t i = 0; i < header.size(); ++i)
+    s += "---|";
+  s += "\n";
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (rows[r].size() != header.size()) {
+      throw std::invalid_argument("markdownTable: row " + std::to_string(r) + " has " +
+                                  std::to_string(rows[r].size()) + " cells, the header " +
+                                  std::to_string(header.size()));
+    }
+    s += "|";
+    for (const std::string& c : rows[r])
+      s += " " + c + " |";
+    s += "\n";
+  }
+  return s;
+}
+
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v))
+    return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string percent(double fraction, int decimals) {
+  return fixed(100.0 * fraction, decimals) + "%";
+}
+
+std::string rateWithInterval(const LabelTally& tally) {
+  const WilsonInterval w = tally.wilson();
+  return percent(tally.rate()) + " [" + percent(w.low) + ", " + percent(w.high) + "]";
+}
+
+double wallClockSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void validateExperimentOptions(const ExperimentOptions& o) {
+  if (o.out.empty())
+    throw InputError("--out: an output folder is needed");
+  if (o.jobs < 0 || o.jobs > 256)
+    throw InputError("--jobs: expected 0 (all cores) to 256, got " + std::to_string(o.jobs));
+  if (o.trials < 0)
+    throw InputError("--trials: expected >= 0, got " + std::to_string(o.trials));
+}
+
+void applyEpisodeSizeOptions(const EpisodeSizeOptions& e, bool quick, Scenario& scenario) {
+  if (e.nodes < 0 || e.duration_s < 0.0)
+    throw InputError("--nodes/--duration: expected >= 0");
+  if (e.nodes > 0)
+    scenario.scene.target_nodes = e.nodes;
+  else if (quick)
+    scenario.scene.target_nodes = 600;
+  if (e.duration_s > 0.0)
+    scenario.limits.duration_s = e.duration_s;
+  else if (quick)
+    scenario.limits.duration_s = std::min(scenario.limits.duration_s, e.quick_duration_s);
+}
+
+}  // namespace armscye

@@ -1,0 +1,182 @@
+// Shared code of the experiment binaries (experiments/armscye-*.cpp): loading the base scenario
+// with the experiment's overrides, running a list of episodes side by side in child processes
+// (runInChildren), tallying outcome labels with Wilson 95% intervals, seeded perturbation of a
+// scenario, and the Markdown tables of report.md.
+//
+// Determinism: an episode's result depends only on its Scenario (seeded), never on the worker
+// count or the scheduling; perturbations depend only on (seed, trial).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/episode/episode.hpp"
+#include "engine/episode/scenario.hpp"
+#include "engine/io/sweep_summary.hpp"
+
+namespace armscye {
+
+/// `relative` resolved against the source tree (ARMSCYE_SOURCE_DIR): the shipped defaults.
+std::string sourceTreePath(const std::string& relative);
+
+/// What an experiment replaces in its base scenario file before it is validated.
+struct ScenarioOverrides {
+  std::optional<std::string> policy_type;  ///< "dressing-coordinate" | "tpgmm" | "knot-path"
+  std::optional<std::string> policy_file;  ///< replaces policy.file (knot-path: removed)
+};
+
+/// Loads a scenario file with `overrides` applied to its YAML before validation (so a base file
+/// whose policy file is not there yet still loads with another one). Throws InputError with the
+/// loader's "file:line:column: key: problem" message.
+Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& overrides = {});
+
+/// One episode of an experiment: a name (also its output folder), the parameters it tests
+/// (copied into its result line) and the scenario. `prepare`, when set, runs in the child just
+/// before the episode (for work that needs the built scene, e.g. a knot path from its geometry).
+struct EpisodeJob {
+  std::string name;
+  nlohmann::json params = nlohmann::json::object();
+  Scenario scenario;
+  std::function<void(Scenario&)> prepare;
+};
+
+struct EpisodeRunConfig {
+  int workers = 0;            ///< concurrent episodes; 0 = all cores
+  double wall_limit_s = 0.0;  ///< per episode; 0 = none
+  std::string episodes_dir;   ///< each episode's results.json/timeseries.csv; empty = none
+  bool progress = true;       ///< one line per finished episode on stdout
+};
+
+/// Outcome label of a job whose child crashed or was killed.
+inline constexpr const char* kCrashedLabel = "crashed";
+/// Outcome label of a job whose scenario could not be built (placement, reach, mesh).
+inline constexpr const char* kSetupFailureLabel = "setup_failure";
+
+/// A compact result line: name, params, outcome, detail, metrics, elbow transition points,
+/// wall time. Used by the children and by tests.
+nlohmann::json episodeLine(const EpisodeJob& job, const EpisodeResult& result, double s_he,
+                           double s_es);
+
+/// Runs every job in child processes (at most `workers` at once) and returns one result line
+/// per job, in job order. Never throws for a failing episode: a crash gives outcome "crashed", a
+/// scenario that cannot be built gives "setup_failure" with the reason in "detail".
+std::vector<nlohmann::json> runEpisodes(const std::vector<EpisodeJob>& jobs,
+                                        const EpisodeRunConfig& config);
+
+/// Outcome counts of a group of trials.
+struct LabelTally {
+  std::size_t n = 0;
+  std::size_t successes = 0;
+  std::map<std::string, std::size_t> labels;  ///< count per outcome label
+  double rate() const { return n ? static_cast<double>(successes) / static_cast<double>(n) : 0.0; }
+  WilsonInterval wilson() const { return wilsonInterval(successes, n); }
+  std::size_t count(const std::string& label) const;
+  /// Success rate among the trials without `label` (e.g. "slip"); nullopt when none is left.
+  std::optional<double> rateExcluding(const std::string& label) const;
+};
+
+LabelTally tallyLabels(const std::vector<std::string>& outcomes,
+                       const std::string& success_label = "success");
+/// Tally of the "outcome" fields of result lines.
+LabelTally tallyLines(const std::vector<nlohmann::json>& lines,
+                      const std::string& success_label = "success");
+nlohmann::json tallyJson(const LabelTally& tally);
+
+/// Seeded perturbations of a trial (uniform in +- the given half ranges).
+struct PerturbationConfig {
+  double elbow_angle_deg = 5.0;              ///< starting elbow angle +- [deg]
+  double upper_arm_yaw_deg = 5.0;            ///< starting upper-arm heading +- [deg]
+  double calibration_translation_m = 0.005;  ///< calibration noise std dev per axis [m]
+  double calibration_rotation_deg = 1.0;     ///< calibration noise std dev per axis [deg]
+  double friction_fraction = 0.2;            ///< cloth friction x (1 +- this) [-]
+  double push_min_N = 2.0;                   ///< non-compliant sideways push, magnitude range [N]
+  double push_max_N = 5.0;
+};
+
+/// One trial's draw: a pure function of (seed, trial).
+struct Perturbation {
+  std::uint64_t seed = 1;  ///< scenario seed of the trial (calibration noise draw)
+  double d_elbow_angle_deg = 0.0;
+  double d_upper_arm_yaw_deg = 0.0;
+  double friction_scale = 1.0;
+  double push_N = 0.0;  ///< signed sideways push (used by non-compliant humans only)
+  double calibration_translation_m = 0.0;
+  double calibration_rotation_deg = 0.0;
+};
+
+Perturbation drawPerturbation(const PerturbationConfig& config, std::uint64_t seed, int trial);
+
+/// Applies a draw: posture offsets (elbow angle clamped to [30, 179] deg), friction (clamped to
+/// [0, 1]), calibration noise and seed; a non-compliant human gets push_N horizontally,
+/// perpendicular to the initial shoulder->hand direction.
+void applyPerturbation(Scenario& scenario, const Perturbation& p);
+nlohmann::json perturbationJson(const Perturbation& p);
+
+/// Markdown table; every row must have as many cells as the header (std::invalid_argument).
+std::string markdownTable(const std::vector<std::string>& header,
+                          const std::vector<std::vector<std::string>>& rows);
+/// Fixed-point text of v ("-" for NaN).
+std::string fixed(double v, int decimals);
+/// "75%" style text of a fraction in [0, 1].
+std::string percent(double fraction, int decimals = 0);
+/// "75% [47%, 91%]": a rate with its Wilson 95% interval.
+std::string rateWithInterval(const LabelTally& tally);
+
+/// Wall-clock seconds (monotonic).
+double wallClockSeconds();
+
+/// Options every experiment binary takes.
+struct ExperimentOptions {
+  std::string out;         ///< output folder
+  bool quick = false;      ///< fewer trials, smaller sleeves, shorter limits (CI)
+  int jobs = 0;            ///< concurrent episodes; 0 = all cores
+  int trials = 0;          ///< trials per cell; 0 = the experiment's default (quick or full)
+  std::uint64_t seed = 1;  ///< perturbation seed
+  int trialsOr(int full, int quick_default) const {
+    return trials > 0 ? trials : (quick ? quick_default : full);
+  }
+};
+
+/// Throws InputError on negative --jobs or --trials, or an empty --out.
+void validateExperimentOptions(const ExperimentOptions& o);
+
+/// Sleeve size and time limit of the episode experiments (--nodes, --duration).
+struct EpisodeSizeOptions {
+  int nodes = 0;                   ///< sleeve nodes; 0 = the scenario's (quick: 600)
+  double duration_s = 0.0;         ///< episode time limit [s]; 0 = the scenario's
+  double quick_duration_s = 12.0;  ///< --quick caps the scenario's limit at this [s]
+};
+
+/// Applies `e` to `scenario` (the quick defaults where a value is 0). Throws InputError on a
+/// negative --nodes or --duration.
+void applyEpisodeSizeOptions(const EpisodeSizeOptions& e, bool quick, Scenario& scenario);
+
+/// Registers --out, --quick, --jobs, --trials, --seed on a CLI11 app (a template, so the engine
+/// does not depend on CLI11).
+template <class App>
+void addExperimentOptions(App& app, ExperimentOptions& o) {
+  app.add_option("--out", o.out, "output folder")->capture_default_str();
+  app.add_flag("--quick", o.quick, "few trials, small sleeves, short limits (CI)");
+  app.add_option("--jobs", o.jobs, "episodes side by side; 0 = all cores")->capture_default_str();
+  app.add_option("--trials", o.trials, "trials per cell; 0 = the experiment's default")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "perturbation seed")->capture_default_str();
+}
+
+/// Registers --nodes and, with `with_duration`, --duration.
+template <class App>
+void addEpisodeSizeOptions(App& app, EpisodeSizeOptions& e, bool with_duration = true) {
+  app.add_option("--nodes", e.nodes, "sleeve nodes; 0 = the scenario's (quick: 600)");
+  if (with_duration)
+    app.add_option("--duration", e.duration_s,
+                   "episode time limit [s]; 0 = the scenario's (quick: " +
+                       std::to_string(static_cast<int>(e.quick_duration_s)) + ")");
+}
+
+}  // namespace armscye

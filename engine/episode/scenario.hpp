@@ -1,0 +1,114 @@
+// Scenario files: one YAML file fully describes a dressing episode (the README documents every
+// key). The loader is a thin layer over the plain config structs: it starts from their
+// defaults, overrides what the file gives, and rejects anything else with "file:line:column:
+// key: what was expected" (std::runtime_error via ScenarioError). Relative paths in the file
+// are relative to the file's folder.
+//
+//   format_version: 1
+//   seed: 1                         # calibration / proprioception noise and perturbations
+//   arm: {preset: mannequin, upper_arm_m: ..., forearm_m: ..., body_mass_kg: ...}
+//   posture: {elbow_angle_deg: 100, upper_arm_yaw_deg: -30, upper_arm_pitch_deg: 0,
+//             shoulder_m: [0, 0, 1]}
+//   human: {mode: compliant|non_compliant|static, support_fraction: 0.8,
+//           stiffness_Nm_per_rad: [4 values], push_force_N: [x, y, z],
+//           push_target_m: [x, y, z], max_push_force_N: 15}
+//   interactive: {stretch: true, k_x: 200, stretch_distance_m: 0.05, base_m: [x, y, z],
+//                 base_yaw_deg: 180}
+//   dressing: {base_m: [x, y, z], base_yaw_deg: 90, translational_stiffness: ..,
+//              rotational_stiffness: ..}
+//   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1000,
+//             armscye_point_m: [0, 0, 0]}   # untagged meshes: the loop nearest this point
+//   material: {stretch, bend, damping, friction, mass_kg, margin_m}   # over the preset's
+//   grasp: {mu: 0.4, grip_force_N: 10, radius_m: 0.09}
+//   cloth: {dt_s: 0.0025, iterations: 10, arm_contact: exact|sparse_sdf, sdf_voxel_m: 0.01}
+//   estimator: {source: estimated|ground_truth, q_weights: paper|identity|fitted|[4 values]}
+//   policy: {type: dressing-coordinate|tpgmm|knot-path, file: policy.json,
+//            progress_rate: .., s_target: .., knots: {s: [..], delta_l_m: [..],
+//            delta_theta_deg: [..]}}
+//   noise: {calibration_translation_m: 0, calibration_rotation_deg: 0, hand_position_m: 0}
+//   limits: {duration_s: 20, start_delay_s: 0.3, settle_s: 1.0}
+//   outcome: {success_progress: 0.95, stall_time_s: 2.0, ...}
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "controllers/bimanual_controller.hpp"
+#include "controllers/dressing_policy.hpp"
+#include "controllers/knot_path_policy.hpp"
+#include "engine/sim/dressing_scene.hpp"
+
+namespace armscye {
+
+/// A scenario file that cannot be used; what() is "file:line:column: key: problem".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class PolicyType { dressing_coordinate, tpgmm, knot_path };
+enum class PostureSource { estimated, ground_truth };
+enum class QWeights { paper, identity, fitted, given };
+
+std::string policyTypeName(PolicyType type);
+std::string postureSourceName(PostureSource source);
+
+struct PolicySpec {
+  PolicyType type = PolicyType::dressing_coordinate;
+  std::string file;  ///< policy JSON (absolute after loading); unused by knot-path
+  /// Overrides of the progress dynamics; nullopt = the policy file's values.
+  std::optional<double> progress_rate;   ///< [1/s]
+  std::optional<double> s_target;        ///< [-]
+  KnotPath knots;                        ///< knot-path only
+  DressingCoordinateParams knot_params;  ///< knot-path: progress, l bounds, curve
+};
+
+/// When an episode ends and how it is judged (see the README's outcome labels).
+struct OutcomeConfig {
+  double success_progress = 0.95;  ///< leading ring node's progress that counts as at the shoulder
+  double success_hold_s = 0.2;     ///< success must hold this long [s]
+  double min_winding = 0.5;        ///< |winding number| about the upper arm that counts as once
+  double stall_time_s = 2.0;       ///< no ring progress for this long while pulling = stalled [s]
+  double stall_progress = 0.01;    ///< ring progress below this gain counts as none [-]
+  double elbow_margin = 0.05;      ///< ring within the elbow arc +- this is "at the elbow" [-]
+  double collision_depth_m = 0.005;   ///< executed gripper penetration that counts as a hit [m]
+  double lookahead_s = 0.5;           ///< FCL vets this much of the policy ahead [s]
+  double lookahead_interval_s = 0.1;  ///< and does so this often [s]
+  double lookahead_margin_m = 0.005;  ///< clearance the planned path must keep [m]
+  double slip_fraction = 0.5;       ///< grasp counts as lost when this share of nodes has gone [-]
+  double sample_interval_s = 0.01;  ///< time-series resolution [s]
+};
+
+struct EpisodeLimits {
+  double duration_s = 20.0;    ///< simulated time limit [s]
+  double start_delay_s = 0.3;  ///< robots settle (and I stretches) before D moves [s]
+  double settle_s = 1.0;       ///< after the policy converged, physics may still finish [s]
+};
+
+struct Scenario {
+  std::string source = "<built-in>";  ///< the file it came from
+  DressingSceneConfig scene;
+  BimanualConfig controller;
+  PolicySpec policy;
+  PostureSource posture_source = PostureSource::estimated;
+  QWeights q_weights = QWeights::paper;
+  double hand_position_noise = 0.0;  ///< std dev added to I's measured TCP position [m]
+  EpisodeLimits limits;
+  OutcomeConfig outcome;
+};
+
+/// Reads and validates a scenario file. Throws ScenarioError.
+Scenario loadScenario(const std::string& path);
+/// Same from YAML text; `source` names it in messages, `base_dir` resolves relative paths.
+Scenario parseScenario(const std::string& yaml, const std::string& source,
+                       const std::string& base_dir);
+
+/// The policy the scenario names (files loaded, knot paths built). Throws ScenarioError.
+std::unique_ptr<DressingPolicy> makePolicy(const Scenario& scenario);
+
+}  // namespace armscye

@@ -1,0 +1,458 @@
+#include "engine/io/sweep_spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "engine/io/csv_table.hpp"
+
+namespace armscye {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Error context: the spec file; messages read "FILE:LINE: key 'K': what".
+struct Ctx {
+  std::string file;
+
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
+                         const std::string& what) const {
+    const YAML::Mark m = at.Mark();
+    const std::string line = m.line >= 0 ? ":" + std::to_string(m.line + 1) : std::string();
+    throw InputError(file + line + ": key '" + key + "': " + what);
+  }
+};
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string formatNumber(double v, int significant) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  std::string s = buf;
+  return s == "-0" ? "0" : s;
+}
+
+double number(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  if (!n || !n.IsScalar())
+    ctx.fail(n ? n : YAML::Node(), key, "expected a number");
+  try {
+    const double v = n.as<double>();
+    if (!std::isfinite(v))
+      ctx.fail(n, key, "expected a finite number, got '" + n.Scalar() + "'");
+    return v;
+  } catch (const YAML::Exception&) {
+    ctx.fail(n, key, "expected a number, got '" + n.Scalar() + "'");
+  }
+}
+
+std::int64_t integer(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar())
+    ctx.fail(n, key, "expected an integer");
+  try {
+    return n.as<std::int64_t>();
+  } catch (const YAML::Exception&) {
+    ctx.fail(n, key, "expected an integer, got '" + n.Scalar() + "'");
+  }
+}
+
+std::string scalar(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar())
+    ctx.fail(n, key, "expected a scalar (number, bool or string)");
+  return n.Scalar();
+}
+
+const YAML::Node require(const Ctx& ctx, const YAML::Node& map, const std::string& name,
+                         const std::string& prefix) {
+  const YAML::Node n = map[name];
+  if (!n)
+    ctx.fail(map, prefix + name, "missing");
+  return n;
+}
+
+void checkKeys(const Ctx& ctx, const YAML::Node& map, const std::set<std::string>& allowed,
+               const std::string& prefix) {
+  for (const auto& kv : map) {
+    const std::string k = kv.first.as<std::string>();
+    if (!allowed.count(k)) {
+      std::string list;
+      for (const auto& a : allowed)
+        list += (list.empty() ? "" : ", ") + a;
+      ctx.fail(kv.first, prefix + k, "unknown key (expected one of: " + list + ")");
+    }
+  }
+}
+
+void checkDottedKey(const Ctx& ctx, const YAML::Node& at, const std::string& key,
+                    const std::string& where) {
+  if (key.empty() || key.front() == '.' || key.back() == '.' ||
+      key.find("..") != std::string::npos) {
+    ctx.fail(at, where,
+             "expected a dotted key path like 'posture.elbow_angle_deg', got '" + key + "'");
+  }
+}
+
+/// One axis entry (values | range | random).
+SweepAxis parseAxis(const Ctx& ctx, const YAML::Node& n, const std::string& where,
+                    std::int64_t spec_seed) {
+  if (!n.IsMap())
+    ctx.fail(n, where, "expected a map with 'key' and one of values, range, random");
+  checkKeys(ctx, n, {"key", "values", "range", "random"}, where + ".");
+  SweepAxis axis;
+  axis.key = scalar(ctx, require(ctx, n, "key", where + "."), where + ".key");
+  checkDottedKey(ctx, n["key"], axis.key, where + ".key");
+  const int kinds = (n["values"] ? 1 : 0) + (n["range"] ? 1 : 0) + (n["random"] ? 1 : 0);
+  if (kinds != 1)
+    ctx.fail(n, where, "expected exactly one of values, range, random");
+
+  if (const YAML::Node v = n["values"]) {
+    if (!v.IsSequence() || v.size() == 0)
+      ctx.fail(v, where + ".values", "expected a non-empty list of scalars");
+    for (std::size_t i = 0; i < v.size(); ++i)
+      axis.values.push_back(scalar(ctx, v[i], where + ".values[" + std::to_string(i) + "]"));
+  } else if (const YAML::Node r = n["range"]) {
+    const std::string p = where + ".range";
+    if (!r.IsMap())
+      ctx.fail(r, p, "expected a map {start, stop, step}");
+    checkKeys(ctx, r, {"start", "stop", "step"}, p + ".");
+    const double start = number(ctx, require(ctx, r, "start", p + "."), p + ".start");
+    const double stop = number(ctx, require(ctx, r, "stop", p + "."), p + ".stop");
+    const double step = number(ctx, require(ctx, r, "step", p + "."), p + ".step");
+    if (!(step > 0.0))
+      ctx.fail(r["step"], p + ".step", "expected a positive number");
+    if (stop < start)
+      ctx.fail(r["stop"], p + ".stop", "expected stop >= start");
+    // The small tolerance keeps a stop that lies on the grid despite rounding (0.1 steps).
+    // Checked as a double first: a huge span would overflow the integer cast.
+    const double span = std::floor((stop - start) / step + 1e-9);
+    if (!(span < 100000.0))
+      ctx.fail(r, p, "more than 100000 values");
+    const auto count = static_cast<std::int64_t>(span) + 1;
+    for (std::int64_t i = 0; i < count; ++i)
+      axis.values.push_back(formatNumber(start + static_cast<double>(i) * step, 12));
+  } else {
+    const YAML::Node rnd = n["random"];
+    const std::string p = where + ".random";
+    if (!rnd.IsMap())
+      ctx.fail(rnd, p, "expected a map {min, max, count, log, integer}");
+    checkKeys(ctx, rnd, {"min", "max", "count", "log", "integer"}, p + ".");
+    const double lo = number(ctx, require(ctx, rnd, "min", p + "."), p + ".min");
+    const double hi = number(ctx, require(ctx, rnd, "max", p + "."), p + ".max");
+    const std::int64_t count = integer(ctx, require(ctx, rnd, "count", p + "."), p + ".count");
+    const bool log_scale = rnd["log"] ? rnd["log"].as<bool>(false) : false;
+    const bool as_int = rnd["integer"] ? rnd["integer"].as<bool>(false) : false;
+    if (hi < lo)
+      ctx.fail(rnd["max"], p + ".max", "expected max >= min");
+    if (count < 1 || count > 100000)
+      ctx.fail(rnd["count"], p + ".count", "expected 1..100000");
+    if (log_scale && !(lo > 0.0))
+      ctx.fail(rnd["min"], p + ".min", "expected min > 0 with log: true");
+    // mt19937_64 is fully specified by the standard and the mapping to [0, 1) is ours, so the
+    // samples are the same on every platform for the same spec seed and key.
+    std::mt19937_64 rng(static_cast<std::uint64_t>(spec_seed) ^ fnv1a(axis.key));
+    for (std::int64_t i = 0; i < count; ++i) {
+      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+      double x = log_scale ? std::exp(std::log(lo) + u * (std::log(hi) - std::log(lo)))
+                           : lo + u * (hi - lo);
+      if (as_int)
+        x = std::round(x);
+      axis.values.push_back(formatNumber(x, 6));
+    }
+  }
+  return axis;
+}
+
+bool endsWithFile(const std::string& key) {
+  return key.size() >= 4 && key.compare(key.size() - 4, 4, "file") == 0;
+}
+
+/// Rewrites relative values of "*file" keys to absolute paths under `dir` (recursive). `node` is
+/// a handle into the tree it rewrites, hence a non-const reference.
+void absolutizeFiles(YAML::Node& node, const fs::path& dir) {
+  if (node.IsMap()) {
+    for (auto kv : node) {
+      const std::string k = kv.first.Scalar();
+      if (endsWithFile(k) && kv.second.IsScalar() && !kv.second.Scalar().empty()) {
+        const fs::path p(kv.second.Scalar());
+        if (p.is_relative())
+          kv.second = (dir / p).lexically_normal().string();
+      } else {
+        absolutizeFiles(kv.second, dir);
+      }
+    }
+  } else if (node.IsSequence()) {
+    for (auto child : node)
+      absolutizeFiles(child, dir);
+  }
+}
+
+}  // namespace
+
+SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
+  const Ctx ctx{path.string()};
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(path.string() + ":" + std::to_string(e.mark.line + 1) +
+                     ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap())
+    throw InputError(path.string() + ": expected a YAML map with 'base' and 'axes'");
+  checkKeys(ctx, root,
+            {"name", "base", "repeats", "seed", "seed_key", "episode_timeout_s", "render", "fixed",
+             "axes", "description"},
+            "");
+
+  SweepSpec spec;
+  spec.spec_path = fs::absolute(path).lexically_normal();
+  spec.name = root["name"] ? scalar(ctx, root["name"], "name") : path.stem().string();
+  const std::string base = scalar(ctx, require(ctx, root, "base", ""), "base");
+  const fs::path base_path(base);
+  spec.base_scenario =
+      (base_path.is_absolute() ? base_path : spec.spec_path.parent_path() / base_path)
+          .lexically_normal();
+  if (root["repeats"]) {
+    const std::int64_t r = integer(ctx, root["repeats"], "repeats");
+    if (r < 1 || r > 100000)
+      ctx.fail(root["repeats"], "repeats", "expected 1..100000");
+    spec.repeats = static_cast<int>(r);
+  }
+  if (root["seed"])
+    spec.seed = integer(ctx, root["seed"], "seed");
+  if (root["seed_key"]) {
+    spec.seed_key = scalar(ctx, root["seed_key"], "seed_key");
+    checkDottedKey(ctx, root["seed_key"], spec.seed_key, "seed_key");
+  }
+  if (root["episode_timeout_s"]) {
+    spec.episode_timeout_s = number(ctx, root["episode_timeout_s"], "episode_timeout_s");
+    if (!(spec.episode_timeout_s > 0.0))
+      ctx.fail(root["episode_timeout_s"], "episode_timeout_s", "expected a positive number");
+  }
+  if (root["render"]) {
+    spec.render = scalar(ctx, root["render"], "render");
+    if (spec.render != "none" && spec.render != "snapshots" && spec.render != "video")
+      ctx.fail(root["render"], "render", "expected none, snapshots or video");
+  }
+  if (const YAML::Node f = root["fixed"]) {
+    if (!f.IsMap())
+      ctx.fail(f, "fixed", "expected a map of dotted keys to scalars");
+    for (const auto& kv : f) {
+      const std::string k = kv.first.as<std::string>();
+      checkDottedKey(ctx, kv.first, k, "fixed." + k);
+      spec.fixed.emplace_back(k, scalar(ctx, kv.second, "fixed." + k));
+    }
+  }
+
+  const YAML::Node axes = require(ctx, root, "axes", "");
+  if (!axes.IsSequence())
+    ctx.fail(axes, "axes", "expected a list of axes");
+  int zip_groups = 0;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const std::string where = "axes[" + std::to_string(i) + "]";
+    const YAML::Node a = axes[i];
+    if (a.IsMap() && a["zip"]) {
+      checkKeys(ctx, a, {"zip"}, where + ".");
+      const YAML::Node z = a["zip"];
+      if (!z.IsSequence() || z.size() < 1)
+        ctx.fail(z, where + ".zip", "expected a non-empty list of axes");
+      const int group = zip_groups++;
+      std::size_t n_values = 0;
+      for (std::size_t j = 0; j < z.size(); ++j) {
+        const std::string w = where + ".zip[" + std::to_string(j) + "]";
+        SweepAxis axis = parseAxis(ctx, z[j], w, spec.seed);
+        if (j == 0)
+          n_values = axis.values.size();
+        else if (axis.values.size() != n_values)
+          ctx.fail(z[j], w,
+                   "zipped axes need equal lengths: " + std::to_string(n_values) + " vs " +
+                       std::to_string(axis.values.size()));
+        axis.zip_group = group;
+        spec.axes.push_back(std::move(axis));
+      }
+    } else {
+      spec.axes.push_back(parseAxis(ctx, a, where, spec.seed));
+    }
+  }
+
+  // The same key twice (or the seed key swept) would make jobs collide or override each other.
+  std::set<std::string> keys;
+  for (const auto& a : spec.axes) {
+    if (!keys.insert(a.key).second || a.key == spec.seed_key)
+      throw InputError(path.string() + ": key 'axes': key '" + a.key +
+                       "' appears twice (or is the seed key)");
+  }
+  return spec;
+}
+
+SweepSpec loadSweepSpec(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw InputError(path.string() + ": cannot open sweep spec");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  SweepSpec spec = parseSweepSpec(ss.str(), path);
+  loadBaseScenario(spec);  // fail early with the spec's name in view
+  return spec;
+}
+
+YAML::Node loadBaseScenario(const SweepSpec& spec) {
+  const std::string p = spec.base_scenario.string();
+  if (!fs::exists(spec.base_scenario))
+    throw InputError(spec.spec_path.string() + ": key 'base': scenario '" + p + "' not found");
+  YAML::Node base;
+  try {
+    base = YAML::LoadFile(p);
+  } catch (const YAML::Exception& e) {
+    throw InputError(p + ":" + std::to_string(e.mark.line + 1) + ": YAML error: " + e.msg);
+  }
+  if (!base.IsMap())
+    throw InputError(p + ": expected the scenario to be a YAML map");
+  return base;
+}
+
+std::string jobId(const std::vector<std::pair<std::string, std::string>>& params) {
+  std::vector<std::string> lines;
+  lines.reserve(params.size());
+  for (const auto& [k, v] : params)
+    lines.push_back(k + "=" + v + "\n");
+  std::sort(lines.begin(), lines.end());
+  std::string all;
+  for (const auto& l : lines)
+    all += l;
+  char buf[17];
+  // FNV-1a, then a 64-bit finaliser (MurmurHash3 fmix64): IDs of similar parameter sets spread.
+  std::uint64_t h = fnv1a(all);
+  h ^= h >> 33;
+  h *= 0xff51afd7ed558ccdull;
+  h ^= h >> 33;
+  h *= 0xc4ceb9fe1a85ec53ull;
+  h ^= h >> 33;
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::vector<SweepJob> expandJobs(const SweepSpec& spec) {
+  // Dimensions: each crossed axis alone, each zip group as one; in spec order.
+  std::vector<std::vector<std::size_t>> dims;  // axis indices per dimension
+  std::map<int, std::size_t> group_dim;
+  for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+    const int g = spec.axes[a].zip_group;
+    if (g >= 0 && group_dim.count(g)) {
+      dims[group_dim[g]].push_back(a);
+      continue;
+    }
+    if (g >= 0)
+      group_dim[g] = dims.size();
+    dims.push_back({a});
+  }
+  std::size_t combos = 1;
+  for (const auto& d : dims) {
+    combos *= spec.axes[d.front()].values.size();
+    if (combos > 10000000)
+      throw InputError(spec.spec_path.string() + ": key 'axes': more than 10^7 combinations");
+  }
+
+  std::vector<SweepJob> jobs;
+  jobs.reserve(combos * static_cast<std::size_t>(spec.repeats));
+  std::set<std::string> ids;
+  std::vector<std::size_t> at(dims.size(), 0);  // odometer, last dimension fastest
+  for (std::size_t c = 0; c < combos; ++c) {
+    std::vector<std::pair<std::string, std::string>> params;
+    for (std::size_t d = 0; d < dims.size(); ++d) {
+      for (const std::size_t a : dims[d])
+        params.emplace_back(spec.axes[a].key, spec.axes[a].values[at[d]]);
+    }
+    for (int r = 0; r < spec.repeats; ++r) {
+      SweepJob job;
+      job.index = jobs.size();
+      job.params = params;
+      job.repeat = r;
+      job.seed = spec.seed + r;
+      // The ID covers everything that makes the job's scenario differ from the base.
+      auto all = params;
+      for (const auto& f : spec.fixed)
+        all.emplace_back("fixed." + f.first, f.second);
+      all.emplace_back(spec.seed_key, std::to_string(job.seed));
+      job.id = jobId(all);
+      if (!ids.insert(job.id).second)
+        throw InputError(spec.spec_path.string() + ": key 'axes': two jobs with the same " +
+                         "parameters (repeated axis values?)");
+      jobs.push_back(std::move(job));
+    }
+    for (std::size_t d = dims.size(); d-- > 0;) {
+      if (++at[d] < spec.axes[dims[d].front()].values.size())
+        break;
+      at[d] = 0;
+    }
+  }
+  return jobs;
+}
+
+void setDottedKey(YAML::Node& root, const std::string& dotted_key, const std::string& value_text) {
+  YAML::Node node = root;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = dotted_key.find('.', start);
+    const std::string part = dotted_key.substr(start, dot - start);
+    if (!node.IsMap() && !node.IsNull())
+      throw InputError("scenario key '" + dotted_key + "': '" + dotted_key.substr(0, start - 1) +
+                       "' is not a map");
+    if (dot == std::string::npos) {
+      node[part] = value_text;
+      return;
+    }
+    YAML::Node child = node[part];
+    if (!child || child.IsNull()) {
+      node[part] = YAML::Node(YAML::NodeType::Map);
+      child = node[part];
+    }
+    node.reset(child);
+    start = dot + 1;
+  }
+}
+
+YAML::Node jobScenario(const SweepSpec& spec, const YAML::Node& base, const SweepJob& job) {
+  YAML::Node s = YAML::Clone(base);
+  try {
+    for (const auto& [k, v] : spec.fixed)
+      setDottedKey(s, k, v);
+    for (const auto& [k, v] : job.params)
+      setDottedKey(s, k, v);
+    setDottedKey(s, spec.seed_key, std::to_string(job.seed));
+  } catch (const InputError& e) {
+    throw InputError(spec.base_scenario.string() + ": " + e.what());
+  }
+  absolutizeFiles(s, spec.base_scenario.parent_path());
+  return s;
+}
+
+Shard parseShard(const std::string& text) {
+  int i = -1, n = -1;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &extra) != 2 || n < 1 || i < 0 || i >= n)
+    throw InputError("--shard: expected I/N with 0 <= I < N, got '" + text + "'");
+  return {i, n};
+}
+
+std::vector<SweepJob> shardJobs(const std::vector<SweepJob>& jobs, const Shard& shard) {
+  std::vector<SweepJob> out;
+  for (const auto& j : jobs) {
+    if (static_cast<int>(j.index % static_cast<std::size_t>(shard.count)) == shard.index)
+      out.push_back(j);
+  }
+  return out;
+}
+
+}  // namespace armscye

@@ -1,0 +1,206 @@
+// The cloth half of the physics twin: one sleeve in Bullet's classic soft-rigid world, the human
+// arm as kinematic convex proxies, and a force-limited gripper at the armscye.
+//
+// Stepping. One step() advances the cloth by ClothWorldConfig::dt with one Bullet substep. The
+// caller sets the arm posture and the gripper pose *for the end of the step* before calling
+// step(); the proxies' velocities are the finite differences over the step, so contacts and
+// friction see them moving.
+//
+// Contacts. By default (ArmContact::exact) the node-arm contacts come from the closed-form
+// distance to the proxies' capsules and spheres and go to Bullet's own rigid-contact solver; the
+// links are handed to Bullet in edge-colour order so its Gauss-Seidel sweep is not one long
+// dependency chain (see cloth_world.cpp). Both keep Bullet's solver and cut a step's cost (scene_bench; README).
+//
+// Grasp. grasp() picks the armscye-ring nodes within a radius of the gripper point and fixes
+// their offsets in the gripper frame. Each grasped node i is pulled towards its target w_i by a
+// spring-damper (k = grasp_stiffness / n, c = grasp_damping / n for n grasped nodes) integrated
+// implicitly over the step, so any stiffness is stable:
+//   v+ (1 + dt c/m + dt^2 k/m) = v + dt g + dt/m (k (w_i - x) + c w_dot_i),  F_i = m (v+ - v - dt
+//   g)/dt.
+// F_i is exactly the momentum per second the gripper puts into the node, so the pull the cloth
+// exerts on the gripper is -sum F_i (ClothStepReport::W_f_pull). Slip: the grasp holds while the
+// low-pass filtered pull |W_f_pull| (time constant slip_filter_tau, so a single-step spike
+// of the position solver does not count) stays below grip_force * mu. Past it the grasp slips
+// *progressively*: each step the most loaded node is let go, until the pull is back under the
+// limit or no node is left; every release is recorded as a SlipEvent (time, pull, limit).
+//
+// Contact force estimate. Bullet's classic solver stores no contact forces. The estimate is a
+// momentum balance of the whole cloth over the step:
+//   F_arm = sum_i m_i (v+_i / (1 - kDP) - v_i) / dt - M g - sum_i F_i,
+// which, because the position-based links conserve momentum and kDP damping is undone, is exactly
+// the impulse per step of the position corrections made by the rigid contacts (normal and
+// friction), i.e. the force the arm proxies exert on the cloth; the cloth's force on the arm is
+// its negative. Trust: exact in the mean (momentum is conserved to round-off), but per step it is
+// a position-solver impulse and jumps with the number of nodes in contact; low-pass it (tens of
+// ms) before use. It is the total over all proxies and says nothing about where the pressure sits.
+//
+// Failure. A NaN, a node faster than max_node_speed or farther than max_node_distance from the
+// origin flags a physics failure; step() then does nothing more. Never throws while stepping.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "controllers/arm_model.hpp"
+#include "engine/sim/garment_material.hpp"
+#include "engine/sim/garment_mesh.hpp"
+
+namespace armscye {
+
+/// How cloth nodes find the arm proxies.
+enum class ArmContact {
+  /// Closed-form distance to the proxies' capsules and spheres, handed to Bullet's rigid-contact
+  /// solver as the same node-plane contacts its SDF path builds. Exact and ~8x cheaper.
+  exact,
+  /// Bullet's own SDF_RS path: a sparse signed-distance grid of each shape (sdf_voxel), cells
+  /// built by GJK, trilinear distance and gradient per node.
+  sparse_sdf,
+};
+
+/// Solver settings of the cloth world (classic Bullet soft body, see bullet-notes).
+struct ClothWorldConfig {
+  double dt = 1.0 / 400.0;                                     ///< cloth step [s]
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< [m/s^2], world frame
+  int piterations = 10;                        ///< position iterations; 5 let nodes through the arm
+  ArmContact arm_contact = ArmContact::exact;  ///< node-arm contact detection
+  /// Sparse SDF voxel [m] (ArmContact::sparse_sdf only). Bullet's 0.25 m default tunnels; 5 mm gave
+  /// the same penetration and ring motion as 10 mm on the arm's 35-55 mm radii at 1.5x the cost
+  /// (cell building by GJK).
+  double sdf_voxel = 0.01;
+  int sdf_gc_interval = 8;          ///< steps between SDF cache sweeps (cells live 256 steps)
+  double contact_hardness = 1.0;    ///< kCHR and kKHR, [0, 1]
+  double max_node_speed = 50.0;     ///< faster is an explosion [m/s]
+  double max_node_distance = 50.0;  ///< farther from the world origin is lost [m]
+};
+
+/// Radii of the kinematic arm proxies [m] (capsules for the segments, spheres at the joints).
+struct ArmProxyRadii {
+  double shoulder = 0.055;    ///< sphere at p_s; 0 = none
+  double upper_arm = 0.05;    ///< capsule p_s -> p_e
+  double elbow = 0.045;       ///< sphere at p_e
+  double forearm = 0.04;      ///< capsule p_e -> p_h
+  double hand = 0.035;        ///< sphere beyond p_h
+  double hand_offset = 0.04;  ///< hand sphere centre = p_h + offset * (p_h - p_e) / |p_h - p_e| [m]
+};
+
+/// The force-limited grasp of the armscye.
+struct GraspConfig {
+  double grip_force = 10.0;       ///< normal force of the gripper fingers [N]
+  double mu = 0.4;                ///< finger-cloth friction; slip limit = grip_force * mu
+  double grasp_stiffness = 2000;  ///< total spring stiffness of the grasp [N/m]
+  double grasp_damping = 5.0;     ///< total damping of the grasp [N s/m]
+  double slip_filter_tau = 0.02;  ///< low-pass time constant of the pull used for slip [s]
+};
+
+/// One node let go because the pull exceeded the friction limit.
+struct SlipEvent {
+  double t = 0.0;      ///< simulated time [s]
+  double pull = 0.0;   ///< filtered |pull| at release [N]
+  double limit = 0.0;  ///< grip_force * mu [N]
+  int node = -1;       ///< released node
+  int nodes_left = 0;  ///< grasped nodes after the release
+};
+
+/// What one cloth step measured.
+struct ClothStepReport {
+  double t = 0.0;                                      ///< time at the end of the step [s]
+  Eigen::Vector3d W_f_pull = Eigen::Vector3d::Zero();  ///< cloth on gripper [N], world
+  double pull_filtered = 0.0;                          ///< low-passed |W_f_pull| [N]
+  Eigen::Vector3d W_f_arm = Eigen::Vector3d::Zero();   ///< cloth on arm estimate [N], world
+  int contact_nodes = 0;                               ///< nodes touching any arm proxy
+  int grasped_nodes = 0;                               ///< nodes still held
+  int released_nodes = 0;                              ///< nodes let go in this step
+  bool ok = true;                                      ///< false once a physics failure was flagged
+};
+
+/// A distance constraint between two nodes (mesh vertex indices); bending links carry the bend
+/// material.
+struct ClothLink {
+  int a = 0;
+  int b = 0;
+  bool bending = false;
+};
+
+/// The links in the order Bullet's position solver should walk them. It sweeps them Gauss-Seidel
+/// in array order; sorted by vertex, consecutive links share a node and each waits for the
+/// previous one's store. Greedy edge colouring (each link takes the lowest colour free at both
+/// its nodes), then colour by colour in the input order, makes neighbouring links disjoint so the
+/// CPU overlaps them; still Gauss-Seidel between colours. Deterministic; a permutation of `links`.
+/// Throws std::invalid_argument on a link that is not two distinct nodes in [0, node_count).
+std::vector<ClothLink> orderLinksByColour(const std::vector<ClothLink>& links, int node_count);
+
+/// One garment in a classic Bullet soft-rigid world, with arm proxies and a gripper.
+class ClothWorld {
+ public:
+  /// Builds the soft body from `mesh` placed by W_T_garment (garment frame -> world).
+  /// Throws std::invalid_argument on a bad config or material.
+  ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
+             const Eigen::Isometry3d& W_T_garment, const ClothWorldConfig& config = {},
+             const ArmProxyRadii& radii = {}, const GraspConfig& grasp = {});
+  ~ClothWorld();
+  ClothWorld(const ClothWorld&) = delete;
+  ClothWorld& operator=(const ClothWorld&) = delete;
+
+  /// Poses of the arm proxies at the end of the next step. The first call places them (zero
+  /// velocity). A non-finite or degenerate posture flags a physics failure.
+  void setArmPosture(const ArmPosture& W_posture);
+  /// Removes the arm proxies from the world (the cloth then touches nothing).
+  void removeArm();
+
+  /// Gripper pose at the end of the next step (its velocity is the difference to the last one).
+  void setGripperPose(const Eigen::Isometry3d& W_T_grip);
+  /// Grasps the armscye-ring nodes within `radius` [m] of the gripper origin, replacing any
+  /// earlier grasp; returns their number (0: nothing in reach).
+  int grasp(double radius);
+  /// Lets every node go.
+  void release();
+
+  /// Advances the cloth by one dt.
+  ClothStepReport step();
+
+  /// Node positions [m], world, after the last step (index = GarmentMesh vertex index).
+  const std::vector<Eigen::Vector3d>& nodePositions() const { return W_p_nodes_; }
+  /// Ordered armscye ring (vertex indices).
+  const std::vector<int>& armscyeRing() const { return armscye_; }
+  /// Nodes held by the gripper.
+  const std::vector<int>& graspedNodes() const { return grasped_; }
+  const std::vector<SlipEvent>& slipEvents() const { return slips_; }
+  const GraspConfig& graspConfig() const { return grasp_cfg_; }
+  /// Deepest node inside any arm proxy [m] (0 when none), from the proxies' true shapes.
+  double maxArmPenetration() const;
+  double time() const { return t_; }
+  double totalMass() const { return total_mass_; }
+  bool failed() const { return failed_; }
+  const std::string& failureReason() const { return failure_; }
+  const ClothWorldConfig& config() const { return cfg_; }
+
+ private:
+  struct Bullet;
+  void fail(const std::string& why);
+  void updateNodeCache();
+
+  ClothWorldConfig cfg_;
+  ArmProxyRadii radii_;
+  GraspConfig grasp_cfg_;
+  std::unique_ptr<Bullet> bt_;
+  std::vector<int> armscye_;
+  std::vector<int> grasped_;
+  std::vector<Eigen::Vector3d> G_p_grasped_;  // grasped node offsets, gripper frame [m]
+  std::vector<Eigen::Vector3d> W_p_nodes_;
+  std::vector<SlipEvent> slips_;
+  ArmPosture W_posture_;
+  bool arm_set_ = false;
+  Eigen::Isometry3d W_T_grip_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d W_T_grip_prev_ = Eigen::Isometry3d::Identity();
+  double pull_filtered_ = 0.0;
+  double total_mass_ = 0.0;
+  double t_ = 0.0;
+  long long steps_ = 0;
+  bool failed_ = false;
+  std::string failure_;
+};
+
+}  // namespace armscye

@@ -1,0 +1,45 @@
+// Cloth material of a garment, in the terms of Bullet's classic position-based soft body.
+//
+// Bullet's classic solver has no physical moduli: stiffnesses are per-iteration projection
+// fractions in [0, 1]. `stretch` is the structural links' kLST, `bend` the kLST of the extra
+// links Bullet generates between nodes `bending_distance` edges apart (generateBendingConstraints),
+// so a rigid fabric has bend near 1 and a soft knit near 0. There is no pressure (kPR = 0) and no
+// volume conservation: a sleeve is an open surface.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "engine/sim/garment_mesh.hpp"
+
+namespace armscye {
+
+/// Material of one garment; the defaults are the long rigid sleeve.
+struct GarmentMaterial {
+  double stretch = 0.9;      ///< kLST of the mesh edges, (0, 1]
+  double bend = 0.5;         ///< kLST of the bending links, [0, 1]; 0 = no bending links
+  int bending_distance = 2;  ///< 2: links across each interior edge; 3..4: all pairs that far
+  double damping = 0.02;     ///< kDP, fraction of node velocity removed per step, [0, 1)
+  double friction = 0.5;     ///< kDF, cloth-on-rigid friction coefficient, [0, 1]
+  double mass = 0.08;        ///< total garment mass [kg], spread by triangle area, > 0
+  double margin = 0.004;     ///< collision margin / half thickness [m], (0, 0.05]
+};
+
+/// Material of a preset garment (the three of the paper's interactive dressing study).
+GarmentMaterial materialPreset(GarmentPreset preset);
+
+/// Checks the ranges documented on GarmentMaterial; throws std::runtime_error naming
+/// `context` and the field.
+void validateMaterial(const GarmentMaterial& material, const std::string& context);
+
+/// Reads a YAML map `name: {stretch: .., bend: .., ...}`. Keys left out keep the defaults of
+/// GarmentMaterial. Errors (std::runtime_error) give "file:line:column: key 'k': ..." for an
+/// unknown key, a value of the wrong type, a non-finite or out-of-range value, or a malformed
+/// file; a missing file names the file.
+std::map<std::string, GarmentMaterial> loadMaterialMap(const std::string& path);
+
+/// The same from YAML text; `source` names it in error messages.
+std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_text,
+                                                        const std::string& source);
+
+}  // namespace armscye

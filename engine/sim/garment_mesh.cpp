@@ -1,0 +1,878 @@
+#include "engine/sim/garment_mesh.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+#include <utility>
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <Eigen/Geometry>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+
+namespace armscye {
+
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+constexpr double kMaxCoordinate = 1e6;  // largest accepted vertex coordinate [m]
+
+// Grid-hashed weld: a vertex joins the first earlier representative within `tol`.
+std::vector<int> weldVertices(const std::vector<Eigen::Vector3d>& in, double tol,
+                              std::vector<Eigen::Vector3d>& out) {
+  struct KeyHash {
+    std::size_t operator()(const std::array<long long, 3>& k) const {
+      // Unsigned: wraps instead of overflowing for cells far from the origin.
+      const auto u = [](long long v) { return static_cast<std::uint64_t>(v); };
+      return static_cast<std::size_t>(u(k[0]) * 73856093ULL ^ u(k[1]) * 19349663ULL ^
+                                      u(k[2]) * 83492791ULL);
+    }
+  };
+  const double cell = std::max(tol, 1e-12);
+  std::unordered_map<std::array<long long, 3>, std::vector<int>, KeyHash> grid;
+  std::vector<int> remap(in.size());
+  out.clear();
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector3d& p = in[i];
+    const std::array<long long, 3> key = {std::llround(std::floor(p.x() / cell)),
+                                          std::llround(std::floor(p.y() / cell)),
+                                          std::llround(std::floor(p.z() / cell))};
+    int found = -1;
+    for (int dx = -1; dx <= 1 && found < 0; ++dx) {
+      for (int dy = -1; dy <= 1 && found < 0; ++dy) {
+        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+          const auto it = grid.find({key[0] + dx, key[1] + dy, key[2] + dz});
+          if (it == grid.end()) {
+            continue;
+          }
+          for (int w : it->second) {
+            if ((out[static_cast<std::size_t>(w)] - p).norm() <= tol) {
+              found = w;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (found < 0) {
+      found = static_cast<int>(out.size());
+      out.push_back(p);
+      grid[key].push_back(found);
+    }
+    remap[i] = found;
+  }
+  return remap;
+}
+
+double pointLoopDistance(const GarmentMesh& mesh, const std::vector<int>& loop,
+                         const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int v : loop) {
+    best = std::min(best, (mesh.vertices[static_cast<std::size_t>(v)] - p).norm());
+  }
+  return best;
+}
+
+}  // namespace
+
+const std::vector<int>& GarmentMesh::armscye() const {
+  if (armscye_loop < 0 || armscye_loop >= static_cast<int>(boundary_loops.size())) {
+    throw std::logic_error("GarmentMesh '" + name + "': armscye loop not set");
+  }
+  return boundary_loops[static_cast<std::size_t>(armscye_loop)];
+}
+
+std::string garmentPresetName(GarmentPreset preset) {
+  switch (preset) {
+    case GarmentPreset::short_rigid_sleeve:
+      return "short_rigid_sleeve";
+    case GarmentPreset::long_rigid_sleeve:
+      return "long_rigid_sleeve";
+    case GarmentPreset::long_soft_sleeve:
+      return "long_soft_sleeve";
+  }
+  throw std::invalid_argument("presetName: unknown GarmentPreset value");
+}
+
+GarmentPreset garmentPresetFromName(const std::string& name) {
+  for (GarmentPreset p : {GarmentPreset::short_rigid_sleeve, GarmentPreset::long_rigid_sleeve,
+                          GarmentPreset::long_soft_sleeve}) {
+    if (garmentPresetName(p) == name) {
+      return p;
+    }
+  }
+  throw std::invalid_argument("unknown garment preset '" + name +
+                              "', expected short_rigid_sleeve, long_rigid_sleeve or "
+                              "long_soft_sleeve");
+}
+
+SleeveParams sleeveParams(GarmentPreset preset) {
+  SleeveParams p;
+  switch (preset) {
+    case GarmentPreset::short_rigid_sleeve:
+      // Ends above the elbow: about half the upper arm plus the shoulder cap.
+      p.length = 0.27;
+      p.r_armscye = 0.095;
+      p.r_cuff = 0.075;
+      p.target_nodes = 800;
+      break;
+    case GarmentPreset::long_rigid_sleeve:
+      break;  // the defaults
+    case GarmentPreset::long_soft_sleeve:
+      p.r_cuff = 0.05;  // knit cuffs are narrower; the hand sphere still passes
+      break;
+  }
+  return p;
+}
+
+GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(params.length) || !positive(params.r_armscye) || !positive(params.r_cuff) ||
+      !positive(params.flange_width)) {
+    throw std::invalid_argument("makeSleeve '" + name +
+                                "': length, radii and flange width must be finite and > 0");
+  }
+  if (params.target_nodes < 50) {
+    throw std::invalid_argument("makeSleeve '" + name + "': target_nodes must be >= 50");
+  }
+  const double pi = std::numbers::pi;
+  const double r_mean = 0.5 * (params.r_armscye + params.r_cuff);
+  const double r_out = params.r_armscye + params.flange_width;
+  const double area = params.length * 2.0 * pi * r_mean +
+                      pi * (r_out * r_out - params.r_armscye * params.r_armscye);
+
+  // Pick a square-ish spacing h whose ring/segment counts give about target_nodes nodes.
+  double h = std::sqrt(area / params.target_nodes);
+  int n_around = 0;
+  int n_along = 0;
+  int n_flange = 0;
+  for (int iter = 0; iter < 8; ++iter) {
+    n_around = std::max(8, static_cast<int>(std::lround(2.0 * pi * r_mean / h)));
+    n_along = std::max(2, static_cast<int>(std::lround(params.length / h)));
+    n_flange = std::max(1, static_cast<int>(std::lround(params.flange_width / h)));
+    const double nodes = static_cast<double>(n_around) * (n_along + 1 + n_flange);
+    h *= std::sqrt(nodes / params.target_nodes);
+  }
+
+  // Tube rings j = 0 (seam) .. n_along (cuff), then flange rings m = 1 .. n_flange at x = 0.
+  std::vector<Eigen::Vector3d> verts;
+  const auto ring_point = [&](double x, double r, int k) {
+    const double th = 2.0 * pi * k / n_around;
+    return Eigen::Vector3d(x, r * std::cos(th), r * std::sin(th));
+  };
+  for (int j = 0; j <= n_along; ++j) {
+    const double t = static_cast<double>(j) / n_along;
+    const double r = params.r_armscye + (params.r_cuff - params.r_armscye) * t;
+    for (int k = 0; k < n_around; ++k) {
+      verts.push_back(ring_point(params.length * t, r, k));
+    }
+  }
+  for (int m = 1; m <= n_flange; ++m) {
+    const double r = params.r_armscye + params.flange_width * m / n_flange;
+    for (int k = 0; k < n_around; ++k) {
+      verts.push_back(ring_point(0.0, r, k));
+    }
+  }
+  const auto tube_idx = [&](int j, int k) { return j * n_around + (k % n_around); };
+  const auto flange_idx = [&](int m, int k) {
+    return m == 0 ? tube_idx(0, k) : (n_along + m) * n_around + (k % n_around);
+  };
+
+  // Quads split along alternating diagonals (keeps the mesh free of a helical bias).
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::uint8_t> tags;
+  const auto add_quad = [&](int a, int b, int c, int d, bool alt, bool flip, std::uint8_t tag) {
+    std::array<int, 3> t1 = alt ? std::array<int, 3>{a, b, c} : std::array<int, 3>{a, b, d};
+    std::array<int, 3> t2 = alt ? std::array<int, 3>{a, c, d} : std::array<int, 3>{b, c, d};
+    if (flip) {
+      std::swap(t1[1], t1[2]);
+      std::swap(t2[1], t2[2]);
+    }
+    tris.push_back(t1);
+    tris.push_back(t2);
+    tags.push_back(tag);
+    tags.push_back(tag);
+  };
+  for (int j = 0; j < n_along; ++j) {
+    for (int k = 0; k < n_around; ++k) {
+      add_quad(tube_idx(j, k), tube_idx(j, k + 1), tube_idx(j + 1, k + 1), tube_idx(j + 1, k),
+               (j + k) % 2 == 0, false, 0);
+    }
+  }
+  for (int m = 0; m < n_flange; ++m) {
+    for (int k = 0; k < n_around; ++k) {
+      // Flipped so the shared seam edges are traversed in opposite directions.
+      add_quad(flange_idx(m, k), flange_idx(m, k + 1), flange_idx(m + 1, k + 1),
+               flange_idx(m + 1, k), (m + k) % 2 == 0, true, 1);
+    }
+  }
+  GarmentMesh mesh = buildGarmentMesh(verts, tris, tags, MeshLoadOptions{}, name);
+  mesh.name = name;
+  return mesh;
+}
+
+std::vector<std::pair<int, int>> edgeUses(const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(triangles.size() * 3);
+  for (const auto& t : triangles) {
+    for (int e = 0; e < 3; ++e) {
+      const int a = t[static_cast<std::size_t>(e)];
+      const int b = t[static_cast<std::size_t>((e + 1) % 3)];
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  return edges;
+}
+
+std::vector<std::pair<int, int>> uniqueEdges(const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<std::pair<int, int>> edges = edgeUses(triangles);
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  return edges;
+}
+
+std::vector<std::vector<int>> boundaryLoops(int vertex_count,
+                                            const std::vector<std::array<int, 3>>& triangles,
+                                            const std::string& source) {
+  // Count edge uses with a sorted edge list (deterministic, no hashing).
+  const std::vector<std::pair<int, int>> edges = edgeUses(triangles);
+  std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(vertex_count));
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) {
+      ++j;
+    }
+    const std::size_t uses = j - i;
+    if (uses > 2) {
+      throw std::runtime_error(
+          source + ": non-manifold mesh, edge between welded vertices " +
+          std::to_string(edges[i].first) + " and " + std::to_string(edges[i].second) +
+          " is used by " + std::to_string(uses) +
+          " triangles (at most 2 allowed; indices count from 0 after welding)");
+    }
+    if (uses == 1) {
+      neighbours[static_cast<std::size_t>(edges[i].first)].push_back(edges[i].second);
+      neighbours[static_cast<std::size_t>(edges[i].second)].push_back(edges[i].first);
+    }
+    i = j;
+  }
+  for (int v = 0; v < vertex_count; ++v) {
+    const std::size_t n = neighbours[static_cast<std::size_t>(v)].size();
+    if (n != 0 && n != 2) {
+      throw std::runtime_error(source + ": non-manifold mesh, boundary vertex " +
+                               std::to_string(v) + " has " + std::to_string(n) +
+                               " open edges (expected 2)");
+    }
+  }
+  // Walk each loop from its smallest vertex index.
+  std::vector<std::vector<int>> loops;
+  std::vector<bool> visited(static_cast<std::size_t>(vertex_count), false);
+  for (int start = 0; start < vertex_count; ++start) {
+    if (visited[static_cast<std::size_t>(start)] ||
+        neighbours[static_cast<std::size_t>(start)].empty()) {
+      continue;
+    }
+    std::vector<int> loop;
+    int prev = -1;
+    int cur = start;
+    while (!visited[static_cast<std::size_t>(cur)]) {
+      visited[static_cast<std::size_t>(cur)] = true;
+      loop.push_back(cur);
+      const auto& nb = neighbours[static_cast<std::size_t>(cur)];
+      const int next = (nb[0] != prev) ? nb[0] : nb[1];
+      prev = cur;
+      cur = next;
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
+                             const std::vector<std::array<int, 3>>& triangles,
+                             const std::vector<std::uint8_t>& armscye_tagged,
+                             const MeshLoadOptions& options, const std::string& source) {
+  if (!armscye_tagged.empty() && armscye_tagged.size() != triangles.size()) {
+    throw std::invalid_argument(source + ": one armscye tag per triangle expected");
+  }
+  for (const auto& p : vertices) {
+    if (!p.allFinite()) {
+      throw std::runtime_error(source + ": non-finite vertex position");
+    }
+    // Keeps the weld grid's cell indices far inside long long (1e6 m is no garment).
+    if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+      throw std::runtime_error(source + ": vertex coordinate beyond 1e6 m (expected metres)");
+    }
+  }
+  for (const auto& t : triangles) {
+    for (int v : t) {
+      if (v < 0 || v >= static_cast<int>(vertices.size())) {
+        throw std::runtime_error(source + ": triangle index " + std::to_string(v) +
+                                 " out of range");
+      }
+    }
+  }
+  // Weld, then drop degenerate and duplicate triangles.
+  std::vector<Eigen::Vector3d> welded;
+  const std::vector<int> remap = weldVertices(vertices, options.weld_tolerance, welded);
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::uint8_t> tags;
+  std::vector<std::array<int, 3>> seen;
+  for (std::size_t i = 0; i < triangles.size(); ++i) {
+    std::array<int, 3> t;
+    for (int e = 0; e < 3; ++e) {
+      t[static_cast<std::size_t>(e)] =
+          remap[static_cast<std::size_t>(triangles[i][static_cast<std::size_t>(e)])];
+    }
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      continue;
+    }
+    std::array<int, 3> key = t;
+    std::sort(key.begin(), key.end());
+    seen.push_back(key);
+    tris.push_back(t);
+    tags.push_back(armscye_tagged.empty() ? 0 : armscye_tagged[i]);
+  }
+  {
+    // Duplicate triangles would read as non-manifold edges; reject them explicitly.
+    std::vector<std::array<int, 3>> sorted = seen;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+      throw std::runtime_error(source + ": duplicate triangle (same three vertices twice)");
+    }
+  }
+  if (tris.empty()) {
+    throw std::runtime_error(source + ": no triangles");
+  }
+  // Compact away vertices no triangle uses.
+  std::vector<int> used(welded.size(), -1);
+  GarmentMesh mesh;
+  mesh.name = source;
+  for (auto& t : tris) {
+    for (int& v : t) {
+      if (used[static_cast<std::size_t>(v)] < 0) {
+        used[static_cast<std::size_t>(v)] = static_cast<int>(mesh.vertices.size());
+        mesh.vertices.push_back(welded[static_cast<std::size_t>(v)]);
+      }
+      v = used[static_cast<std::size_t>(v)];
+    }
+  }
+  mesh.triangles = std::move(tris);
+  mesh.armscye_tagged = std::move(tags);
+  mesh.boundary_loops =
+      boundaryLoops(static_cast<int>(mesh.vertices.size()), mesh.triangles, source);
+  if (mesh.boundary_loops.size() < 2) {
+    throw std::runtime_error(
+        source + ": a sleeve needs at least 2 boundary loops (armscye and cuff), found " +
+        std::to_string(mesh.boundary_loops.size()) +
+        (mesh.boundary_loops.empty() ? " (closed surface)" : ""));
+  }
+
+  // Armscye by tag: the loop with most vertices on tagged triangles.
+  std::vector<std::uint8_t> vertex_tagged(mesh.vertices.size(), 0);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    if (mesh.armscye_tagged[i] != 0) {
+      for (int v : mesh.triangles[i]) {
+        vertex_tagged[static_cast<std::size_t>(v)] = 1;
+      }
+    }
+  }
+  int best = -1;
+  std::size_t best_count = 0;
+  for (std::size_t l = 0; l < mesh.boundary_loops.size(); ++l) {
+    std::size_t count = 0;
+    for (int v : mesh.boundary_loops[l]) {
+      count += vertex_tagged[static_cast<std::size_t>(v)];
+    }
+    if (count > best_count) {
+      best_count = count;
+      best = static_cast<int>(l);
+    }
+  }
+  if (best < 0 && options.grasp_point) {
+    // Fallback: the loop nearest the configured grasp point.
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t l = 0; l < mesh.boundary_loops.size(); ++l) {
+      const double d = pointLoopDistance(mesh, mesh.boundary_loops[l], *options.grasp_point);
+      if (d < best_d) {
+        best_d = d;
+        best = static_cast<int>(l);
+      }
+    }
+  }
+  if (best < 0) {
+    throw std::runtime_error(source + ": no triangle carries the armscye tag '" +
+                             options.armscye_tag +
+                             "' and no grasp point is configured to choose among " +
+                             std::to_string(mesh.boundary_loops.size()) + " boundary loops");
+  }
+  mesh.armscye_loop = best;
+  return mesh;
+}
+
+namespace {
+
+// One property of a PLY element: a scalar, or a list (a count, then that many items).
+struct PlyProperty {
+  bool list = false;
+  std::string count_type;  // list only
+  std::string type;        // the scalar's, or the list items' type
+};
+
+struct PlyElement {
+  std::string name;
+  std::uintmax_t rows = 0;
+  std::vector<PlyProperty> properties;
+};
+
+constexpr std::uintmax_t kMaxPlyListCount = 64;  // no garment polygon or per-row list is longer
+
+// Size in bytes of a PLY scalar type; 0 for a name that is not one.
+std::size_t plyTypeSize(const std::string& t) {
+  static const std::unordered_map<std::string, std::size_t> sizes = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  const auto it = sizes.find(t);
+  return it == sizes.end() ? 0 : it->second;
+}
+
+// The value of a binary scalar of PLY type `t` at `p` (plyTypeSize(t) bytes); a double holds
+// every 8/16/32-bit integer exactly, so signed, unsigned and float counts compare alike.
+double plyBinaryValue(const unsigned char* p, const std::string& t, bool big_endian) {
+  const std::size_t n = plyTypeSize(t);
+  std::uint64_t bits = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    bits |= std::uint64_t{p[big_endian ? i : n - 1 - i]} << (8 * (n - 1 - i));
+  }
+  if (t == "float" || t == "float32") {
+    float f = 0.0F;
+    const auto b32 = static_cast<std::uint32_t>(bits);
+    std::memcpy(&f, &b32, sizeof f);
+    return f;
+  }
+  if (t == "double" || t == "float64") {
+    double d = 0.0;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+  }
+  const bool is_signed = t == "char" || t == "short" || t == "int" || t[0] == 'i';
+  if (is_signed && (bits >> (8 * n - 1)) != 0) {
+    return static_cast<double>(static_cast<std::int64_t>(bits) - (std::int64_t{1} << (8 * n)));
+  }
+  return static_cast<double>(bits);
+}
+
+std::string plyCountText(double c) {
+  if (std::isfinite(c) && c == std::floor(c) && std::abs(c) < 1e18) {
+    return std::to_string(static_cast<long long>(c));
+  }
+  std::ostringstream os;
+  os << c;
+  return os.str();
+}
+
+// Binary body: assimp reads each list by its count (4000000000 faces' worth of indices from a
+// 200-byte file), so walk the rows the header declares, check every list count and that the
+// body holds what the header promises. Rows are numbered from 0, as PLY indices are.
+void checkPlyBinaryBody(const std::string& path, std::istream& in,
+                        const std::vector<PlyElement>& elements, bool big_endian) {
+  const std::vector<char> body((std::istreambuf_iterator<char>(in)),
+                               std::istreambuf_iterator<char>());
+  const auto* data = reinterpret_cast<const unsigned char*>(body.data());
+  std::uintmax_t at = 0;  // bytes of the body walked so far
+  const auto short_body = [&](const PlyElement& e, std::uintmax_t row) {
+    return std::runtime_error(path + ": PLY element '" + e.name + "' row " + std::to_string(row) +
+                              ": body ends after " + std::to_string(body.size()) +
+                              " bytes, the header promises more (" + std::to_string(e.rows) +
+                              " rows of element '" + e.name + "')");
+  };
+  for (const PlyElement& e : elements) {
+    const bool has_list = std::any_of(e.properties.begin(), e.properties.end(),
+                                      [](const PlyProperty& p) { return p.list; });
+    if (!has_list) {
+      // Fixed-size rows: skip the element at once (rows <= file size, sizes <= 8: no overflow).
+      std::uintmax_t row_size = 0;
+      for (const PlyProperty& p : e.properties) {
+        row_size += plyTypeSize(p.type);
+      }
+      if (row_size != 0 && (body.size() - at) / row_size < e.rows) {
+        throw short_body(e, (body.size() - at) / row_size);
+      }
+      at += row_size * e.rows;
+      continue;
+    }
+    for (std::uintmax_t r = 0; r < e.rows; ++r) {
+      for (const PlyProperty& p : e.properties) {
+        const std::size_t size = plyTypeSize(p.list ? p.count_type : p.type);
+        if (body.size() - at < size) {
+          throw short_body(e, r);
+        }
+        if (!p.list) {
+          at += size;
+          continue;
+        }
+        const double c = plyBinaryValue(data + at, p.count_type, big_endian);
+        at += size;
+        if (!std::isfinite(c) || c < 0.0 || c != std::floor(c)) {
+          throw std::runtime_error(path + ": PLY element '" + e.name + "' row " +
+                                   std::to_string(r) + ": list count " + plyCountText(c) +
+                                   " is not a count (expected a whole number 0.." +
+                                   std::to_string(kMaxPlyListCount) + ")");
+        }
+        if (c > static_cast<double>(kMaxPlyListCount)) {
+          throw std::runtime_error(path + ": PLY element '" + e.name + "' row " +
+                                   std::to_string(r) + ": list count " + plyCountText(c) +
+                                   " exceeds " + std::to_string(kMaxPlyListCount));
+        }
+        const std::uintmax_t items = static_cast<std::uintmax_t>(c) * plyTypeSize(p.type);
+        if (body.size() - at < items) {
+          throw short_body(e, r);
+        }
+        at += items;
+      }
+    }
+  }
+}
+
+// assimp 5.2's PLY importer loops forever on some malformed headers (a property without a name,
+// test/fuzz/regressions/garment_mesh/assimp-ply-hang-*): check the header's grammar first.
+void checkPlyHeader(const std::string& path) {
+  static const std::set<std::string> ply_types = {
+      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  bool ascii = false;
+  bool binary = false;
+  bool big_endian = false;
+  std::vector<PlyElement> elements;
+  for (int line_no = 1; std::getline(in, line) && line_no <= 1000; ++line_no) {
+    if (!line.empty() && line.back() == '\r') {
+      line.pop_back();
+    }
+    std::istringstream ls(line);
+    std::vector<std::string> w;
+    for (std::string word; ls >> word;) {
+      w.push_back(word);
+    }
+    const auto count = [](const std::string& c) {
+      return !c.empty() && std::all_of(c.begin(), c.end(),
+                                       [](unsigned char ch) { return std::isdigit(ch) != 0; });
+    };
+    bool ok = false;
+    if (line_no == 1) {
+      ok = w.size() == 1 && w[0] == "ply";
+    } else if (w.empty() || w[0] == "comment" || w[0] == "obj_info") {
+      ok = true;
+    } else if (w[0] == "format") {
+      ok = w.size() == 3;
+      ascii = ok && w[1] == "ascii";
+      binary = ok && (w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
+      big_endian = ok && w[1] == "binary_big_endian";
+    } else if (w[0] == "element") {
+      ok = w.size() == 3 && count(w[2]);
+      // assimp allocates the declared count up front (1.2 GB for 1e8 vertices of a 100-byte
+      // file); every entry takes at least one byte of the file.
+      if (ok && (w[2].size() > 15 || std::stoull(w[2]) > file_size)) {
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": PLY element '" + w[1] +
+                                 "' declares " + w[2] + " entries, more than the file's " +
+                                 std::to_string(file_size) + " bytes hold");
+      }
+      if (ok) {
+        elements.push_back({w[1], std::stoull(w[2]), {}});
+      }
+    } else if (w[0] == "property") {
+      ok = (w.size() == 3 && ply_types.count(w[1]) != 0) ||
+           (w.size() == 5 && w[1] == "list" && ply_types.count(w[2]) != 0 &&
+            ply_types.count(w[3]) != 0);
+      ok = ok && !elements.empty();
+      if (ok) {
+        elements.back().properties.push_back(w.size() == 5 ? PlyProperty{true, w[2], w[3]}
+                                                           : PlyProperty{false, "", w[1]});
+      }
+    } else if (w[0] == "end_header") {
+      // ASCII body: assimp allocates each list by its count token, so a count no file could
+      // hold ("5555555555") exhausts memory; counts must be integers the file can back.
+      if (ascii) {
+        std::string token;
+        for (const PlyElement& e : elements) {
+          for (std::uintmax_t r = 0; r < e.rows; ++r) {
+            for (const PlyProperty& p : e.properties) {
+              if (!(in >> token)) {
+                return;  // short body: assimp reports it
+              }
+              if (!p.list) {
+                continue;
+              }
+              if (!count(token) || token.size() > 15 || std::stoull(token) > file_size) {
+                throw std::runtime_error(path + ": PLY list count '" + token.substr(0, 32) +
+                                         "' is not a count the file can hold");
+              }
+              if (std::stoull(token) > kMaxPlyListCount) {  // the binary body's limit
+                throw std::runtime_error(path + ": PLY element '" + e.name + "' row " +
+                                         std::to_string(r) + ": list count " + token + " exceeds " +
+                                         std::to_string(kMaxPlyListCount));
+              }
+              for (std::uintmax_t i = std::stoull(token); i > 0 && in >> token; --i) {
+              }
+            }
+          }
+        }
+      } else if (binary) {
+        checkPlyBinaryBody(path, in, elements, big_endian);
+      }
+      return;
+    }
+    if (!ok) {
+      throw std::runtime_error(path + ":" + std::to_string(line_no) +
+                               ": malformed PLY header line '" + line +
+                               "' (expected ply, format, comment, element NAME COUNT, "
+                               "property TYPE NAME, property list TYPE TYPE NAME or end_header)");
+    }
+  }
+  throw std::runtime_error(path + ": PLY header without end_header");
+}
+
+}  // namespace
+
+GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw std::runtime_error(path + ": garment mesh file not found");
+  }
+  if (lower(std::filesystem::path(path).extension().string()) == ".ply") {
+    checkPlyHeader(path);
+  }
+  Assimp::Importer importer;
+  // No assimp post-processing: Debian's assimp aborts the whole process (ai_assert in
+  // Triangulate) on some malformed files instead of failing the import. Polygons are fanned
+  // below and vertices welded by buildGarmentMesh; the validation only rejects bad data.
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+  if (scene == nullptr) {
+    throw std::runtime_error(path +
+                             ": assimp could not read the mesh: " + importer.GetErrorString());
+  }
+  if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 || scene->mNumMeshes == 0) {
+    throw std::runtime_error(path + ": assimp found no complete mesh in the file");
+  }
+  const std::string tag = lower(options.armscye_tag);
+  const auto is_tagged = [&](const aiMesh* m) {
+    if (tag.empty()) {
+      return false;
+    }
+    if (lower(m->mName.C_Str()).find(tag) != std::string::npos) {
+      return true;
+    }
+    if (m->mMaterialIndex < scene->mNumMaterials) {
+      aiString mat_name;
+      if (scene->mMaterials[m->mMaterialIndex]->Get(AI_MATKEY_NAME, mat_name) == AI_SUCCESS &&
+          lower(mat_name.C_Str()).find(tag) != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  };
+
+  // Gather every triangle of every node instance, with the node's accumulated transform.
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::uint8_t> tags;
+  const auto add_mesh = [&](const aiMesh* m, const aiMatrix4x4& T) {
+    const int base = static_cast<int>(verts.size());
+    for (unsigned i = 0; i < m->mNumVertices; ++i) {
+      const aiVector3D p = T * m->mVertices[i];
+      verts.emplace_back(p.x, p.y, p.z);
+    }
+    const std::uint8_t t = is_tagged(m) ? 1 : 0;
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      // Points and lines carry no cloth; a polygon is fanned from its first corner.
+      for (unsigned c = 2; c < face.mNumIndices; ++c) {
+        tris.push_back({base + static_cast<int>(face.mIndices[0]),
+                        base + static_cast<int>(face.mIndices[c - 1]),
+                        base + static_cast<int>(face.mIndices[c])});
+        tags.push_back(t);
+      }
+    }
+  };
+  const auto walk = [&](const auto& self, const aiNode* node, const aiMatrix4x4& parent) -> void {
+    const aiMatrix4x4 T = parent * node->mTransformation;
+    for (unsigned i = 0; i < node->mNumMeshes; ++i) {
+      if (node->mMeshes[i] < scene->mNumMeshes) {
+        add_mesh(scene->mMeshes[node->mMeshes[i]], T);
+      }
+    }
+    for (unsigned c = 0; c < node->mNumChildren; ++c) {
+      self(self, node->mChildren[c], T);
+    }
+  };
+  if (scene->mRootNode != nullptr) {
+    walk(walk, scene->mRootNode, aiMatrix4x4());
+  } else {
+    for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+      add_mesh(scene->mMeshes[i], aiMatrix4x4());
+    }
+  }
+  if (tris.empty()) {
+    throw std::runtime_error(path + ": the file has no triangles");
+  }
+  GarmentMesh mesh = buildGarmentMesh(verts, tris, tags, options, path);
+  mesh.name = std::filesystem::path(path).stem().string();
+  return mesh;
+}
+
+void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
+  // Format id from the extension; prefer glTF 2 over glTF 1 where both match.
+  std::string ext = lower(std::filesystem::path(path).extension().string());
+  if (!ext.empty() && ext[0] == '.') {
+    ext.erase(0, 1);
+  }
+  Assimp::Exporter exporter;
+  std::string format;
+  for (std::size_t i = 0; i < exporter.GetExportFormatCount(); ++i) {
+    const aiExportFormatDesc* d = exporter.GetExportFormatDescription(i);
+    if (lower(d->fileExtension) != ext) {
+      continue;
+    }
+    const std::string id = d->id;
+    if (format.empty() || (id.back() == '2' && format.back() != '2')) {
+      format = id;
+    }
+  }
+  if (format.empty()) {
+    throw std::runtime_error(path + ": assimp has no exporter for the extension '" + ext + "'");
+  }
+
+  // Per-vertex normals (area weighted) for viewers; the loader ignores them.
+  std::vector<Eigen::Vector3d> normals(mesh.vertices.size(), Eigen::Vector3d::Zero());
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d n = (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
+                                  .cross(mesh.vertices[static_cast<std::size_t>(t[2])] - a);
+    for (int v : t) {
+      normals[static_cast<std::size_t>(v)] += n;
+    }
+  }
+
+  // One aiMesh per group: 0 = sleeve, 1 = armscye region.
+  aiScene scene;
+  std::vector<int> groups;
+  for (int g = 0; g < 2; ++g) {
+    for (std::uint8_t t : mesh.armscye_tagged) {
+      if (t == g) {
+        groups.push_back(g);
+        break;
+      }
+    }
+  }
+  if (mesh.armscye_tagged.size() != mesh.triangles.size()) {
+    groups = {0};
+  }
+  scene.mNumMeshes = static_cast<unsigned>(groups.size());
+  scene.mMeshes = new aiMesh*[groups.size()];
+  scene.mNumMaterials = static_cast<unsigned>(groups.size());
+  scene.mMaterials = new aiMaterial*[groups.size()];
+  scene.mRootNode = new aiNode();
+  scene.mRootNode->mName = aiString(mesh.name.empty() ? std::string("garment") : mesh.name);
+  scene.mRootNode->mNumMeshes = static_cast<unsigned>(groups.size());
+  scene.mRootNode->mMeshes = new unsigned[groups.size()];
+  for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+    const int g = groups[gi];
+    const char* label = g == 1 ? "armscye" : "sleeve";
+    std::vector<int> local(mesh.vertices.size(), -1);
+    std::vector<int> order;
+    std::vector<std::array<int, 3>> faces;
+    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+      const int tag = mesh.armscye_tagged.size() == mesh.triangles.size()
+                          ? static_cast<int>(mesh.armscye_tagged[i])
+                          : 0;
+      if (tag != g) {
+        continue;
+      }
+      std::array<int, 3> f;
+      for (int e = 0; e < 3; ++e) {
+        const int v = mesh.triangles[i][static_cast<std::size_t>(e)];
+        if (local[static_cast<std::size_t>(v)] < 0) {
+          local[static_cast<std::size_t>(v)] = static_cast<int>(order.size());
+          order.push_back(v);
+        }
+        f[static_cast<std::size_t>(e)] = local[static_cast<std::size_t>(v)];
+      }
+      faces.push_back(f);
+    }
+    auto* m = new aiMesh();
+    scene.mMeshes[gi] = m;
+    m->mName = aiString(label);
+    m->mMaterialIndex = static_cast<unsigned>(gi);
+    m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+    m->mNumVertices = static_cast<unsigned>(order.size());
+    m->mVertices = new aiVector3D[order.size()];
+    m->mNormals = new aiVector3D[order.size()];
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const Eigen::Vector3d& p = mesh.vertices[static_cast<std::size_t>(order[i])];
+      Eigen::Vector3d n = normals[static_cast<std::size_t>(order[i])];
+      n = n.norm() > 0.0 ? n.normalized() : Eigen::Vector3d::UnitZ();
+      m->mVertices[i] = aiVector3D(static_cast<ai_real>(p.x()), static_cast<ai_real>(p.y()),
+                                   static_cast<ai_real>(p.z()));
+      m->mNormals[i] = aiVector3D(static_cast<ai_real>(n.x()), static_cast<ai_real>(n.y()),
+                                  static_cast<ai_real>(n.z()));
+    }
+    m->mNumFaces = static_cast<unsigned>(faces.size());
+    m->mFaces = new aiFace[faces.size()];
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      m->mFaces[i].mNumIndices = 3;
+      m->mFaces[i].mIndices = new unsigned[3];
+      for (int e = 0; e < 3; ++e) {
+        m->mFaces[i].mIndices[e] = static_cast<unsigned>(faces[i][static_cast<std::size_t>(e)]);
+      }
+    }
+    auto* mat = new aiMaterial();
+    const aiString mat_name(label);
+    mat->AddProperty(&mat_name, AI_MATKEY_NAME);
+    scene.mMaterials[gi] = mat;
+    scene.mRootNode->mMeshes[gi] = static_cast<unsigned>(gi);
+  }
+  if (exporter.Export(&scene, format, path) != AI_SUCCESS) {
+    throw std::runtime_error(path + ": assimp export (" + format +
+                             ") failed: " + exporter.GetErrorString());
+  }
+}
+
+Eigen::Vector3d loopCentroid(const GarmentMesh& mesh, const std::vector<int>& loop) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int v : loop) {
+    c += mesh.vertices[static_cast<std::size_t>(v)];
+  }
+  return loop.empty() ? c : Eigen::Vector3d(c / static_cast<double>(loop.size()));
+}
+
+double loopMeanRadius(const GarmentMesh& mesh, const std::vector<int>& loop) {
+  const Eigen::Vector3d c = loopCentroid(mesh, loop);
+  double r = 0.0;
+  for (int v : loop) {
+    r += (mesh.vertices[static_cast<std::size_t>(v)] - c).norm();
+  }
+  return loop.empty() ? 0.0 : r / static_cast<double>(loop.size());
+}
+
+}  // namespace armscye

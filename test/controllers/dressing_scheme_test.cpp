@@ -1,0 +1,191 @@
+// The whole scheme as one callback: the policy starts at the delay, its target reaches D's
+// impedance one tick later, a monitor's veto or a non-finite target halts it, a measured
+// posture replaces the estimate, and a tick allocates nothing.
+#include "controllers/dressing_scheme.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#define ARMSCYE_DEFINE_COUNTING_ALLOCATOR
+#include "test/controllers/impedance_test_support.hpp"
+
+namespace armscye {
+namespace {
+
+RobotState makeState(test::Random& rng, const Eigen::Vector3d& p) {
+  RobotState s = test::randomState(rng);
+  s.tau_J_d.fill(0.0);
+  s.O_T_EE = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x(), p.y(), p.z(), 1};
+  return s;
+}
+
+ArmPosture initialPosture() {
+  ArmPosture p;
+  p.p_s = {0.6, 0.4, 0.5};
+  p.p_e = p.p_s + Eigen::Vector3d(0.0, -0.253, 0.0);
+  const double bend = test::kPi - 100.0 * test::kPi / 180.0;
+  p.p_h = p.p_e + 0.264 * Eigen::Vector3d(-std::sin(bend), -std::cos(bend), 0.0);
+  return p;
+}
+
+// Moves the target 1 mm per step along +x from the gripper's start; records what it saw.
+struct ScriptedLog {
+  int resets = 0;
+  int steps = 0;
+  double t_reset = -1.0;
+  PolicyInput last;
+  bool emit_nan_at_step_3 = false;
+};
+class ScriptedPolicy final : public DressingPolicy {
+ public:
+  explicit ScriptedPolicy(ScriptedLog* log) : log_(log) {}
+  void reset(const PolicyInput& start) override {
+    ++log_->resets;
+    log_->t_reset = start.t;
+    x0_ = start.x_gripper;
+  }
+  PolicyOutput step(const PolicyInput& in) override {
+    ++log_->steps;
+    log_->last = in;
+    PolicyOutput o;
+    o.x_target = x0_ + Eigen::Vector3d(1e-3 * log_->steps, 0.0, 0.0);
+    if (log_->emit_nan_at_step_3 && log_->steps == 3)
+      o.x_target.x() = std::numeric_limits<double>::quiet_NaN();
+    o.s = 0.1 * log_->steps;
+    o.converged = log_->steps >= 5;
+    return o;
+  }
+  std::string name() const override { return "scripted"; }
+  std::unique_ptr<DressingPolicy> clone() const override {
+    return std::make_unique<ScriptedPolicy>(*this);
+  }
+
+ private:
+  ScriptedLog* log_;
+  Eigen::Vector3d x0_ = Eigen::Vector3d::Zero();
+};
+
+// Approves `allowed` steps, then vetoes.
+struct CountingMonitor final : PolicyMonitor {
+  int started_calls = 0;
+  int approvals = 0;
+  int allowed = 1000;
+  void started(const DressingPolicy&, const PolicyInput&) override { ++started_calls; }
+  bool approve(const DressingPolicy&, const PolicyInput&) override { return approvals++ < allowed; }
+};
+
+struct Rig {
+  test::Random rng{5};
+  DressingSchemeConfig config;
+  ArmPosture start = initialPosture();
+  RobotState I, D;
+  ScriptedLog log;
+  std::unique_ptr<DressingScheme> scheme;
+  explicit Rig(double start_delay_s = 0.005) {
+    config.start_delay_s = start_delay_s;
+    config.bimanual.calibration.D_T_I = Eigen::Translation3d(1.2, 0.0, 0.0) *
+                                        Eigen::AngleAxisd(test::kPi, Eigen::Vector3d::UnitZ());
+    I = makeState(rng, config.bimanual.calibration.D_T_I.inverse() * start.p_h);
+    D = makeState(rng, start.p_h + Eigen::Vector3d(0.0, 0.0, 0.1));
+    scheme = std::make_unique<DressingScheme>(config, start, I, D,
+                                              std::make_unique<ScriptedPolicy>(&log));
+  }
+  SchemeCommand tick(int k, const ArmPosture* measured = nullptr) {
+    return scheme->update(I, D, k * 1e-3, 1e-3, measured);
+  }
+};
+
+TEST(DressingScheme, PolicyStartsAtTheDelayAndItsTargetActsOneTickLater) {
+  Rig rig(0.005);
+  for (int k = 0; k < 5; ++k) {
+    const SchemeCommand c = rig.tick(k);
+    EXPECT_FALSE(c.dressing) << "tick " << k;
+    EXPECT_EQ(rig.log.steps, 0);
+    EXPECT_NEAR((c.target.x_target - (rig.start.p_h + Eigen::Vector3d(0, 0, 0.1))).norm(), 0.0,
+                1e-12);
+  }
+  // the torque of the start tick still pulls to the start pose (D sits there: zero error)
+  const SchemeCommand c5 = rig.tick(5);
+  EXPECT_TRUE(c5.dressing);
+  EXPECT_TRUE(c5.started_now);
+  EXPECT_EQ(rig.log.resets, 1);
+  EXPECT_DOUBLE_EQ(rig.log.t_reset, 0.005);
+  EXPECT_EQ(rig.log.steps, 1);
+  EXPECT_NEAR(c5.target.x_target.x() - rig.D.O_T_EE[12], 1e-3, 1e-12);
+  // the next tick's torque follows the new target: same as an impedance pulled 1 mm along +x
+  CartesianImpedanceController ref(rig.config.bimanual.dressing);
+  ref.setTarget({c5.target.x_target, c5.target.q_target});
+  const Torques expected = ref.update(rig.D, 1e-3);
+  const SchemeCommand c6 = rig.tick(6);
+  EXPECT_FALSE(c6.started_now);
+  for (int j = 0; j < 7; ++j)
+    EXPECT_NEAR(c6.tau_D.tau_J[static_cast<std::size_t>(j)],
+                expected.tau_J[static_cast<std::size_t>(j)], 1e-9);
+  int converged_ticks = 0;
+  for (int k = 7; k < 20; ++k)
+    converged_ticks += rig.tick(k).converged_now ? 1 : 0;
+  EXPECT_EQ(converged_ticks, 1);
+  EXPECT_EQ(rig.log.resets, 1);
+}
+
+TEST(DressingScheme, MonitorSeesTheStartAndItsVetoHaltsThePolicy) {
+  Rig rig(0.0);
+  CountingMonitor monitor;
+  monitor.allowed = 2;
+  rig.scheme->setMonitor(&monitor);
+  EXPECT_EQ(rig.tick(0).halt, SchemeHalt::none);
+  EXPECT_EQ(monitor.started_calls, 1);
+  EXPECT_EQ(rig.tick(1).halt, SchemeHalt::none);
+  const SchemeCommand vetoed = rig.tick(2);
+  EXPECT_EQ(vetoed.halt, SchemeHalt::vetoed);
+  EXPECT_EQ(rig.log.steps, 2);  // the vetoed step never ran
+  const SchemeCommand after = rig.tick(3);
+  EXPECT_EQ(after.halt, SchemeHalt::vetoed);
+  EXPECT_EQ(rig.log.steps, 2);
+  EXPECT_EQ(monitor.approvals, 3);  // not asked again once halted
+  EXPECT_NEAR((after.target.x_target - vetoed.target.x_target).norm(), 0.0, 1e-15);
+}
+
+TEST(DressingScheme, NonFiniteTargetHaltsAndKeepsTheLastFiniteOne) {
+  Rig rig(0.0);
+  rig.log.emit_nan_at_step_3 = true;
+  rig.tick(0);
+  const SchemeCommand c1 = rig.tick(1);
+  const SchemeCommand c2 = rig.tick(2);
+  EXPECT_EQ(c2.halt, SchemeHalt::non_finite_target);
+  EXPECT_TRUE(c2.target.x_target.allFinite());
+  EXPECT_NEAR((c2.target.x_target - c1.target.x_target).norm(), 0.0, 1e-15);
+  for (double t : rig.tick(3).tau_D.tau_J)
+    EXPECT_TRUE(std::isfinite(t));
+}
+
+TEST(DressingScheme, MeasuredPostureReplacesTheEstimateForThePolicyOnly) {
+  Rig rig(0.0);
+  ArmPosture measured = rig.start;
+  measured.p_e += Eigen::Vector3d(0.0, 0.0, 0.03);
+  const SchemeCommand c = rig.tick(0, &measured);
+  EXPECT_NEAR((rig.log.last.posture_estimate.p_e - measured.p_e).norm(), 0.0, 1e-15);
+  EXPECT_GT((c.estimate.p_e - measured.p_e).norm(), 0.02);  // the estimate is still reported
+  EXPECT_NEAR(rig.log.last.x_gripper.x(), rig.D.O_T_EE[12], 1e-15);
+  EXPECT_DOUBLE_EQ(rig.log.last.dt, 1e-3);
+}
+
+TEST(DressingScheme, TickAllocatesNothing) {
+  Rig rig(0.0);
+  rig.tick(0);  // the start (a monitor may allocate there; this one has none)
+  const long before = g_allocations.load();
+  for (int k = 1; k < 200; ++k)
+    rig.tick(k);
+  EXPECT_EQ(g_allocations.load() - before, 0) << "heap allocations inside the control tick";
+}
+
+TEST(DressingScheme, RejectsNoPolicy) {
+  Rig rig;
+  EXPECT_THROW(DressingScheme(rig.config, rig.start, rig.I, rig.D, nullptr), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace armscye

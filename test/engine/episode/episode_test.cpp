@@ -1,0 +1,114 @@
+// Closed-loop episodes judged by the physics: a straight arm dresses, a tiny grasp limit slips,
+// a path forced through the arm is vetoed by FCL before contact, and a static arm bent to
+// 70 deg with the inner path does not succeed. Coarse sleeves keep the suite quick.
+#include "engine/episode/episode.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "engine/episode/scenario.hpp"
+
+namespace armscye {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Scenario knotScenario(double psi_deg, const std::string& extra, const std::string& knots,
+                      double duration_s = 12.0) {
+  return parseScenario("format_version: 1\nposture: {elbow_angle_deg: " + std::to_string(psi_deg) +
+                           "}\nhuman: {mode: static}\ninteractive: {stretch: false}\n"
+                           "garment: {nodes: 600}\nlimits: {duration_s: " +
+                           std::to_string(duration_s) + "}\n" + extra +
+                           "policy:\n  type: knot-path\n  knots: " + knots + "\n",
+                       "test.yaml", ".");
+}
+
+const std::string kStraight = "{s: [0], delta_l_m: [0], delta_theta_deg: [0]}";
+
+EpisodeResult run(const Scenario& s) {
+  Episode e(s, makePolicy(s));
+  return e.run();
+}
+
+bool hasEvent(const EpisodeResult& r, const std::string& type) {
+  for (const EpisodeEvent& e : r.events)
+    if (e.type == type)
+      return true;
+  return false;
+}
+
+TEST(Episode, WindingNumberOfACircle) {
+  std::vector<Eigen::Vector3d> ring;
+  for (int i = 0; i < 24; ++i) {
+    const double a = 2 * kPi * i / 24;
+    ring.emplace_back(0.3, 0.1 * std::cos(a), 0.1 * std::sin(a));
+  }
+  EXPECT_NEAR(std::abs(windingNumber(ring, {0, 0, 0}, {1, 0, 0})), 1.0, 1e-12);
+  // a ring beside the axis does not wind round it
+  EXPECT_NEAR(windingNumber(ring, {0, 0.5, 0}, {1, 0, 0}), 0.0, 1e-12);
+}
+
+TEST(Episode, StraightArmWithLongRigidSleeveSucceeds) {
+  const EpisodeResult r = run(knotScenario(175.0, "", kStraight));
+  std::printf("straight arm: %s (%s), ring %.3f, path %.3f m\n", outcomeName(r.outcome).c_str(),
+              r.detail.c_str(), r.metrics.progress_final, r.metrics.path_length_m);
+  EXPECT_EQ(r.outcome, Outcome::success) << r.detail;
+  EXPECT_TRUE(hasEvent(r, "elbow_passage"));
+  EXPECT_GT(r.metrics.min_clearance_m, 0.0);
+}
+
+TEST(Episode, TinyGraspLimitSlips) {
+  const EpisodeResult r = run(knotScenario(175.0, "grasp: {grip_force_N: 0.05}\n", kStraight));
+  EXPECT_EQ(r.outcome, Outcome::slip) << r.detail;
+  EXPECT_TRUE(hasEvent(r, "slip_start"));
+}
+
+TEST(Episode, PathThroughTheArmIsVetoedBeforeContact) {
+  // l is driven to zero (the arm's axis) by s = 0.3
+  const EpisodeResult r =
+      run(knotScenario(150.0, "", "{s: [0, 0.3], delta_l_m: [0, -0.3], delta_theta_deg: [0, 0]}"));
+  EXPECT_EQ(r.outcome, Outcome::collision) << r.detail;
+  EXPECT_TRUE(hasEvent(r, "lookahead_veto"));
+  // vetoed before execution: the executed gripper never touched the arm
+  EXPECT_GT(r.metrics.min_clearance_m, 0.0);
+}
+
+TEST(Episode, StaticArmAt70DegWithInnerPathDoesNotSucceed) {
+  // The inner path: the gripper turns 90 deg about the progress curve towards the arc centre
+  // (the inside of the bend, worked out from the dressing frame) while it passes the elbow.
+  // What the twin does instead of getting stuck: at 70 deg the inside of the bend is so narrow
+  // that FCL's look-ahead vetoes the path near the shoulder (label collision) before the ring
+  // reaches the elbow. Either way it must not succeed, and it must not blow up.
+  const Scenario probe = knotScenario(70.0, "", kStraight);
+  DressingScene scene(probe.scene);
+  const DressingFrame f = makeDressingFrame(scene.model().W_posture0, Eigen::Vector3d::UnitZ());
+  const double s_mid = (f.d1 + 0.5 * f.r * f.arc_angle) / f.length;
+  const Eigen::Vector3d inner_dir = (f.c - curvePoint(f, s_mid)).normalized();
+  // theta of a point displaced towards the arc centre
+  const Eigen::Vector3d x_c = curvePoint(f, s_mid);
+  const double theta_inner = toDressingCoordinate(f, x_c + 0.08 * inner_dir).theta;
+  const DressingCoordinate start = toDressingCoordinate(f, scene.model().W_p_grasp0);
+  const double d = std::remainder(theta_inner - start.theta, 2 * kPi) * 180.0 / kPi;
+  char knots[256];
+  std::snprintf(
+      knots, sizeof knots,
+      "{s: [0, 0.2, 0.8, 1], delta_l_m: [0, 0, 0, 0], delta_theta_deg: [0, %.1f, %.1f, 0]}", d, d);
+  const EpisodeResult r = run(knotScenario(70.0, "", knots));
+  std::printf("static 70 deg, inner path (dtheta %.1f deg): %s (%s)\n", d,
+              outcomeName(r.outcome).c_str(), r.detail.c_str());
+  EXPECT_NE(r.outcome, Outcome::success) << r.detail;
+  EXPECT_NE(r.outcome, Outcome::physics_failure) << r.detail;
+}
+
+TEST(Episode, SameScenarioSameHash) {
+  const Scenario s = knotScenario(150.0, "", kStraight, 0.6);
+  const EpisodeResult a = run(s);
+  const EpisodeResult b = run(s);
+  EXPECT_EQ(a.state_hash, b.state_hash);
+  EXPECT_EQ(outcomeName(a.outcome), "timeout");
+}
+
+}  // namespace
+}  // namespace armscye

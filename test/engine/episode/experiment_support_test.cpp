@@ -1,0 +1,180 @@
+// Unit tests of the experiments' shared code: tallies, perturbation determinism, report tables,
+// scenario overrides and the episode runner's failure lines (fast: no long episodes).
+#include "engine/episode/experiment_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "engine/io/csv_table.hpp"
+
+namespace armscye {
+namespace {
+
+TEST(ExperimentSupport, TallyCountsLabelsAndRates) {
+  const LabelTally t =
+      tallyLabels({"success", "slip", "success", "collision", "success", "slip", "timeout"});
+  EXPECT_EQ(t.n, 7u);
+  EXPECT_EQ(t.successes, 3u);
+  EXPECT_EQ(t.count("slip"), 2u);
+  EXPECT_EQ(t.count("stuck_at_elbow"), 0u);
+  EXPECT_DOUBLE_EQ(t.rate(), 3.0 / 7.0);
+  ASSERT_TRUE(t.rateExcluding("slip").has_value());
+  EXPECT_DOUBLE_EQ(*t.rateExcluding("slip"), 3.0 / 5.0);
+  // the interval is Wilson's, around the rate
+  const WilsonInterval w = t.wilson();
+  const WilsonInterval ref = wilsonInterval(3, 7);
+  EXPECT_DOUBLE_EQ(w.low, ref.low);
+  EXPECT_DOUBLE_EQ(w.high, ref.high);
+  EXPECT_LT(w.low, t.rate());
+  EXPECT_GT(w.high, t.rate());
+}
+
+TEST(ExperimentSupport, TallyOfOnlySlipsHasNoRateExcludingSlips) {
+  const LabelTally t = tallyLabels({"slip", "slip"});
+  EXPECT_FALSE(t.rateExcluding("slip").has_value());
+  const nlohmann::json j = tallyJson(t);
+  EXPECT_TRUE(j["success_rate_excluding_slip"].is_null());
+  EXPECT_EQ(j["labels"]["slip"], 2);
+}
+
+TEST(ExperimentSupport, TallyLinesTreatsMissingOutcomeAsCrashed) {
+  const std::vector<nlohmann::json> lines = {{{"outcome", "success"}}, {{"name", "x"}}};
+  const LabelTally t = tallyLines(lines);
+  EXPECT_EQ(t.n, 2u);
+  EXPECT_EQ(t.successes, 1u);
+  EXPECT_EQ(t.count(kCrashedLabel), 1u);
+}
+
+TEST(ExperimentSupport, PerturbationIsAPureFunctionOfSeedAndTrial) {
+  const PerturbationConfig c;
+  const Perturbation a = drawPerturbation(c, 42, 3);
+  const Perturbation b = drawPerturbation(c, 42, 3);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.d_elbow_angle_deg, b.d_elbow_angle_deg);
+  EXPECT_EQ(a.d_upper_arm_yaw_deg, b.d_upper_arm_yaw_deg);
+  EXPECT_EQ(a.friction_scale, b.friction_scale);
+  EXPECT_EQ(a.push_N, b.push_N);
+  // another trial or seed draws differently
+  const Perturbation other_trial = drawPerturbation(c, 42, 4);
+  const Perturbation other_seed = drawPerturbation(c, 43, 3);
+  EXPECT_NE(a.d_elbow_angle_deg, other_trial.d_elbow_angle_deg);
+  EXPECT_NE(a.seed, other_trial.seed);
+  EXPECT_NE(a.d_elbow_angle_deg, other_seed.d_elbow_angle_deg);
+}
+
+TEST(ExperimentSupport, PerturbationStaysInItsRanges) {
+  PerturbationConfig c;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Perturbation p = drawPerturbation(c, 7, trial);
+    EXPECT_LE(std::abs(p.d_elbow_angle_deg), c.elbow_angle_deg);
+    EXPECT_LE(std::abs(p.d_upper_arm_yaw_deg), c.upper_arm_yaw_deg);
+    EXPECT_LE(std::abs(p.friction_scale - 1.0), c.friction_fraction);
+    EXPECT_GE(std::abs(p.push_N), c.push_min_N);
+    EXPECT_LE(std::abs(p.push_N), c.push_max_N);
+    EXPECT_LT(p.seed, 1ULL << 53);
+  }
+}
+
+TEST(ExperimentSupport, ApplyPerturbationChangesTheScenario) {
+  Scenario s;
+  s.scene.behaviour.mode = HumanMode::non_compliant;
+  const double psi0 = s.scene.elbow_angle;
+  const double friction0 = s.scene.material.friction;
+  Perturbation p;
+  p.seed = 99;
+  p.d_elbow_angle_deg = 4.0;
+  p.friction_scale = 1.1;
+  p.push_N = -3.0;
+  p.calibration_translation_m = 0.005;
+  applyPerturbation(s, p);
+  EXPECT_EQ(s.scene.seed, 99u);
+  EXPECT_NEAR(s.scene.elbow_angle, psi0 + 4.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(s.scene.material.friction, std::min(1.0, friction0 * 1.1), 1e-12);
+  EXPECT_DOUBLE_EQ(s.scene.calibration_noise_translation, 0.005);
+  // sideways push: horizontal, 3 N, perpendicular to the upper arm's heading
+  const Eigen::Vector3d f = s.scene.behaviour.W_push_force;
+  EXPECT_NEAR(f.norm(), 3.0, 1e-12);
+  EXPECT_NEAR(f.z(), 0.0, 1e-12);
+  const Eigen::Vector3d heading(std::cos(s.scene.upper_arm_yaw), std::sin(s.scene.upper_arm_yaw),
+                                0);
+  EXPECT_NEAR(f.dot(heading), 0.0, 1e-12);
+  // a compliant human gets no push
+  Scenario c;
+  applyPerturbation(c, p);
+  EXPECT_EQ(c.scene.behaviour.W_push_force.norm(), 0.0);
+}
+
+TEST(ExperimentSupport, MarkdownTableFormat) {
+  const std::string t = markdownTable({"a", "b"}, {{"1", "2"}, {"x", "y"}});
+  EXPECT_EQ(t, "| a | b |\n|---|---|\n| 1 | 2 |\n| x | y |\n");
+  EXPECT_THROW(markdownTable({"a", "b"}, {{"1"}}), std::invalid_argument);
+  EXPECT_THROW(markdownTable({}, {}), std::invalid_argument);
+}
+
+TEST(ExperimentSupport, NumberFormatting) {
+  EXPECT_EQ(fixed(1.23456, 2), "1.23");
+  EXPECT_EQ(fixed(std::nan(""), 2), "-");
+  EXPECT_EQ(percent(0.75), "75%");
+  EXPECT_EQ(percent(0.125, 1), "12.5%");
+  const LabelTally t = tallyLabels({"success", "success", "success", "slip"});
+  const WilsonInterval w = wilsonInterval(3, 4);
+  EXPECT_EQ(rateWithInterval(t), "75% [" + percent(w.low) + ", " + percent(w.high) + "]");
+}
+
+TEST(ExperimentSupport, OverridesReplaceThePolicyBeforeValidation) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "armscye_experiment_support_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path yaml = dir / "s.yaml";
+  {
+    std::ofstream f(yaml);
+    f << "format_version: 1\npolicy: {type: dressing-coordinate, file: missing.json}\n";
+  }
+  // the named policy file does not exist: the plain load is bad input
+  EXPECT_THROW(loadScenarioWith(yaml.string()), InputError);
+  // as a knot path it loads
+  const Scenario s = loadScenarioWith(yaml.string(), {"knot-path", std::nullopt});
+  EXPECT_EQ(s.policy.type, PolicyType::knot_path);
+  // another policy file that exists replaces the missing one
+  const std::filesystem::path policy = dir / "p.json";
+  {
+    std::ofstream f(policy);
+    f << "{}\n";
+  }
+  const Scenario t = loadScenarioWith(yaml.string(), {"tpgmm", policy.string()});
+  EXPECT_EQ(t.policy.type, PolicyType::tpgmm);
+  EXPECT_EQ(std::filesystem::path(t.policy.file), std::filesystem::absolute(policy));
+  EXPECT_THROW(loadScenarioWith((dir / "absent.yaml").string()), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ExperimentSupport, RunEpisodesReportsSetupFailuresInJobOrder) {
+  // Scenarios that cannot be built (an unreadable garment file, a bad policy) come back as
+  // setup_failure lines, in job order, without running any physics.
+  std::vector<EpisodeJob> jobs(2);
+  jobs[0].name = "bad_garment";
+  jobs[0].scenario.scene.garment_file = "no_such_mesh.obj";
+  jobs[0].scenario.policy.type = PolicyType::knot_path;
+  jobs[0].scenario.policy.knots = {{0.0}, {0.0}, {0.0}};
+  jobs[1].name = "bad_policy";
+  jobs[1].params = {{"k", 1}};
+  jobs[1].scenario.policy.file = "no_such_policy.json";
+  jobs[1].prepare = [](Scenario& s) { s.scene.garment_file = "also_missing.obj"; };
+  EpisodeRunConfig rc;
+  rc.workers = 2;
+  rc.progress = false;
+  const std::vector<nlohmann::json> lines = runEpisodes(jobs, rc);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[0]["name"], "bad_garment");
+  EXPECT_EQ(lines[0]["outcome"], kSetupFailureLabel);
+  EXPECT_EQ(lines[1]["name"], "bad_policy");
+  EXPECT_EQ(lines[1]["outcome"], kSetupFailureLabel);
+  EXPECT_EQ(lines[1]["params"]["k"], 1);
+  EXPECT_FALSE(lines[1]["detail"].get<std::string>().empty());
+}
+
+}  // namespace
+}  // namespace armscye

@@ -1,0 +1,153 @@
+// Scenario files: defaults, overrides, relative paths, and the errors a user sees for bad keys,
+// types, values, missing files and unreachable robot bases (file:line:column: key: what).
+#include "engine/episode/scenario.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace armscye {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+const std::string kKnots =
+    "policy:\n  type: knot-path\n  knots: {s: [0, 1], delta_l_m: [0, 0], delta_theta_deg: [0, "
+    "0]}\n";
+
+Scenario parse(const std::string& yaml) {
+  return parseScenario(yaml, "test.yaml", ".");
+}
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    parse(yaml);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, DefaultsAndOverrides) {
+  const Scenario s = parse(
+      "format_version: 1\nseed: 7\nposture: {elbow_angle_deg: 120}\n"
+      "human: {mode: static}\ninteractive: {stretch: false, k_x: 300}\n"
+      "garment: {preset: short_rigid_sleeve, nodes: 800}\n"
+      "grasp: {mu: 0.2}\nestimator: {source: ground_truth, q_weights: identity}\n"
+      "cloth: {arm_contact: sparse_sdf}\n" +
+      kKnots);
+  EXPECT_EQ(s.scene.seed, 7u);
+  EXPECT_NEAR(s.scene.elbow_angle, 120.0 * kDeg, 1e-12);
+  EXPECT_EQ(s.scene.behaviour.mode, HumanMode::static_arm);
+  EXPECT_FALSE(s.controller.stretch_enabled);
+  EXPECT_EQ(s.controller.stretch.k_x, 300.0);
+  EXPECT_EQ(s.scene.garment, GarmentPreset::short_rigid_sleeve);
+  EXPECT_EQ(s.scene.target_nodes, 800);
+  EXPECT_EQ(s.scene.grasp.mu, 0.2);
+  EXPECT_EQ(s.scene.cloth.arm_contact, ArmContact::sparse_sdf);
+  EXPECT_EQ(s.posture_source, PostureSource::ground_truth);
+  EXPECT_EQ(s.q_weights, QWeights::identity);
+  EXPECT_EQ(s.policy.type, PolicyType::knot_path);
+  // untouched keys keep the config structs' defaults
+  EXPECT_EQ(s.scene.grasp.grip_force, GraspConfig{}.grip_force);
+  EXPECT_EQ(s.limits.duration_s, EpisodeLimits{}.duration_s);
+  EXPECT_EQ(parse(kKnots).scene.cloth.arm_contact, ArmContact::exact);
+}
+
+TEST(Scenario, ShippedScenariosLoad) {
+  for (const char* f : {"default.yaml", "demo_search.yaml"}) {
+    const std::string path = std::string(ARMSCYE_SOURCE_DIR) + "/assets/scenarios/" + f;
+    EXPECT_NO_THROW(loadScenario(path)) << path;
+  }
+  const Scenario d =
+      loadScenario(std::string(ARMSCYE_SOURCE_DIR) + "/assets/scenarios/default.yaml");
+  EXPECT_EQ(d.policy.type, PolicyType::dressing_coordinate);
+  EXPECT_TRUE(std::filesystem::path(d.policy.file).is_absolute() ||
+              std::filesystem::exists(d.policy.file));
+}
+
+TEST(Scenario, UnknownKeyNamesLineAndKey) {
+  const std::string e =
+      errorOf("format_version: 1\nposture:\n  elbow_angle_deg: 100\n  elbw: 3\n" + kKnots);
+  EXPECT_NE(e.find("test.yaml:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("posture.elbw"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(Scenario, WrongTypeAndRange) {
+  std::string e = errorOf("posture: {elbow_angle_deg: wide}\n" + kKnots);
+  EXPECT_NE(e.find("test.yaml:1:"), std::string::npos) << e;
+  EXPECT_NE(e.find("posture.elbow_angle_deg: expected a number"), std::string::npos) << e;
+  e = errorOf("posture: {elbow_angle_deg: 200}\n" + kKnots);
+  EXPECT_NE(e.find("expected a number in [30, 179]"), std::string::npos) << e;
+  e = errorOf("human: {mode: grumpy}\n" + kKnots);
+  EXPECT_NE(e.find("human.mode: expected one of compliant, non_compliant, static"),
+            std::string::npos)
+      << e;
+  e = errorOf("interactive: {stretch: maybe}\n" + kKnots);
+  EXPECT_NE(e.find("interactive.stretch: expected true or false"), std::string::npos) << e;
+  e = errorOf("grasp: {mu: .nan}\n" + kKnots);
+  EXPECT_NE(e.find("grasp.mu: expected a finite number"), std::string::npos) << e;
+  e = errorOf("posture: {shoulder_m: [0, 1]}\n" + kKnots);
+  EXPECT_NE(e.find("posture.shoulder_m: expected 3 numbers, got 2"), std::string::npos) << e;
+  e = errorOf("garment: {armscye_point_m: [0, 0, .inf]}\n" + kKnots);
+  EXPECT_NE(e.find("garment.armscye_point_m[2]: expected a finite number"), std::string::npos) << e;
+  e = errorOf("cloth: {sdf_voxel_m: 0.5}\n" + kKnots);
+  EXPECT_NE(e.find("cloth.sdf_voxel_m: expected a number in"), std::string::npos) << e;
+  e = errorOf("cloth: {arm_contact: voxels}\n" + kKnots);
+  EXPECT_NE(e.find("cloth.arm_contact: expected one of exact, sparse_sdf"), std::string::npos) << e;
+  e = errorOf("posture: 3\n" + kKnots);
+  EXPECT_NE(e.find("posture: expected a map"), std::string::npos) << e;
+}
+
+TEST(Scenario, MissingFilesAndPolicies) {
+  std::string e = errorOf("garment: {file: no_such_mesh.obj}\n" + kKnots);
+  EXPECT_NE(e.find("garment.file: file not found"), std::string::npos) << e;
+  e = errorOf("policy: {type: dressing-coordinate}\n");
+  EXPECT_NE(e.find("policy.file: policy type dressing-coordinate needs a policy file"),
+            std::string::npos)
+      << e;
+  e = errorOf("policy: {type: knot-path}\n");
+  EXPECT_NE(e.find("knot-path needs knots"), std::string::npos) << e;
+  e = errorOf(
+      "policy:\n  type: knot-path\n  knots: {s: [0, 0], delta_l_m: [0, 0], delta_theta_deg: [0, "
+      "0]}\n");
+  EXPECT_NE(e.find("s must increase"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnreachableDressingBase) {
+  const std::string e = errorOf("dressing: {base_m: [3, 3, 0]}\n" + kKnots);
+  EXPECT_NE(e.find("dressing.base_m: robot base out of reach"), std::string::npos) << e;
+}
+
+TEST(Scenario, DuplicateKeyIsAnError) {
+  const std::string e = errorOf("seed: 1\nseed: 2\n" + kKnots);
+  EXPECT_NE(e.find("test.yaml:2:1: seed: duplicate key"), std::string::npos) << e;
+}
+
+TEST(Scenario, SyntaxErrorHasLine) {
+  const std::string e = errorOf("posture: {elbow_angle_deg: 100\nseed: 1\n");
+  EXPECT_NE(e.find("test.yaml:"), std::string::npos) << e;
+}
+
+TEST(Scenario, RelativePathsResolveAgainstTheFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "armscye_scenario_test";
+  std::filesystem::create_directories(dir / "sub");
+  std::filesystem::copy_file(
+      std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/long_rigid_sleeve.obj",
+      dir / "sub" / "sleeve.obj", std::filesystem::copy_options::overwrite_existing);
+  {
+    std::ofstream f(dir / "s.yaml");
+    f << "garment: {file: sub/sleeve.obj}\n" << kKnots;
+  }
+  const Scenario s = loadScenario((dir / "s.yaml").string());
+  EXPECT_EQ(std::filesystem::path(s.scene.garment_file).filename(), "sleeve.obj");
+  EXPECT_TRUE(std::filesystem::exists(s.scene.garment_file));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace armscye

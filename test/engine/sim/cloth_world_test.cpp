@@ -1,0 +1,360 @@
+// ClothWorld: drape on a static arm, grasp hold and slip, contact-force estimate, determinism,
+// failure flagging.
+#include "engine/sim/cloth_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+namespace armscye {
+namespace {
+
+// Horizontal straight arm along +x, shoulder at the origin (mannequin of Table III).
+ArmPosture horizontalArm() {
+  ArmPosture p;
+  p.p_s = Eigen::Vector3d(0.0, 0.0, 0.0);
+  p.p_e = Eigen::Vector3d(0.253, 0.0, 0.0);
+  p.p_h = Eigen::Vector3d(0.517, 0.0, 0.0);
+  return p;
+}
+
+// Sleeve coaxial with the arm, armscye near the shoulder, touching nothing at the start.
+Eigen::Isometry3d coaxialPlacement() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(0.03, 0.0, 0.0);
+  return T;
+}
+
+// Sleeve hanging cuff-down: garment +x -> world -z, armscye ring in the plane z = 0.
+Eigen::Isometry3d hangingPlacement() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  return T;
+}
+
+Eigen::Vector3d centroid(const std::vector<Eigen::Vector3d>& x) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : x) {
+    c += p;
+  }
+  return c / static_cast<double>(x.size());
+}
+
+// Both contact paths: the closed-form one (default) and Bullet's sparse SDF.
+class ClothWorldDrape : public ::testing::TestWithParam<ArmContact> {};
+
+TEST_P(ClothWorldDrape, SleeveDrapesOnHorizontalArmAndStays) {
+  const GarmentPreset preset = GarmentPreset::long_rigid_sleeve;
+  SleeveParams params = sleeveParams(preset);
+  params.target_nodes = 1000;  // the low end of the preset's range: quick under sanitizers
+  const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
+  ClothWorldConfig cfg;
+  cfg.arm_contact = GetParam();
+  ClothWorld world(mesh, materialPreset(preset), coaxialPlacement(), cfg);
+  world.setArmPosture(horizontalArm());
+  EXPECT_DOUBLE_EQ(world.maxArmPenetration(), 0.0);
+
+  const int steps = static_cast<int>(std::lround(2.0 / world.config().dt));  // 2 s
+  double worst = 0.0;
+  Eigen::Vector3d f_arm_mean = Eigen::Vector3d::Zero();
+  int f_samples = 0;
+  for (int i = 0; i < steps; ++i) {
+    const ClothStepReport r = world.step();
+    ASSERT_TRUE(r.ok) << world.failureReason();
+    worst = std::max(worst, world.maxArmPenetration());
+    if (i >= steps - steps / 4) {  // the last 0.5 s: resting
+      f_arm_mean += r.W_f_arm;
+      ++f_samples;
+    }
+  }
+  EXPECT_LE(worst, 0.005) << "a node went deeper than 5 mm into the arm";
+  std::printf("drape: %zu nodes, worst penetration %.2f mm\n", world.nodePositions().size(),
+              worst * 1e3);
+
+  // Still on the arm: the tube hangs round it, its centroid just below the axis.
+  const Eigen::Vector3d c = centroid(world.nodePositions());
+  EXPECT_GT(c.z(), -0.08);
+  EXPECT_LT(c.z(), 0.0);  // it did fall onto the arm
+  EXPECT_GT(c.x(), 0.15);
+  EXPECT_LT(c.x(), 0.45);
+  EXPECT_LT(std::abs(c.y()), 0.02);
+
+  // Resting cloth: the arm carries its weight (the momentum-balance estimate, averaged).
+  f_arm_mean /= f_samples;
+  const double weight = world.totalMass() * 9.81;
+  std::printf("drape: weight %.3f N, mean cloth-on-arm force (%.3f, %.3f, %.3f) N\n", weight,
+              f_arm_mean.x(), f_arm_mean.y(), f_arm_mean.z());
+  EXPECT_NEAR(f_arm_mean.z(), -weight, 0.15 * weight);
+  EXPECT_NEAR(f_arm_mean.x(), 0.0, 0.15 * weight);
+  EXPECT_NEAR(f_arm_mean.y(), 0.0, 0.15 * weight);
+}
+
+INSTANTIATE_TEST_SUITE_P(Contact, ClothWorldDrape,
+                         ::testing::Values(ArmContact::exact, ArmContact::sparse_sdf),
+                         [](const ::testing::TestParamInfo<ArmContact>& info) {
+                           return info.param == ArmContact::exact ? std::string("Exact")
+                                                                  : std::string("SparseSdf");
+                         });
+
+// The two contact paths describe the same arm: 1 s of draping on a still arm, then 1 s with the arm
+// lifted 5 cm and swung 10 deg about the shoulder (the proxies' velocities enter both paths'
+// contacts and friction). The node clouds agree to about the SDF's interpolation error plus the
+// solver's response to it (~1-2 mm measured); the cloth rides up with the arm in both.
+TEST(ClothWorld, ExactContactsAgreeWithSparseSdf) {
+  const GarmentPreset preset = GarmentPreset::long_rigid_sleeve;
+  SleeveParams params = sleeveParams(preset);
+  params.target_nodes = 1000;
+  const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
+  struct Drape {
+    std::vector<Eigen::Vector3d> x;
+    int contacts = 0;
+    double worst = 0.0;  // deepest node while the arm moves [m]
+  };
+  const auto drape = [&](ArmContact contact) {
+    ClothWorldConfig cfg;
+    cfg.arm_contact = contact;
+    ClothWorld world(mesh, materialPreset(preset), coaxialPlacement(), cfg);
+    const ArmPosture rest = horizontalArm();
+    world.setArmPosture(rest);
+    const int steps = static_cast<int>(std::lround(1.0 / world.config().dt));
+    Drape out;
+    for (int i = 0; i < 2 * steps; ++i) {
+      if (i >= steps) {  // lift and swing over 1 s
+        const double u = static_cast<double>(i + 1 - steps) / steps;
+        const Eigen::AngleAxisd swing(u * 10.0 * std::numbers::pi / 180.0,
+                                      Eigen::Vector3d::UnitZ());
+        ArmPosture p;
+        p.p_s = rest.p_s + Eigen::Vector3d(0.0, 0.0, 0.05 * u);
+        p.p_e = p.p_s + swing * (rest.p_e - rest.p_s);
+        p.p_h = p.p_s + swing * (rest.p_h - rest.p_s);
+        world.setArmPosture(p);
+      }
+      out.contacts = world.step().contact_nodes;
+      if (i >= steps) {
+        out.worst = std::max(out.worst, world.maxArmPenetration());
+      }
+    }
+    out.x = world.nodePositions();
+    return out;
+  };
+  const Drape exact = drape(ArmContact::exact);
+  const Drape sdf = drape(ArmContact::sparse_sdf);
+  ASSERT_EQ(exact.x.size(), sdf.x.size());
+  double mean = 0.0;
+  for (std::size_t i = 0; i < exact.x.size(); ++i) {
+    mean += (exact.x[i] - sdf.x[i]).norm() / static_cast<double>(exact.x.size());
+  }
+  const double centroid_gap = (centroid(exact.x) - centroid(sdf.x)).norm();
+  std::printf(
+      "exact vs sdf: mean node distance %.2f mm, centroid gap %.2f mm, contact nodes %d vs %d, "
+      "worst penetration while moving %.2f vs %.2f mm, centroid z %.3f vs %.3f m\n",
+      mean * 1e3, centroid_gap * 1e3, exact.contacts, sdf.contacts, exact.worst * 1e3,
+      sdf.worst * 1e3, centroid(exact.x).z(), centroid(sdf.x).z());
+  EXPECT_LT(centroid_gap, 0.003);
+  EXPECT_LT(mean, 0.005);
+  EXPECT_GT(exact.contacts, 0);
+  EXPECT_NEAR(exact.contacts, sdf.contacts, 0.25 * sdf.contacts);
+  EXPECT_LE(exact.worst, 0.005);
+  // Carried up: at rest the centroid is below the axis (the drape test); the arm rose 5 cm.
+  EXPECT_GT(centroid(exact.x).z(), 0.0);
+}
+
+struct HangResult {
+  std::vector<SlipEvent> slips;
+  int grasped_start = 0;
+  int grasped_end = 0;
+  double mean_pull_end = 0.0;  // mean |W_f_pull| over the last 0.2 s [N]
+  double weight = 0.0;
+  double centroid_z = 0.0;
+};
+
+HangResult hang(double grip_force, double mu, double seconds) {
+  const GarmentPreset preset = GarmentPreset::short_rigid_sleeve;
+  SleeveParams params = sleeveParams(preset);
+  params.target_nodes = 400;  // coarse: keeps the test quick under sanitizers
+  const GarmentMesh mesh = makeSleeve(params, "short_rigid_sleeve");
+  GraspConfig g;
+  g.grip_force = grip_force;
+  g.mu = mu;
+  ClothWorld world(mesh, materialPreset(preset), hangingPlacement(), ClothWorldConfig{},
+                   ArmProxyRadii{}, g);
+  // Gripper at the ring on the +y side, holding the whole ring quarter around it.
+  const double r_out = params.r_armscye + params.flange_width;
+  Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
+  W_T_grip.translation() = Eigen::Vector3d(0.0, r_out, 0.0);
+  world.setGripperPose(W_T_grip);
+  HangResult out;
+  out.grasped_start = world.grasp(0.1);
+  out.weight = world.totalMass() * 9.81;
+  const int steps = static_cast<int>(std::lround(seconds / world.config().dt));
+  const int tail = static_cast<int>(std::lround(0.2 / world.config().dt));
+  for (int i = 0; i < steps; ++i) {
+    const ClothStepReport r = world.step();
+    EXPECT_TRUE(r.ok) << world.failureReason();
+    if (i >= steps - tail) {
+      out.mean_pull_end += r.W_f_pull.norm() / tail;
+    }
+  }
+  out.slips = world.slipEvents();
+  std::printf(
+      "hang: limit %.2f N, weight %.3f N, grasped %d, mean pull (last 0.2 s) %.3f N, %zu "
+      "releases\n",
+      grip_force * mu, out.weight, out.grasped_start, out.mean_pull_end, out.slips.size());
+  out.grasped_end = static_cast<int>(world.graspedNodes().size());
+  out.centroid_z = centroid(world.nodePositions()).z();
+  return out;
+}
+
+TEST(OrderLinksByColour, PathIsSplitIntoDisjointRuns) {
+  // 0-1-2-3: colours 0, 1, 0 -> (0,1), (2,3), then (1,2).
+  const std::vector<ClothLink> out = orderLinksByColour({{0, 1}, {1, 2, true}, {2, 3}}, 4);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].a, 0);
+  EXPECT_EQ(out[1].a, 2);
+  EXPECT_EQ(out[2].a, 1);
+  EXPECT_TRUE(out[2].bending);  // the flag travels with its link
+}
+
+TEST(OrderLinksByColour, SleeveLinksArePermutedAndNeighboursRarelyShareANode) {
+  SleeveParams params = sleeveParams(GarmentPreset::long_rigid_sleeve);
+  params.target_nodes = 1000;
+  const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
+  const std::vector<std::pair<int, int>> edges = uniqueEdges(mesh.triangles);
+  std::vector<ClothLink> links;
+  for (const auto& [a, b] : edges) {
+    links.push_back({a, b, false});
+  }
+  const int n = static_cast<int>(mesh.vertices.size());
+  const auto shared = [](const std::vector<ClothLink>& v) {
+    int count = 0;
+    for (std::size_t i = 1; i < v.size(); ++i) {
+      const ClothLink& p = v[i - 1];
+      const ClothLink& q = v[i];
+      count += (p.a == q.a || p.a == q.b || p.b == q.a || p.b == q.b) ? 1 : 0;
+    }
+    return count;
+  };
+  const std::vector<ClothLink> out = orderLinksByColour(links, n);
+  ASSERT_EQ(out.size(), links.size());
+  std::vector<std::pair<int, int>> back;
+  for (const ClothLink& l : out) {
+    back.emplace_back(l.a, l.b);
+  }
+  std::sort(back.begin(), back.end());
+  EXPECT_EQ(back, edges);
+  // Vertex order: most neighbours share a node; colour order: only at colour boundaries.
+  std::printf("links %zu: neighbours sharing a node, vertex order %d, colour order %d\n",
+              links.size(), shared(links), shared(out));
+  EXPECT_GT(shared(links), static_cast<int>(links.size()) / 2);
+  EXPECT_LT(shared(out), 32);
+  // Deterministic.
+  const std::vector<ClothLink> again = orderLinksByColour(links, n);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    ASSERT_EQ(out[i].a, again[i].a);
+    ASSERT_EQ(out[i].b, again[i].b);
+  }
+}
+
+TEST(OrderLinksByColour, RejectsLinksOutsideTheNodes) {
+  EXPECT_THROW(orderLinksByColour({{0, 4}}, 4), std::invalid_argument);
+  EXPECT_THROW(orderLinksByColour({{-1, 2}}, 4), std::invalid_argument);
+  EXPECT_THROW(orderLinksByColour({{2, 2}}, 4), std::invalid_argument);
+  EXPECT_THROW(orderLinksByColour({}, -1), std::invalid_argument);
+  EXPECT_TRUE(orderLinksByColour({}, 0).empty());
+}
+
+TEST(ClothWorld, GraspBelowLimitHolds) {
+  const HangResult r = hang(10.0, 0.4, 1.0);  // limit 4 N, weight 0.39 N
+  ASSERT_GE(r.grasped_start, 3);
+  EXPECT_TRUE(r.slips.empty());
+  EXPECT_EQ(r.grasped_end, r.grasped_start);
+  EXPECT_GT(r.centroid_z, -0.3);  // still hanging from the gripper
+  // Hanging nearly still, the pull is the weight.
+  EXPECT_NEAR(r.mean_pull_end, r.weight, 0.25 * r.weight);
+}
+
+TEST(ClothWorld, GraspBeyondLimitSlips) {
+  const HangResult r = hang(1.0, 0.2, 1.0);  // limit 0.2 N < weight 0.39 N
+  ASSERT_GE(r.grasped_start, 3);
+  ASSERT_FALSE(r.slips.empty());
+  EXPECT_EQ(r.grasped_end, 0);
+  EXPECT_EQ(r.slips.back().nodes_left, 0);
+  EXPECT_GT(r.slips.front().pull, r.slips.front().limit);
+  EXPECT_DOUBLE_EQ(r.slips.front().limit, 0.2);
+  EXPECT_GT(r.slips.front().t, 0.0);
+  EXPECT_LT(r.centroid_z, -0.5);  // the released sleeve fell
+}
+
+TEST(ClothWorld, DeterministicNodePositions) {
+  const auto run = [] {
+    SleeveParams params = sleeveParams(GarmentPreset::long_rigid_sleeve);
+    params.target_nodes = 600;
+    const GarmentMesh mesh = makeSleeve(params);
+    ClothWorld world(mesh, materialPreset(GarmentPreset::long_rigid_sleeve), coaxialPlacement());
+    ArmPosture arm = horizontalArm();
+    Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
+    W_T_grip.translation() = Eigen::Vector3d(0.03, 0.0, 0.12);
+    world.setGripperPose(W_T_grip);
+    world.grasp(0.05);
+    for (int i = 0; i < 150; ++i) {
+      arm.p_h.z() += 1e-4;  // moving arm: kinematic velocities enter the contacts
+      world.setArmPosture(arm);
+      W_T_grip.translation().x() += 2e-4;
+      world.setGripperPose(W_T_grip);
+      world.step();
+    }
+    return world.nodePositions();
+  };
+  const auto a = run();
+  const auto b = run();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i], b[i]) << "node " << i;
+  }
+}
+
+TEST(ClothWorld, NonFiniteInputFlagsFailureWithoutThrowing) {
+  SleeveParams params = sleeveParams(GarmentPreset::short_rigid_sleeve);
+  params.target_nodes = 200;
+  ClothWorld world(makeSleeve(params), GarmentMaterial{}, coaxialPlacement());
+  ArmPosture arm = horizontalArm();
+  arm.p_e.x() = std::numeric_limits<double>::quiet_NaN();
+  world.setArmPosture(arm);
+  EXPECT_TRUE(world.failed());
+  EXPECT_FALSE(world.step().ok);
+  EXPECT_NE(world.failureReason().find("non-finite"), std::string::npos);
+}
+
+TEST(ClothWorld, ExplosionIsFlagged) {
+  SleeveParams params = sleeveParams(GarmentPreset::short_rigid_sleeve);
+  params.target_nodes = 200;
+  ClothWorldConfig cfg;
+  cfg.max_node_speed = 0.05;  // a free fall passes this within ~5 ms
+  ClothWorld world(makeSleeve(params), GarmentMaterial{}, coaxialPlacement(), cfg);
+  bool ok = true;
+  for (int i = 0; i < 40 && ok; ++i) {
+    ok = world.step().ok;
+  }
+  EXPECT_FALSE(ok);
+  EXPECT_TRUE(world.failed());
+  EXPECT_NE(world.failureReason().find("explosion"), std::string::npos);
+}
+
+TEST(ClothWorld, RejectsBadConfig) {
+  SleeveParams params = sleeveParams(GarmentPreset::short_rigid_sleeve);
+  params.target_nodes = 200;
+  const GarmentMesh mesh = makeSleeve(params);
+  ClothWorldConfig cfg;
+  cfg.dt = 0.0;
+  EXPECT_THROW(ClothWorld(mesh, GarmentMaterial{}, Eigen::Isometry3d::Identity(), cfg),
+               std::invalid_argument);
+  GarmentMaterial bad;
+  bad.stretch = 1.5;
+  EXPECT_THROW(ClothWorld(mesh, bad, Eigen::Isometry3d::Identity()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace armscye

@@ -1,0 +1,81 @@
+// Garment materials: presets, the shipped materials.yaml, and loader errors with file:line:key.
+#include "engine/sim/garment_material.hpp"
+
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace armscye {
+namespace {
+
+template <typename F>
+void expectError(F f, const std::vector<std::string>& pieces) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    for (const auto& p : pieces) {
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+    }
+  }
+}
+
+TEST(GarmentMaterial, ShippedFileMatchesPresets) {
+  const std::string path = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/materials.yaml";
+  const auto map = loadMaterialMap(path);
+  ASSERT_EQ(map.size(), 3u);
+  for (GarmentPreset preset : {GarmentPreset::short_rigid_sleeve, GarmentPreset::long_rigid_sleeve,
+                               GarmentPreset::long_soft_sleeve}) {
+    const std::string name = garmentPresetName(preset);
+    ASSERT_EQ(map.count(name), 1u) << name;
+    const GarmentMaterial& a = map.at(name);
+    const GarmentMaterial b = materialPreset(preset);
+    EXPECT_DOUBLE_EQ(a.stretch, b.stretch) << name;
+    EXPECT_DOUBLE_EQ(a.bend, b.bend) << name;
+    EXPECT_EQ(a.bending_distance, b.bending_distance) << name;
+    EXPECT_DOUBLE_EQ(a.damping, b.damping) << name;
+    EXPECT_DOUBLE_EQ(a.friction, b.friction) << name;
+    EXPECT_DOUBLE_EQ(a.mass, b.mass) << name;
+    EXPECT_DOUBLE_EQ(a.margin, b.margin) << name;
+  }
+  // The soft sleeve is softer than the rigid one.
+  EXPECT_LT(map.at("long_soft_sleeve").stretch, map.at("long_rigid_sleeve").stretch);
+  EXPECT_LT(map.at("long_soft_sleeve").bend, map.at("long_rigid_sleeve").bend);
+}
+
+TEST(GarmentMaterial, MissingKeysKeepDefaults) {
+  const auto map = parseMaterialMap("cotton:\n  mass: 0.1\n", "inline");
+  EXPECT_DOUBLE_EQ(map.at("cotton").mass, 0.1);
+  EXPECT_DOUBLE_EQ(map.at("cotton").stretch, GarmentMaterial{}.stretch);
+}
+
+TEST(GarmentMaterial, ErrorsNameFileLineAndKey) {
+  expectError([] { parseMaterialMap("a:\n  stretch: 0.5\n  strech: 0.5\n", "m.yaml"); },
+              {"m.yaml:3:", "unknown key 'strech'"});
+  expectError([] { parseMaterialMap("a:\n  mass: heavy\n", "m.yaml"); },
+              {"m.yaml:2:", "key 'mass'", "expected a number"});
+  expectError([] { parseMaterialMap("a:\n  friction: .nan\n", "m.yaml"); },
+              {"m.yaml:2:", "key 'friction'", "finite"});
+  expectError([] { parseMaterialMap("a:\n  stretch: 1.5\n", "m.yaml"); },
+              {"m.yaml:2:", "key 'stretch'", "out of range"});
+  expectError([] { parseMaterialMap("a:\n  bending_distance: 2.5\n", "m.yaml"); },
+              {"m.yaml:2:", "key 'bending_distance'", "integer"});
+  expectError([] { parseMaterialMap("a:\n  mass: [1, 2]\n", "m.yaml"); },
+              {"m.yaml:2:", "key 'mass'"});
+  expectError([] { parseMaterialMap("a: [\n", "m.yaml"); }, {"m.yaml:", "malformed"});
+  expectError([] { parseMaterialMap("- 1\n- 2\n", "m.yaml"); }, {"m.yaml", "map"});
+  expectError([] { loadMaterialMap("no/such/materials.yaml"); },
+              {"no/such/materials.yaml", "cannot open"});
+}
+
+TEST(GarmentMaterial, ValidateRejectsOutOfRange) {
+  GarmentMaterial m;
+  m.mass = 0.0;
+  EXPECT_THROW(validateMaterial(m, "test"), std::runtime_error);
+  m = GarmentMaterial{};
+  EXPECT_NO_THROW(validateMaterial(m, "test"));
+}
+
+}  // namespace
+}  // namespace armscye

@@ -1,0 +1,197 @@
+// Garment meshes: generation of the presets, assimp round trips, the armscye ring, bad files.
+#include "engine/sim/garment_mesh.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace armscye {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratchDir() {
+  const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test-output" / "garment_mesh";
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string writeText(const std::string& name, const std::string& text) {
+  const fs::path p = scratchDir() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+// Expects `f` to throw a std::runtime_error whose message contains every piece.
+template <typename F>
+void expectError(F f, const std::vector<std::string>& pieces) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    for (const auto& p : pieces) {
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+    }
+  }
+}
+
+const std::vector<GarmentPreset> kPresets = {GarmentPreset::short_rigid_sleeve,
+                                             GarmentPreset::long_rigid_sleeve,
+                                             GarmentPreset::long_soft_sleeve};
+
+TEST(GarmentMesh, EdgesOfATriangleList) {
+  const std::vector<std::array<int, 3>> quad = {{0, 1, 2}, {2, 3, 0}};
+  const std::vector<std::pair<int, int>> uses = edgeUses(quad);
+  EXPECT_EQ(uses,
+            (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {0, 2}, {0, 3}, {1, 2}, {2, 3}}));
+  EXPECT_EQ(uniqueEdges(quad),
+            (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {0, 3}, {1, 2}, {2, 3}}));
+}
+
+TEST(GarmentMesh, PresetsHaveArmscyeAndCuff) {
+  for (GarmentPreset preset : kPresets) {
+    const SleeveParams p = sleeveParams(preset);
+    const GarmentMesh mesh = makeSleeve(p, garmentPresetName(preset));
+    SCOPED_TRACE(garmentPresetName(preset));
+    ASSERT_EQ(mesh.boundary_loops.size(), 2u);
+    EXPECT_NEAR(static_cast<double>(mesh.vertices.size()), p.target_nodes, 0.15 * p.target_nodes);
+    // Armscye: the flange's outer edge at x = 0; cuff: the other loop at x = length.
+    const auto& ring = mesh.armscye();
+    EXPECT_NEAR(loopMeanRadius(mesh, ring), p.r_armscye + p.flange_width, 1e-3);
+    EXPECT_NEAR(loopCentroid(mesh, ring).x(), 0.0, 1e-9);
+    const auto& cuff = mesh.boundary_loops[1 - static_cast<std::size_t>(mesh.armscye_loop)];
+    EXPECT_NEAR(loopMeanRadius(mesh, cuff), p.r_cuff, 1e-3);
+    EXPECT_NEAR(loopCentroid(mesh, cuff).x(), p.length, 1e-9);
+  }
+  // Sizes against the mannequin arm (Table III): long sleeves reach to near the wrist, the
+  // short one stops above the elbow.
+  EXPECT_GT(sleeveParams(GarmentPreset::long_rigid_sleeve).length, 0.5);
+  EXPECT_LT(sleeveParams(GarmentPreset::short_rigid_sleeve).length, 0.3);
+  const auto n = makeSleeve(sleeveParams(GarmentPreset::long_rigid_sleeve)).vertices.size();
+  EXPECT_GE(n, 1000u);
+  EXPECT_LE(n, 2000u);
+}
+
+TEST(GarmentMesh, PresetNamesRoundTrip) {
+  for (GarmentPreset preset : kPresets) {
+    EXPECT_EQ(garmentPresetFromName(garmentPresetName(preset)), preset);
+  }
+  EXPECT_THROW(garmentPresetFromName("poncho"), std::invalid_argument);
+}
+
+TEST(GarmentMesh, RejectsBadParams) {
+  SleeveParams p;
+  p.r_cuff = -0.01;
+  EXPECT_THROW(makeSleeve(p), std::invalid_argument);
+  p = SleeveParams{};
+  p.target_nodes = 10;
+  EXPECT_THROW(makeSleeve(p), std::invalid_argument);
+}
+
+TEST(GarmentMesh, RoundTripThroughAssimpFormats) {
+  const SleeveParams p = sleeveParams(GarmentPreset::short_rigid_sleeve);
+  const GarmentMesh mesh = makeSleeve(p, "short_rigid_sleeve");
+  const double r_ring = loopMeanRadius(mesh, mesh.armscye());
+  for (const std::string ext : {"obj", "glb", "ply", "stl"}) {
+    SCOPED_TRACE(ext);
+    const std::string path = (scratchDir() / ("roundtrip." + ext)).string();
+    exportGarmentMesh(mesh, path);
+    MeshLoadOptions opt;
+    // PLY and STL keep no names: the armscye is the loop nearest the grasp point.
+    opt.grasp_point = Eigen::Vector3d(0.0, 0.0, r_ring);
+    const GarmentMesh back = loadGarmentMesh(path, opt);
+    EXPECT_EQ(back.vertices.size(), mesh.vertices.size());
+    EXPECT_EQ(back.triangles.size(), mesh.triangles.size());
+    ASSERT_EQ(back.boundary_loops.size(), 2u);
+    EXPECT_NEAR(loopMeanRadius(back, back.armscye()), r_ring, 1e-3);
+    EXPECT_NEAR(loopCentroid(back, back.armscye()).x(), 0.0, 1e-4);
+  }
+}
+
+TEST(GarmentMesh, TagFoundWithoutGraspPoint) {
+  // OBJ and glTF keep the "armscye" material: no grasp point needed, even a misleading one
+  // near the cuff is ignored.
+  const SleeveParams p = sleeveParams(GarmentPreset::long_rigid_sleeve);
+  const GarmentMesh mesh = makeSleeve(p);
+  for (const std::string ext : {"obj", "glb"}) {
+    SCOPED_TRACE(ext);
+    const std::string path = (scratchDir() / ("tagged." + ext)).string();
+    exportGarmentMesh(mesh, path);
+    MeshLoadOptions opt;
+    opt.grasp_point = Eigen::Vector3d(p.length, 0.0, p.r_cuff);
+    const GarmentMesh back = loadGarmentMesh(path, opt);
+    EXPECT_NEAR(loopMeanRadius(back, back.armscye()), p.r_armscye + p.flange_width, 1e-3);
+    EXPECT_NEAR(loopMeanRadius(back, back.armscye()), loopMeanRadius(mesh, mesh.armscye()), 1e-4);
+  }
+  // A format without names and no grasp point: a clear error.
+  const std::string ply = (scratchDir() / "untagged.ply").string();
+  exportGarmentMesh(mesh, ply);
+  expectError([&] { loadGarmentMesh(ply); }, {"untagged.ply", "armscye", "grasp point"});
+}
+
+TEST(GarmentMesh, ShippedAssetsLoad) {
+  for (GarmentPreset preset : kPresets) {
+    for (const std::string ext : {"obj", "glb"}) {
+      const std::string path = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/" +
+                               garmentPresetName(preset) + "." + ext;
+      SCOPED_TRACE(path);
+      const GarmentMesh mesh = loadGarmentMesh(path);
+      const SleeveParams p = sleeveParams(preset);
+      EXPECT_NEAR(loopMeanRadius(mesh, mesh.armscye()), p.r_armscye + p.flange_width, 1e-3);
+      EXPECT_LT(fs::file_size(path), 1u << 20);
+    }
+  }
+}
+
+TEST(GarmentMesh, MissingFile) {
+  expectError([] { loadGarmentMesh("no/such/sleeve.obj"); }, {"no/such/sleeve.obj", "not found"});
+}
+
+TEST(GarmentMesh, GarbageFiles) {
+  const std::string bin = writeText("garbage.xyzq", std::string("\x01\x02garbage\xff\xfe"));
+  expectError([&] { loadGarmentMesh(bin); }, {"garbage.xyzq", "assimp"});
+  const std::string obj = writeText("garbage.obj", "this is not\na mesh at all\n");
+  expectError([&] { loadGarmentMesh(obj); }, {"garbage.obj"});
+}
+
+TEST(GarmentMesh, NonManifoldEdge) {
+  // Three triangles on the edge 1-2.
+  const std::string path = writeText("fin.obj",
+                                     "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 0.5 1\n"
+                                     "f 1 2 3\nf 2 4 3\nf 2 3 5\n");
+  expectError([&] { loadGarmentMesh(path); }, {"fin.obj", "non-manifold", "3 triangles"});
+}
+
+TEST(GarmentMesh, ClosedSurfaceAndSinglePatch) {
+  const std::string tet = writeText("tetra.obj",
+                                    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+                                    "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");
+  expectError([&] { loadGarmentMesh(tet); }, {"tetra.obj", "closed surface"});
+  const std::string patch =
+      writeText("patch.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n");
+  expectError([&] { loadGarmentMesh(patch); }, {"patch.obj", "at least 2 boundary loops"});
+}
+
+TEST(GarmentMesh, WeldMergesNearDuplicates) {
+  // Two quads of a strip given as separate vertex soup, offset by 1e-7 m at the shared edge.
+  const std::vector<Eigen::Vector3d> v = {{0, 0, 0},    {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                          {1, 0, 1e-7}, {2, 0, 0}, {2, 1, 0}, {1, 1, 1e-7}};
+  const std::vector<std::array<int, 3>> t = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
+  EXPECT_THROW(buildGarmentMesh(v, t, {}, MeshLoadOptions{}, "strip"), std::runtime_error);
+  // Welded, the strip is a single patch with one loop of 6 vertices: still an error, but the
+  // weld is visible in the count (8 -> 6 vertices) before the loop check.
+  try {
+    buildGarmentMesh(v, t, {}, MeshLoadOptions{}, "strip");
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("found 1"), std::string::npos) << e.what();
+  }
+  const auto loops = boundaryLoops(6, {{0, 1, 2}, {0, 2, 3}, {1, 4, 5}, {1, 5, 2}}, "strip");
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_EQ(loops[0].size(), 6u);
+}
+
+}  // namespace
+}  // namespace armscye

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Checks that every include of the project runs downwards between its layers:
+#   controllers < io < {batch, report} < sim < episode < programs (tools/cli, experiments)
+# and that controllers/ includes no simulator, mesh, image or file library, and report/ no
+# physics. Prints each offending include as FILE:LINE: and exits 1 if there is one.
+#   tools/check_layers.sh [ROOT]    ROOT: the tree to check (default: this checkout)
+set -euo pipefail
+root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
+cd "$root"
+
+# The project folders each layer may include (its own always).
+declare -A allowed=(
+  [controllers]="controllers"
+  [engine/io]="controllers engine/io"
+  [engine/batch]="controllers engine/io engine/batch"
+  [engine/report]="controllers engine/io engine/report"
+  [engine/sim]="controllers engine/io engine/batch engine/sim"
+  [engine/episode]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
+  [tools/cli]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
+  [experiments]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
+)
+# Third-party headers a layer must not see (extended regular expressions on the include path).
+declare -A forbidden=(
+  [controllers]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|opencv2/|fcl/|yaml-cpp/|nlohmann/|kdl/|urdf)'
+  [engine/io]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|opencv2/|fcl/|kdl/|urdf)'
+  [engine/batch]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|opencv2/|fcl/|kdl/|urdf)'
+  [engine/report]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|fcl/|kdl/|urdf)'
+)
+
+bad=0
+for layer in "${!allowed[@]}"; do
+  [ -d "$layer" ] || continue
+  while IFS= read -r hit; do
+    file=${hit%%:*}
+    rest=${hit#*:}
+    line=${rest%%:*}
+    inc=$(sed -E 's/^[^"<]*["<]([^">]*)[">].*/\1/' <<<"$rest")
+    if [[ $rest == *'"'* ]]; then
+      dir=$(dirname "$inc")
+      case "$inc" in
+        controllers/* | engine/*/* | tools/* | experiments/*) ;;
+        *) continue ;;  # a file beside this one or a third-party header in quotes
+      esac
+      ok=0
+      for a in ${allowed[$layer]}; do
+        [ "$dir" = "$a" ] && ok=1
+      done
+      if ((!ok)); then
+        echo "$file:$line: $layer includes $inc (only ${allowed[$layer]// /, } may be included)"
+        bad=1
+      fi
+    elif [ -n "${forbidden[$layer]:-}" ] && grep -qE "${forbidden[$layer]}" <<<"$inc"; then
+      echo "$file:$line: $layer includes <$inc>, a library this layer must not depend on"
+      bad=1
+    fi
+  done < <(grep -Hn -E '^[[:space:]]*#[[:space:]]*include' \
+    $(find "$layer" -maxdepth 1 -type f \( -name '*.hpp' -o -name '*.cpp' \) | sort) /dev/null ||
+    true)
+done
+if ((bad)); then
+  exit 1
+fi
+echo "check_layers: every include runs downwards"
