@@ -1,10 +1,10 @@
 #include "engine/episode/episode.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <utility>
 
 #include "engine/episode/scheme_setup.hpp"
+#include "engine/io/number_text.hpp"
 
 namespace armscye {
 namespace {
@@ -14,12 +14,6 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 double wallSeconds() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
-std::string fixedText(double v, int precision = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
-  return buf;
 }
 
 // The progress curve's v points up in the world: the shipped policies use v_hint = +z of D's
@@ -124,7 +118,6 @@ bool Episode::step() {
   // actuate -> advance
   const SceneTickReport r = scene_->step({last_cmd_.tau_I, last_cmd_.tau_D});
   result_.metrics.cloth_steps += r.cloth_steps;
-  f_arm_lp_ += (dt / scenario_.scene.cloth_on_arm_filter_tau) * (r.cloth.W_f_arm - f_arm_lp_);
   if (scene_->failed()) {
     finish(Outcome::physics_failure, scene_->failureReason());
     return false;
@@ -177,7 +170,7 @@ void Episode::record() {
   c.psi_estimate = last_cmd_.psi_estimate;
   c.W_estimate = estimateWorld();
   c.W_p_target = scenario_.scene.W_T_B_D * last_cmd_.target.x_target;
-  c.W_f_arm = f_arm_lp_;
+  c.W_f_arm = scene_->clothOnArmFiltered();
   recorder_.record(*scene_, c, result_);
 }
 

@@ -78,7 +78,6 @@ class Episode {
   std::size_t slips_seen_ = 0;
   ElbowArcProgress arc0_;
   double wall_start_ = 0.0;
-  Eigen::Vector3d f_arm_lp_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace armscye

@@ -1,18 +1,13 @@
 #include "engine/episode/judge.hpp"
 
 #include <cmath>
-#include <cstdio>
+
+#include "engine/io/number_text.hpp"
 
 namespace armscye {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-std::string fixedText(double v, int precision = 3) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", precision, v);
-  return buf;
-}
 
 Verdict label(Outcome outcome, std::string detail, std::vector<EpisodeEvent> events = {}) {
   return {outcome, std::move(detail), std::move(events)};

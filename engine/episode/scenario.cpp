@@ -14,6 +14,7 @@
 
 #include "controllers/posture_estimator.hpp"
 #include "engine/io/model_json.hpp"
+#include "engine/io/yaml_reader.hpp"
 #include "engine/sim/anthropometry.hpp"
 
 namespace armscye {
@@ -21,166 +22,7 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-// Reads one YAML map strictly: every key it is asked for is checked for type and range, and
-// finish() rejects keys nobody asked for. Messages carry file:line:column and the dotted key.
-class Section {
- public:
-  Section(const YAML::Node& node, std::string source, std::string path)
-      : node_(node), source_(std::move(source)), path_(std::move(path)) {
-    if (node_ && !node_.IsMap())
-      fail(node_, path_.empty() ? "the file" : path_, "expected a map of keys");
-    // yaml-cpp keeps the last of two equal keys silently; a scenario must not
-    std::set<std::string> keys;
-    if (node_)
-      for (const auto& kv : node_)
-        if (!keys.insert(kv.first.Scalar()).second)
-          fail(kv.first, full(kv.first.Scalar()), "duplicate key");
-  }
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
-                         const std::string& what) const {
-    std::ostringstream os;
-    os << source_;
-    if (at && at.Mark().line >= 0)
-      os << ":" << at.Mark().line + 1 << ":" << at.Mark().column + 1;
-    os << ": " << key << ": " << what;
-    throw ScenarioError(os.str());
-  }
-  [[noreturn]] void fail(const std::string& name, const std::string& what) const {
-    fail(node_[name] ? node_[name] : node_, full(name), what);
-  }
-
-  std::string full(const std::string& name) const {
-    return path_.empty() ? name : path_ + "." + name;
-  }
-  bool has(const std::string& name) {
-    seen_.insert(name);
-    return node_ && node_[name] && !node_[name].IsNull();
-  }
-  Section sub(const std::string& name) {
-    seen_.insert(name);
-    return Section(node_ ? node_[name] : YAML::Node(), source_, full(name));
-  }
-
-  double number(const std::string& name, double value, double lo = -HUGE_VAL,
-                double hi = HUGE_VAL) {
-    if (!has(name))
-      return value;
-    const YAML::Node n = node_[name];
-    double v = 0.0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v))
-      fail(n, full(name), "expected a number, got '" + text(n) + "'");
-    if (!std::isfinite(v))
-      fail(n, full(name), "expected a finite number, got '" + text(n) + "'");
-    if (v < lo || v > hi) {
-      std::ostringstream os;
-      os << "expected a number in [" << lo << ", " << hi << "], got " << v;
-      fail(n, full(name), os.str());
-    }
-    return v;
-  }
-  int integer(const std::string& name, int value, int lo, int hi) {
-    const double v = number(name, value, lo, hi);
-    if (v != std::floor(v))
-      fail(name, "expected an integer");
-    return static_cast<int>(v);
-  }
-  bool boolean(const std::string& name, bool value) {
-    if (!has(name))
-      return value;
-    const YAML::Node n = node_[name];
-    bool v = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
-      fail(n, full(name), "expected true or false, got '" + text(n) + "'");
-    return v;
-  }
-  std::string string(const std::string& name, std::string value) {
-    if (!has(name))
-      return value;
-    const YAML::Node n = node_[name];
-    if (!n.IsScalar())
-      fail(n, full(name), "expected a string");
-    return n.Scalar();
-  }
-  std::string choice(const std::string& name, std::string value,
-                     std::initializer_list<const char*> options) {
-    std::string v = string(name, std::move(value));
-    for (const char* o : options)
-      if (v == o)
-        return v;
-    std::string list;
-    for (const char* o : options)
-      list += (list.empty() ? "" : ", ") + std::string(o);
-    fail(name, "expected one of " + list + ", got '" + v + "'");
-  }
-  std::vector<double> list(const std::string& name, std::size_t size_or_zero) {
-    const YAML::Node n = node_[name];
-    seen_.insert(name);
-    if (!n.IsSequence())
-      fail(n, full(name), "expected a list of numbers");
-    if (size_or_zero > 0 && n.size() != size_or_zero)
-      fail(
-          n, full(name),
-          "expected " + std::to_string(size_or_zero) + " numbers, got " + std::to_string(n.size()));
-    std::vector<double> out;
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      double v = 0.0;
-      if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v) || !std::isfinite(v))
-        fail(n[i], full(name) + "[" + std::to_string(i) + "]",
-             "expected a finite number, got '" + text(n[i]) + "'");
-      out.push_back(v);
-    }
-    return out;
-  }
-  Eigen::Vector3d vec3(const std::string& name, const Eigen::Vector3d& value) {
-    if (!has(name))
-      return value;
-    const std::vector<double> v = list(name, 3);
-    return {v[0], v[1], v[2]};
-  }
-  std::string path(const std::string& name, const std::string& base_dir) {
-    std::string p = string(name, "");
-    if (p.empty())
-      return p;
-    std::filesystem::path fp(p);
-    if (fp.is_relative())
-      fp = std::filesystem::path(base_dir) / fp;
-    fp = fp.lexically_normal();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(fp, ec))
-      fail(name, "file not found: " + fp.string());
-    return fp.string();
-  }
-
-  /// Rejects keys nobody read.
-  void finish() const {
-    if (!node_)
-      return;
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!seen_.count(k)) {
-        std::string known;
-        for (const auto& s : seen_)
-          known += (known.empty() ? "" : ", ") + s;
-        fail(kv.first, full(k), "unknown key (expected one of: " + known + ")");
-      }
-    }
-  }
-  const YAML::Node& node() const { return node_; }
-
- private:
-  static std::string text(const YAML::Node& n) {
-    if (n.IsScalar())
-      return n.Scalar();
-    return n.IsSequence() ? "a list" : n.IsMap() ? "a map" : "nothing";
-  }
-  YAML::Node node_;
-  std::string source_;
-  std::string path_;
-  std::set<std::string> seen_;
-};
-
-void readArm(Section s, DressingSceneConfig& c) {
+void readArm(YamlSection s, DressingSceneConfig& c) {
   const std::string preset = s.choice("preset", "mannequin", {"mannequin", "human1", "human2"});
   c.arm_body = armPreset(armPresetFromName(preset));
   c.arm_body.l_upper = s.number("upper_arm_m", c.arm_body.l_upper, 0.1, 0.6);
@@ -189,7 +31,7 @@ void readArm(Section s, DressingSceneConfig& c) {
   s.finish();
 }
 
-void readPosture(Section s, DressingSceneConfig& c) {
+void readPosture(YamlSection s, DressingSceneConfig& c) {
   c.elbow_angle = s.number("elbow_angle_deg", c.elbow_angle / kDeg, 30.0, 179.0) * kDeg;
   c.upper_arm_yaw = s.number("upper_arm_yaw_deg", c.upper_arm_yaw / kDeg, -180.0, 180.0) * kDeg;
   c.upper_arm_pitch = s.number("upper_arm_pitch_deg", c.upper_arm_pitch / kDeg, -80.0, 80.0) * kDeg;
@@ -197,7 +39,7 @@ void readPosture(Section s, DressingSceneConfig& c) {
   s.finish();
 }
 
-void readHuman(Section s, HumanBehaviourConfig& h) {
+void readHuman(YamlSection s, HumanBehaviourConfig& h) {
   const std::string mode = s.choice("mode", "compliant", {"compliant", "non_compliant", "static"});
   h.mode = humanModeFromName(mode);
   h.support_fraction = s.number("support_fraction", h.support_fraction, 0.0, 1.0);
@@ -228,7 +70,7 @@ Eigen::Isometry3d readBase(Section& s, const Eigen::Isometry3d& base) {
   return basePlacement(p, yaw * kDeg);
 }
 
-void readPolicy(Section s, const std::string& base_dir, PolicySpec& p) {
+void readPolicy(YamlSection s, const std::string& base_dir, PolicySpec& p) {
   const std::string type =
       s.choice("type", "dressing-coordinate", {"dressing-coordinate", "tpgmm", "knot-path"});
   p.type = type == "tpgmm"       ? PolicyType::tpgmm
@@ -243,7 +85,7 @@ void readPolicy(Section s, const std::string& base_dir, PolicySpec& p) {
   p.knot_params.s_target = p.s_target.value_or(p.knot_params.s_target);
   p.knot_params.l_max = s.number("l_max_m", p.knot_params.l_max, 0.0, 1.0);
   if (p.type == PolicyType::knot_path) {
-    Section k = s.sub("knots");
+    YamlSection k = s.sub("knots");
     if (!k.node())
       s.fail("knots",
              "knot-path needs knots: {s: [...], delta_l_m: [...], delta_theta_deg: [...]}");
@@ -286,17 +128,10 @@ std::string postureSourceName(PostureSource source) {
 
 Scenario parseScenario(const std::string& yaml, const std::string& source,
                        const std::string& base_dir) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << source << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": " << e.msg;
-    throw ScenarioError(os.str());
-  }
+  const YAML::Node root = parseYaml(yaml, source);
   if (!root || root.IsNull())
     throw ScenarioError(source + ": empty scenario file");
-  Section top(root, source, "");
+  YamlSection top(root, source, "");
   Scenario sc;
   sc.source = source;
   DressingSceneConfig& c = sc.scene;
@@ -310,7 +145,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
   readHuman(top.sub("human"), c.behaviour);
 
   {
-    Section s = top.sub("interactive");
+    YamlSection s = top.sub("interactive");
     sc.controller.stretch_enabled = s.boolean("stretch", sc.controller.stretch_enabled);
     sc.controller.stretch.k_x = s.number("k_x", sc.controller.stretch.k_x, 0.0, 5000.0);
     sc.controller.stretch.stretch_distance =
@@ -319,7 +154,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     s.finish();
   }
   {
-    Section s = top.sub("dressing");
+    YamlSection s = top.sub("dressing");
     c.W_T_B_D = readBase(s, c.W_T_B_D);
     const double kt = s.number("translational_stiffness", 150.0, 1.0, 3000.0);
     const double kr = s.number("rotational_stiffness", 10.0, 0.1, 300.0);
@@ -328,7 +163,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     s.finish();
   }
   {
-    Section s = top.sub("garment");
+    YamlSection s = top.sub("garment");
     const std::string preset =
         s.choice("preset", "long_rigid_sleeve",
                  {"short_rigid_sleeve", "long_rigid_sleeve", "long_soft_sleeve"});
@@ -341,7 +176,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     s.finish();
   }
   {
-    Section s = top.sub("material");
+    YamlSection s = top.sub("material");
     GarmentMaterial& m = c.material;
     m.stretch = s.number("stretch", m.stretch, 1e-3, 1.0);
     m.bend = s.number("bend", m.bend, 0.0, 1.0);
@@ -352,14 +187,14 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     s.finish();
   }
   {
-    Section s = top.sub("grasp");
+    YamlSection s = top.sub("grasp");
     c.grasp.mu = s.number("mu", c.grasp.mu, 0.0, 5.0);
     c.grasp.grip_force = s.number("grip_force_N", c.grasp.grip_force, 0.0, 500.0);
     c.grasp_radius = s.number("radius_m", c.grasp_radius, 1e-3, 0.3);
     s.finish();
   }
   {
-    Section s = top.sub("cloth");
+    YamlSection s = top.sub("cloth");
     c.cloth.dt = s.number("dt_s", c.cloth.dt, 1e-4, 0.01);
     c.cloth.piterations = s.integer("iterations", c.cloth.piterations, 1, 100);
     c.cloth.arm_contact = s.choice("arm_contact", "exact", {"exact", "sparse_sdf"}) == "exact"
@@ -369,7 +204,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     s.finish();
   }
   {
-    Section s = top.sub("estimator");
+    YamlSection s = top.sub("estimator");
     sc.posture_source =
         s.choice("source", "estimated", {"estimated", "ground_truth"}) == "estimated"
             ? PostureSource::estimated
@@ -396,7 +231,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
   }
   readPolicy(top.sub("policy"), base_dir, sc.policy);
   {
-    Section s = top.sub("noise");
+    YamlSection s = top.sub("noise");
     c.calibration_noise_translation =
         s.number("calibration_translation_m", c.calibration_noise_translation, 0.0, 0.2);
     c.calibration_noise_rotation =
@@ -405,7 +240,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     s.finish();
   }
   {
-    Section s = top.sub("limits");
+    YamlSection s = top.sub("limits");
     EpisodeLimits& l = sc.limits;
     l.duration_s = s.number("duration_s", l.duration_s, 0.01, 600.0);
     l.start_delay_s = s.number("start_delay_s", l.start_delay_s, 0.0, 60.0);
@@ -413,7 +248,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     s.finish();
   }
   {
-    Section s = top.sub("outcome");
+    YamlSection s = top.sub("outcome");
     OutcomeConfig& o = sc.outcome;
     o.success_progress = s.number("success_progress", o.success_progress, 0.1, 1.5);
     o.stall_time_s = s.number("stall_time_s", o.stall_time_s, 0.1, 60.0);

@@ -41,15 +41,14 @@
 #include "controllers/bimanual_controller.hpp"
 #include "controllers/dressing_policy.hpp"
 #include "controllers/knot_path_policy.hpp"
+#include "engine/io/errors.hpp"
 #include "engine/sim/dressing_scene.hpp"
 
 namespace armscye {
 
-/// A scenario file that cannot be used; what() is "file:line:column: key: problem".
-class ScenarioError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// A scenario file that cannot be used; what() is "file:line:column: key: problem". The I/O
+/// layer's InputError, under the name the scenario code has always used.
+using ScenarioError = InputError;
 
 enum class PolicyType { dressing_coordinate, tpgmm, knot_path };
 enum class PostureSource { estimated, ground_truth };

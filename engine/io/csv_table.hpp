@@ -6,13 +6,9 @@
 #include <string_view>
 #include <vector>
 
-namespace armscye {
+#include "engine/io/errors.hpp"
 
-/// Bad input file: the message names the file, line/key and what was expected.
-/// Command-line tools print it and exit with status 2.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+namespace armscye {
 
 /// A CSV file with a header row and finite numeric cells.
 struct CsvTable {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "engine/io/csv_table.hpp"
+#include "engine/io/fnv1a.hpp"
 
 namespace armscye {
 namespace {
@@ -27,15 +28,6 @@ struct Ctx {
     throw InputError(file + line + ": key '" + key + "': " + what);
   }
 };
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 std::string formatNumber(double v, int significant) {
   char buf[64];

@@ -9,7 +9,8 @@
 // Contacts. By default (ArmContact::exact) the node-arm contacts come from the closed-form
 // distance to the proxies' capsules and spheres and go to Bullet's own rigid-contact solver; the
 // links are handed to Bullet in edge-colour order so its Gauss-Seidel sweep is not one long
-// dependency chain (see cloth_world.cpp). Both keep Bullet's solver and cut a step's cost (scene_bench; README).
+// dependency chain (see cloth_world.cpp). Both keep Bullet's solver and cut a step's cost
+// (scene_bench; README).
 //
 // Grasp. grasp() picks the armscye-ring nodes within a radius of the gripper point and fixes
 // their offsets in the gripper frame. Each grasped node i is pulled towards its target w_i by a

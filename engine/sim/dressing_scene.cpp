@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "engine/io/fnv1a.hpp"
+
 namespace armscye {
 namespace {
 
@@ -49,19 +51,11 @@ Eigen::Isometry3d lerp(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, d
   return out;
 }
 
-void hashBytes(std::uint64_t& h, const void* data, std::size_t n) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ULL;
-  }
-}
-
 template <typename Derived>
 void hashMatrix(std::uint64_t& h, const Eigen::MatrixBase<Derived>& m) {
   for (Eigen::Index i = 0; i < m.size(); ++i) {
     const double v = m(i);
-    hashBytes(h, &v, sizeof v);
+    fnv1aAppend(h, &v, sizeof v);
   }
 }
 
@@ -168,9 +162,10 @@ Eigen::Isometry3d basePlacement(const Eigen::Vector3d& W_p_B, double yaw) {
 
 DressingScene::~DressingScene() = default;
 
-DressingScene::DressingScene(const DressingSceneConfig& config) {
-  model_.config = config;
-  const DressingSceneConfig& c = model_.config;
+std::shared_ptr<const SceneModel> buildSceneModel(const DressingSceneConfig& config) {
+  auto model = std::make_shared<SceneModel>();
+  model->config = config;
+  const DressingSceneConfig& c = model->config;
   checkFinitePositive(c.dt, "dt");
   checkFinitePositive(c.elbow_angle, "elbow_angle");
   checkFinitePositive(c.grasp_radius, "grasp_radius");
@@ -185,28 +180,27 @@ DressingScene::DressingScene(const DressingSceneConfig& config) {
 
   // Person: posture, arm model and state
   const ArmBodyConfig& body = c.arm_body;
-  model_.W_posture0 = initialPosture(c, body);
-  const ArmModel kin = makeArmModel(model_.W_posture0);
+  model->W_posture0 = initialPosture(c, body);
+  const ArmModel kin = makeArmModel(model->W_posture0);
   HumanArmConfig arm_cfg;
   arm_cfg.body = body;
   arm_cfg.behaviour = c.behaviour;
   arm_cfg.W_gravity = c.W_gravity;
   arm_cfg.dt = c.dt;
-  model_.arm = makeHumanArmModel(kin, inverseKinematics(kin, model_.W_posture0), arm_cfg);
-  human_ = makeHumanArmState(model_.arm);
+  model->arm = makeHumanArmModel(kin, inverseKinematics(kin, model->W_posture0), arm_cfg);
 
   // Garment placement: axis along the forearm, armscye ring around the hand
-  const ArmPosture& P = model_.W_posture0;
+  const ArmPosture& P = model->W_posture0;
   const Eigen::Vector3d f = (P.p_h - P.p_e).normalized();
   Eigen::Vector3d z = Eigen::Vector3d::UnitZ() - f.z() * f;
   if (z.norm() < 1e-6) {
     z = Eigen::Vector3d::UnitX() - f.x() * f;  // vertical forearm: any normal
   }
   z.normalize();
-  model_.W_T_garment.linear().col(0) = f;
-  model_.W_T_garment.linear().col(1) = z.cross(f);
-  model_.W_T_garment.linear().col(2) = z;
-  model_.W_T_garment.translation() = P.p_h + c.ring_offset * f;
+  model->W_T_garment.linear().col(0) = f;
+  model->W_T_garment.linear().col(1) = z.cross(f);
+  model->W_T_garment.linear().col(2) = z;
+  model->W_T_garment.translation() = P.p_h + c.ring_offset * f;
 
   GarmentMesh mesh;
   if (c.with_cloth) {
@@ -222,37 +216,28 @@ DressingScene::DressingScene(const DressingSceneConfig& config) {
     // Top of the armscye ring (garment +z), where D grasps
     const Eigen::Vector3d G_c = loopCentroid(mesh, mesh.armscye());
     const double r = loopMeanRadius(mesh, mesh.armscye());
-    model_.W_p_grasp0 = model_.W_T_garment * (G_c + r * Eigen::Vector3d::UnitZ());
+    model->W_p_grasp0 = model->W_T_garment * (G_c + r * Eigen::Vector3d::UnitZ());
   } else {
     // No cloth: D still starts where the armscye grasp would be
     const SleeveParams params = sleeveParams(c.garment);
-    model_.W_p_grasp0 =
-        model_.W_T_garment.translation() + (params.r_armscye + params.flange_width) * z;
+    model->W_p_grasp0 =
+        model->W_T_garment.translation() + (params.r_armscye + params.flange_width) * z;
   }
 
   // Robots: IK to the hand and to the grasp point, TCPs pointing down
-  model_.panda = std::make_shared<const PandaModel>();
+  model->panda = std::make_shared<const PandaModel>();
   Eigen::Isometry3d W_T_EE_I = Eigen::Isometry3d::Identity();
-  W_T_EE_I.linear() = readyOrientation(*model_.panda, c.W_T_B_I);
+  W_T_EE_I.linear() = readyOrientation(*model->panda, c.W_T_B_I);
   W_T_EE_I.translation() = P.p_h - W_T_EE_I.linear() * c.soft_hand.EE_p_hand;
   Eigen::Isometry3d W_T_EE_D = Eigen::Isometry3d::Identity();
-  W_T_EE_D.linear() = readyOrientation(*model_.panda, c.W_T_B_D);
-  W_T_EE_D.translation() = model_.W_p_grasp0;
-  model_.q0_I = placeRobot("I", *model_.panda, c.W_T_B_I, W_T_EE_I, c.ik);
-  model_.q0_D = placeRobot("D", *model_.panda, c.W_T_B_D, W_T_EE_D, c.ik);
-  PandaSimConfig sim;
-  sim.dt = c.dt;
-  sim.W_g = c.W_gravity;
-  sim.W_T_B = c.W_T_B_I;
-  sim.q0 = model_.q0_I;
-  robot_I_ = std::make_unique<PandaSim>(model_.panda, sim);
-  sim.W_T_B = c.W_T_B_D;
-  sim.q0 = model_.q0_D;
-  robot_D_ = std::make_unique<PandaSim>(model_.panda, sim);
+  W_T_EE_D.linear() = readyOrientation(*model->panda, c.W_T_B_D);
+  W_T_EE_D.translation() = model->W_p_grasp0;
+  model->q0_I = placeRobot("I", *model->panda, c.W_T_B_I, W_T_EE_I, c.ik);
+  model->q0_D = placeRobot("D", *model->panda, c.W_T_B_D, W_T_EE_D, c.ik);
 
   // Calibration D_T_I, optionally perturbed
-  model_.calibration_true.D_T_I = c.W_T_B_D.inverse() * c.W_T_B_I;
-  model_.calibration = model_.calibration_true;
+  model->calibration_true.D_T_I = c.W_T_B_D.inverse() * c.W_T_B_I;
+  model->calibration = model->calibration_true;
   if (c.calibration_noise_translation > 0.0 || c.calibration_noise_rotation > 0.0) {
     std::mt19937_64 rng(c.seed);
     Eigen::Vector3d dt_noise, dr_noise;
@@ -265,19 +250,41 @@ DressingScene::DressingScene(const DressingSceneConfig& config) {
       noise.linear() = Eigen::AngleAxisd(dr_noise.norm(), dr_noise.normalized()).toRotationMatrix();
     }
     noise.translation() = dt_noise;
-    model_.calibration.D_T_I = noise * model_.calibration_true.D_T_I;
+    model->calibration.D_T_I = noise * model->calibration_true.D_T_I;
   }
+  if (c.with_cloth)
+    model->garment = std::move(mesh);
+  return model;
+}
+
+DressingScene::DressingScene(const DressingSceneConfig& config)
+    : DressingScene(buildSceneModel(config)) {}
+
+DressingScene::DressingScene(std::shared_ptr<const SceneModel> model)
+    : shared_model_(std::move(model)), model_(*shared_model_) {
+  const DressingSceneConfig& c = model_.config;
+  human_ = makeHumanArmState(model_.arm);
+
+  // Robots at their placed joint angles
+  PandaSimConfig sim;
+  sim.dt = c.dt;
+  sim.W_g = c.W_gravity;
+  sim.W_T_B = c.W_T_B_I;
+  sim.q0 = model_.q0_I;
+  robot_I_ = std::make_unique<PandaSim>(model_.panda, sim);
+  sim.W_T_B = c.W_T_B_D;
+  sim.q0 = model_.q0_D;
+  robot_D_ = std::make_unique<PandaSim>(model_.panda, sim);
 
   // Cloth world: arm proxies, gripper at D's TCP, grasp
   if (c.with_cloth) {
-    cloth_ = std::make_unique<ClothWorld>(mesh, c.material, model_.W_T_garment, c.cloth,
+    cloth_ = std::make_unique<ClothWorld>(model_.garment, c.material, model_.W_T_garment, c.cloth,
                                           c.proxy_radii, c.grasp);
     cloth_->setArmPosture(human_.posture);
     cloth_->setGripperPose(robot_D_->tcpPoseW());
     if (cloth_->grasp(c.grasp_radius) == 0) {
       throw std::runtime_error("DressingScene: no armscye node within grasp_radius of D's TCP");
     }
-    model_.garment = std::move(mesh);
   }
   arm_forces_.resize(1);
   last_.t = 0.0;
@@ -287,8 +294,12 @@ ArmPosture DressingScene::groundTruthIn(const Eigen::Isometry3d& W_T_B) const {
   return transformPosture(W_T_B.inverse(), human_.posture);
 }
 
+ArmPosture initialPostureIn(const SceneModel& model, const Eigen::Isometry3d& W_T_B) {
+  return transformPosture(W_T_B.inverse(), model.W_posture0);
+}
+
 ArmPosture DressingScene::initialPostureD() const {
-  return transformPosture(model_.config.W_T_B_D.inverse(), model_.W_posture0);
+  return initialPostureIn(model_, model_.config.W_T_B_D);
 }
 
 double DressingScene::elbowAngle() const {
@@ -394,7 +405,7 @@ SceneTickReport DressingScene::step(const SceneCommand& command) {
 }
 
 std::uint64_t DressingScene::stateHash() const {
-  std::uint64_t h = 1469598103934665603ULL;
+  std::uint64_t h = kFnv1aOffsetBasis;
   hashMatrix(h, robot_I_->q());
   hashMatrix(h, robot_I_->dq());
   hashMatrix(h, robot_D_->q());
@@ -406,7 +417,7 @@ std::uint64_t DressingScene::stateHash() const {
       hashMatrix(h, p);
     }
   }
-  hashBytes(h, &ticks_, sizeof ticks_);
+  fnv1aAppend(h, &ticks_, sizeof ticks_);
   return h;
 }
 

@@ -179,10 +179,22 @@ struct SceneModel {
   GarmentMesh garment;  ///< the welded mesh, garment frame (empty without cloth)
 };
 
+/// Validates the configuration and derives everything constant: posture, arm model, garment
+/// mesh and placement, the robots' initial joint angles, the calibration. Build it once and
+/// start any number of scenes from it (or read its geometry without a scene). Throws on a bad
+/// configuration or an unreachable placement.
+std::shared_ptr<const SceneModel> buildSceneModel(const DressingSceneConfig& config);
+
+/// A posture of the model's initial arm in a robot's base frame (W_T_B: that base in the world).
+ArmPosture initialPostureIn(const SceneModel& model, const Eigen::Isometry3d& W_T_B);
+
 class DressingScene {
  public:
-  /// Builds and places everything. Throws on a bad configuration or an unreachable placement.
+  /// Builds the model and a scene from it. Throws as buildSceneModel, or when no armscye node
+  /// lies within grasp_radius of D's TCP.
   explicit DressingScene(const DressingSceneConfig& config = {});
+  /// A fresh scene (robots, arm, cloth at their initial state) from a built model.
+  explicit DressingScene(std::shared_ptr<const SceneModel> model);
   ~DressingScene();
   DressingScene(const DressingScene&) = delete;
   DressingScene& operator=(const DressingScene&) = delete;
@@ -209,6 +221,9 @@ class DressingScene {
   const HumanArmState& human() const { return human_; }
   const ClothWorld* cloth() const { return cloth_.get(); }  ///< null without cloth
   const SceneTickReport& lastReport() const { return last_; }
+  /// The cloth-on-arm estimate low-passed with cloth_on_arm_filter_tau, once per cloth step
+  /// (what apply_cloth_on_arm applies) [N], world.
+  const Eigen::Vector3d& clothOnArmFiltered() const { return f_arm_filtered_; }
   double time() const { return static_cast<double>(ticks_) * model_.config.dt; }
   long long ticks() const { return ticks_; }
 
@@ -222,7 +237,8 @@ class DressingScene {
   void fail(const char* component, const char* reason);
   void checkFailures();
 
-  SceneModel model_;
+  std::shared_ptr<const SceneModel> shared_model_;
+  const SceneModel& model_;
   std::unique_ptr<PandaSim> robot_I_;
   std::unique_ptr<PandaSim> robot_D_;
   HumanArmState human_;

@@ -5,45 +5,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <yaml-cpp/yaml.h>
+#include "engine/io/yaml_reader.hpp"
 
 namespace armscye {
 
 namespace {
-
-std::string where(const std::string& source, const YAML::Mark& mark) {
-  // yaml-cpp marks are 0-based; editors count from 1.
-  return source + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
-}
-
-double readDouble(const YAML::Node& node, const std::string& at, const std::string& key) {
-  if (!node.IsScalar()) {
-    throw std::runtime_error(at + ": key '" + key + "': expected a number");
-  }
-  double v = 0.0;
-  try {
-    v = node.as<double>();
-  } catch (const YAML::Exception&) {
-    throw std::runtime_error(at + ": key '" + key + "': expected a number, got '" + node.Scalar() +
-                             "'");
-  }
-  if (!std::isfinite(v)) {
-    throw std::runtime_error(at + ": key '" + key + "': value must be finite");
-  }
-  return v;
-}
-
-int readInt(const YAML::Node& node, const std::string& at, const std::string& key) {
-  if (!node.IsScalar()) {
-    throw std::runtime_error(at + ": key '" + key + "': expected an integer");
-  }
-  try {
-    return node.as<int>();
-  } catch (const YAML::Exception&) {
-    throw std::runtime_error(at + ": key '" + key + "': expected an integer, got '" +
-                             node.Scalar() + "'");
-  }
-}
 
 void checkRange(double v, double lo, double hi, bool lo_open, const std::string& at,
                 const std::string& key) {
@@ -54,6 +20,17 @@ void checkRange(double v, double lo, double hi, bool lo_open, const std::string&
        << lo << ", " << hi << "]";
     throw std::runtime_error(os.str());
   }
+}
+
+// A number in (0, hi].
+double positive(YamlSection& s, const std::string& key, double value, double hi) {
+  const double v = s.number(key, value, 0.0, hi);
+  if (!(v > 0.0)) {
+    std::ostringstream os;
+    os << "expected a number in (0, " << hi << "], got " << v;
+    s.fail(key, os.str());
+  }
+  return v;
 }
 
 }  // namespace
@@ -90,61 +67,28 @@ void validateMaterial(const GarmentMaterial& m, const std::string& context) {
 
 std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_text,
                                                         const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw std::runtime_error(where(source, e.mark) + ": malformed YAML: " + e.msg);
-  }
-  if (!root.IsMap()) {
-    throw std::runtime_error(source + ": expected a map of material names to materials");
-  }
+  const YAML::Node root = parseYaml(yaml_text, source);
+  if (!root.IsMap())
+    throw InputError(source + ": expected a map of material names to materials");
+  YamlSection top(root, source, "");  // rejects a name defined twice
   std::map<std::string, GarmentMaterial> out;
   for (const auto& entry : root) {
     const std::string name = entry.first.Scalar();
-    const std::string at_name = where(source, entry.first.Mark());
     // A list or map as key would read as the material "" (Scalar() of a non-scalar).
-    if (!entry.first.IsScalar() || name.empty()) {
-      throw std::runtime_error(at_name + ": expected a material name");
-    }
-    if (!entry.second.IsMap()) {
-      throw std::runtime_error(at_name + ": material '" + name + "': expected a map of keys");
-    }
-    if (out.count(name) != 0) {
-      throw std::runtime_error(at_name + ": material '" + name + "' defined twice");
-    }
+    if (!entry.first.IsScalar() || name.empty())
+      top.fail(entry.first, "material", "expected a material name");
+    YamlSection s = top.sub(name);
+    if (!entry.second.IsMap())
+      s.fail(entry.second, name, "expected a map of keys");
     GarmentMaterial m;
-    for (const auto& kv : entry.second) {
-      const std::string key = kv.first.Scalar();
-      const std::string at = where(source, kv.second.Mark());
-      if (key == "stretch") {
-        m.stretch = readDouble(kv.second, at, key);
-        checkRange(m.stretch, 0.0, 1.0, true, at, key);
-      } else if (key == "bend") {
-        m.bend = readDouble(kv.second, at, key);
-        checkRange(m.bend, 0.0, 1.0, false, at, key);
-      } else if (key == "bending_distance") {
-        m.bending_distance = readInt(kv.second, at, key);
-        checkRange(m.bending_distance, 2.0, 4.0, false, at, key);
-      } else if (key == "damping") {
-        m.damping = readDouble(kv.second, at, key);
-        checkRange(m.damping, 0.0, 0.999, false, at, key);
-      } else if (key == "friction") {
-        m.friction = readDouble(kv.second, at, key);
-        checkRange(m.friction, 0.0, 1.0, false, at, key);
-      } else if (key == "mass") {
-        m.mass = readDouble(kv.second, at, key);
-        checkRange(m.mass, 0.0, 10.0, true, at, key);
-      } else if (key == "margin") {
-        m.margin = readDouble(kv.second, at, key);
-        checkRange(m.margin, 0.0, 0.05, true, at, key);
-      } else {
-        throw std::runtime_error(where(source, kv.first.Mark()) + ": material '" + name +
-                                 "': unknown key '" + key +
-                                 "' (expected stretch, bend, bending_distance, damping, "
-                                 "friction, mass, margin)");
-      }
-    }
+    m.stretch = positive(s, "stretch", m.stretch, 1.0);
+    m.bend = s.number("bend", m.bend, 0.0, 1.0);
+    m.bending_distance = s.integer("bending_distance", m.bending_distance, 2, 4);
+    m.damping = s.number("damping", m.damping, 0.0, 0.999);
+    m.friction = s.number("friction", m.friction, 0.0, 1.0);
+    m.mass = positive(s, "mass", m.mass, 10.0);
+    m.margin = positive(s, "margin", m.margin, 0.05);
+    s.finish();
     out.emplace(name, m);
   }
   return out;
@@ -153,7 +97,7 @@ std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_
 std::map<std::string, GarmentMaterial> loadMaterialMap(const std::string& path) {
   std::ifstream in(path);
   if (!in) {
-    throw std::runtime_error(path + ": cannot open material file");
+    throw InputError(path + ": cannot open material file");
   }
   std::stringstream ss;
   ss << in.rdbuf();

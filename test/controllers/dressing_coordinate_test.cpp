@@ -107,6 +107,18 @@ TEST(DressingCoordinate, ThetaDoesNotWrapAboveTheArm) {
   }
 }
 
+TEST(DressingCoordinate, ElbowArcProgressIsWhereTheCurveReachesTheTransitionPoints) {
+  for (double psi : {60.0, 90.0, 135.0, 170.0}) {
+    const DressingFrame f = makeDressingFrame(posture(psi), kUp);
+    const ElbowArcProgress arc = elbowArcProgress(f);
+    EXPECT_NEAR(arc.s_begin, toDressingCoordinate(f, f.p_he).s, 1e-9) << psi;
+    EXPECT_NEAR(arc.s_end, toDressingCoordinate(f, f.p_es).s, 1e-9) << psi;
+    EXPECT_LT(arc.s_begin, arc.s_end) << psi;
+    EXPECT_NEAR(arc.middle(), 0.5 * (arc.s_begin + arc.s_end), 1e-15);
+  }
+  EXPECT_DOUBLE_EQ(elbowArcProgress(DressingFrame{}).s_begin, 0.5);  // no curve
+}
+
 TEST(DressingCoordinate, ElbowRegionUsesTheArcCentre) {
   const DressingFrame f = makeDressingFrame(posture(90.0), kUp);
   // A point straight outside the elbow on the bisector maps to the middle of the arc.

@@ -82,14 +82,14 @@ TEST(Episode, StaticArmAt70DegWithInnerPathDoesNotSucceed) {
   // that FCL's look-ahead vetoes the path near the shoulder (label collision) before the ring
   // reaches the elbow. Either way it must not succeed, and it must not blow up.
   const Scenario probe = knotScenario(70.0, "", kStraight);
-  DressingScene scene(probe.scene);
-  const DressingFrame f = makeDressingFrame(scene.model().W_posture0, Eigen::Vector3d::UnitZ());
-  const double s_mid = (f.d1 + 0.5 * f.r * f.arc_angle) / f.length;
+  const std::shared_ptr<const SceneModel> model = buildSceneModel(probe.scene);
+  const DressingFrame f = makeDressingFrame(model->W_posture0, Eigen::Vector3d::UnitZ());
+  const double s_mid = elbowArcProgress(f).middle();
   const Eigen::Vector3d inner_dir = (f.c - curvePoint(f, s_mid)).normalized();
   // theta of a point displaced towards the arc centre
   const Eigen::Vector3d x_c = curvePoint(f, s_mid);
   const double theta_inner = toDressingCoordinate(f, x_c + 0.08 * inner_dir).theta;
-  const DressingCoordinate start = toDressingCoordinate(f, scene.model().W_p_grasp0);
+  const DressingCoordinate start = toDressingCoordinate(f, model->W_p_grasp0);
   const double d = std::remainder(theta_inner - start.theta, 2 * kPi) * 180.0 / kPi;
   char knots[256];
   std::snprintf(

@@ -220,30 +220,31 @@ TEST(BadInputs, GarmentMaterial) {
   std::vector<BadInput> cases = {
       {"list.yaml", "- a\n- b\n", "{F}: expected a map of material names to materials"},
       {"malformed.yaml", "sleeve: {stretch: 0.5\n", "{F}:2:1: malformed YAML: "},
-      {"not_a_map.yaml", "sleeve: 3\n", "{F}:1:1: material 'sleeve': expected a map of keys"},
+      {"not_a_map.yaml", "sleeve: 3\n", "{F}:1:9: sleeve: expected a map of keys"},
       {"unknown_key.yaml", "sleeve:\n  stiffness: 0.5\n",
-       "{F}:2:3: material 'sleeve': unknown key 'stiffness'"},
+       "{F}:2:3: sleeve.stiffness: unknown key (expected one of: "},
       {"word.yaml", "sleeve:\n  bend: soft\n",
-       "{F}:2:9: key 'bend': expected a number, got 'soft'"},
-      {"list_value.yaml", "sleeve:\n  mass: [1, 2]\n", "{F}:2:9: key 'mass': expected a number"},
+       "{F}:2:9: sleeve.bend: expected a number, got 'soft'"},
+      {"list_value.yaml", "sleeve:\n  mass: [1, 2]\n",
+       "{F}:2:9: sleeve.mass: expected a number, got 'a list'"},
       {"range.yaml", "sleeve:\n  friction: 1.5\n",
-       "{F}:2:13: key 'friction': value 1.5 out of range [0, 1]"},
+       "{F}:2:13: sleeve.friction: expected a number in [0, 1], got 1.5"},
       {"stretch_zero.yaml", "sleeve:\n  stretch: 0\n",
-       "{F}:2:12: key 'stretch': value 0 out of range (0, 1]"},
+       "{F}:2:12: sleeve.stretch: expected a number in (0, 1], got 0"},
       {"int.yaml", "sleeve:\n  bending_distance: 2.5\n",
-       "{F}:2:21: key 'bending_distance': expected an integer, got '2.5'"},
+       "{F}:2:21: sleeve.bending_distance: expected an integer"},
       {"twice.yaml", "sleeve: {mass: 0.1}\nsleeve: {mass: 0.2}\n",
-       "{F}:2:1: material 'sleeve' defined twice"},
-      {"map_name.yaml", "? [a, b]\n: {mass: 0.1}\n", "{F}:1:3: expected a material name"},
+       "{F}:2:1: sleeve: duplicate key"},
+      {"map_name.yaml", "? [a, b]\n: {mass: 0.1}\n", "{F}:1:3: material: expected a material name"},
   };
   // YAML spells the non-finite floats .nan / .inf; plain nan and 1e999 are no double either.
   for (const std::string& v : std::vector<std::string>{".nan", ".NaN", ".inf", "-.inf", ".Inf"}) {
     cases.push_back({"mass_" + v + ".yaml", "sleeve:\n  mass: " + v + "\n",
-                     "{F}:2:9: key 'mass': value must be finite"});
+                     "{F}:2:9: sleeve.mass: expected a finite number, got '" + v + "'"});
   }
   for (const std::string& v : std::vector<std::string>{"nan", "inf", "1e999", "-1e999"}) {
     cases.push_back({"damping_" + v + ".yaml", "sleeve:\n  damping: " + v + "\n",
-                     "{F}:2:12: key 'damping': expected a number, got '" + v + "'"});
+                     "{F}:2:12: sleeve.damping: expected a number, got '" + v + "'"});
   }
   expectAllRejected<std::runtime_error>("garment_material", cases,
                                         [](const std::string& p) { (void)loadMaterialMap(p); });

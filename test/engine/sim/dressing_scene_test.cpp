@@ -277,6 +277,27 @@ TEST(DressingScene, SameRunSameHashInProcess) {
   EXPECT_NE(a, fresh.stateHash());
 }
 
+TEST(DressingScene, OneModelGivesManyIdenticalScenes) {
+  const std::shared_ptr<const SceneModel> model = buildSceneModel(quickConfig(true));
+  const std::uint64_t from_config = shortRunHash();
+  for (int k = 0; k < 2; ++k) {
+    DressingScene scene(model);
+    EXPECT_EQ(&scene.model(), model.get());
+    HoldBoth hold(scene);
+    for (int i = 0; i < 150; ++i)
+      scene.tick(std::ref(hold));
+    EXPECT_EQ(scene.stateHash(), from_config) << "scene " << k << " of one model";
+  }
+  // the geometry alone, without building a scene: D's known start posture and grasp point
+  DressingSceneConfig c = quickConfig(false);
+  const std::shared_ptr<const SceneModel> geometry = buildSceneModel(c);
+  const DressingScene scene(geometry);
+  const ArmPosture P = initialPostureIn(*geometry, c.W_T_B_D);
+  EXPECT_LT((P.p_e - scene.initialPostureD().p_e).norm(), 1e-12);
+  EXPECT_TRUE(geometry->garment.vertices.empty());
+  EXPECT_GT((geometry->W_p_grasp0 - geometry->W_posture0.p_h).norm(), 0.05);
+}
+
 // Child half of the fresh-process check: prints the hash when asked to.
 TEST(DressingScene, HashChild) {
   if (std::getenv("ARMSCYE_SCENE_HASH_CHILD") == nullptr) {

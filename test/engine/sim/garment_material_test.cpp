@@ -52,17 +52,16 @@ TEST(GarmentMaterial, MissingKeysKeepDefaults) {
 
 TEST(GarmentMaterial, ErrorsNameFileLineAndKey) {
   expectError([] { parseMaterialMap("a:\n  stretch: 0.5\n  strech: 0.5\n", "m.yaml"); },
-              {"m.yaml:3:", "unknown key 'strech'"});
+              {"m.yaml:3:", "a.strech: unknown key"});
   expectError([] { parseMaterialMap("a:\n  mass: heavy\n", "m.yaml"); },
-              {"m.yaml:2:", "key 'mass'", "expected a number"});
+              {"m.yaml:2:", "a.mass", "expected a number"});
   expectError([] { parseMaterialMap("a:\n  friction: .nan\n", "m.yaml"); },
-              {"m.yaml:2:", "key 'friction'", "finite"});
+              {"m.yaml:2:", "a.friction", "finite"});
   expectError([] { parseMaterialMap("a:\n  stretch: 1.5\n", "m.yaml"); },
-              {"m.yaml:2:", "key 'stretch'", "out of range"});
+              {"m.yaml:2:", "a.stretch", "expected a number in (0, 1]"});
   expectError([] { parseMaterialMap("a:\n  bending_distance: 2.5\n", "m.yaml"); },
-              {"m.yaml:2:", "key 'bending_distance'", "integer"});
-  expectError([] { parseMaterialMap("a:\n  mass: [1, 2]\n", "m.yaml"); },
-              {"m.yaml:2:", "key 'mass'"});
+              {"m.yaml:2:", "a.bending_distance", "integer"});
+  expectError([] { parseMaterialMap("a:\n  mass: [1, 2]\n", "m.yaml"); }, {"m.yaml:2:", "a.mass"});
   expectError([] { parseMaterialMap("a: [\n", "m.yaml"); }, {"m.yaml:", "malformed"});
   expectError([] { parseMaterialMap("- 1\n- 2\n", "m.yaml"); }, {"m.yaml", "map"});
   expectError([] { loadMaterialMap("no/such/materials.yaml"); },
