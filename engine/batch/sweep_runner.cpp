@@ -2,9 +2,6 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <sys/prctl.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,8 +14,9 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
+#include "engine/batch/child_process.hpp"
+#include "engine/batch/job_labels.hpp"
 #include "engine/io/csv_table.hpp"
 
 namespace armscye {
@@ -80,15 +78,10 @@ std::string formatDuration(double s) {
   return buf;
 }
 
-struct Running {
-  const SweepJob* job = nullptr;
-  Clock::time_point start;
-  bool timed_out = false;
-};
-
-/// The outcome line of a reaped job.
-json outcome(const SweepJob& job, const Shard& shard, const fs::path& job_dir, int status,
-             bool timed_out, double process_s) {
+/// The outcome line of a reaped job: the runner's label (job_labels.hpp) when the episode did not
+/// end cleanly, else the label, metrics and wall time of its results.json.
+json outcome(const SweepJob& job, const Shard& shard, const fs::path& job_dir,
+             const ChildEnd& end) {
   json line;
   line["job_id"] = job.id;
   line["index"] = job.index;
@@ -99,31 +92,24 @@ json outcome(const SweepJob& job, const Shard& shard, const fs::path& job_dir, i
   line["seed"] = job.seed;
   line["repeat"] = job.repeat;
   line["shard"] = std::to_string(shard.index) + "/" + std::to_string(shard.count);
-  line["process_wall_time_s"] = process_s;
-  std::string label;
-  if (timed_out) {
-    label = "wall_timeout";
-  } else if (WIFSIGNALED(status)) {
-    label = "crash";
-    line["signal"] = WTERMSIG(status);
-  } else {
-    const int code = WEXITSTATUS(status);
-    line["exit_code"] = code;
-    if (code == 2) {
-      label = "bad_scenario";
-    } else if (code != 0) {
-      label = "crash";
-    } else {
-      label = "invalid_result";
-      std::ifstream in(job_dir / "results.json");
-      const json r = json::parse(in, nullptr, false);
-      if (!r.is_discarded() && r.is_object() && r.contains("label") && r["label"].is_string()) {
-        label = r["label"].get<std::string>();
-        if (r.contains("metrics") && r["metrics"].is_object())
-          line["metrics"] = r["metrics"];
-        if (r.contains("wall_time_s") && r["wall_time_s"].is_number())
-          line["episode_wall_time_s"] = r["wall_time_s"];
-      }
+  line["process_wall_time_s"] = end.wall_s;
+  if (!end.timed_out) {
+    if (end.signal != 0)
+      line["signal"] = end.signal;
+    else
+      line["exit_code"] = end.exit_code;
+  }
+  std::string label(failureLabel(end));
+  if (label.empty()) {
+    label = job_label::kInvalidResult;
+    std::ifstream in(job_dir / "results.json");
+    const json r = json::parse(in, nullptr, false);
+    if (!r.is_discarded() && r.is_object() && r.contains("label") && r["label"].is_string()) {
+      label = r["label"].get<std::string>();
+      if (r.contains("metrics") && r["metrics"].is_object())
+        line["metrics"] = r["metrics"];
+      if (r.contains("wall_time_s") && r["wall_time_s"].is_number())
+        line["episode_wall_time_s"] = r["wall_time_s"];
     }
   }
   line["label"] = label;
@@ -273,7 +259,8 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
   ::sigaction(SIGINT, &sa, &old_int);
   ::sigaction(SIGTERM, &sa, &old_term);
 
-  std::map<pid_t, Running> running;
+  std::vector<Child> running;
+  std::map<pid_t, const SweepJob*> job_of;
   const std::size_t total = mine.size();
   std::size_t done = stats.skipped;
   auto last_draw = Clock::now() - std::chrono::seconds(10);
@@ -310,56 +297,23 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
       em << jobScenario(spec, base, *job);
       std::ofstream(job_dir / "scenario.yaml") << em.c_str() << "\n";
     }
-    const std::string scenario = (job_dir / "scenario.yaml").string();
-    const std::string out = job_dir.string();
-    const std::string log_path = (job_dir / "episode.log").string();
-    std::vector<std::string> args = {episode, "--scenario", scenario, "--out",
-                                     out,     "--render",   render};
-    std::vector<char*> argv;
-    argv.reserve(args.size() + 1);
-    for (auto& a : args)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const pid_t parent = ::getpid();
-    const pid_t pid = ::fork();
-    if (pid < 0)
-      throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
-    if (pid == 0) {
-      // Child: own process group (a timeout kills the episode and whatever it started), dies
-      // with the sweep (a kill -9 of the sweep leaves no episode behind), output to its log.
-      ::setpgid(0, 0);
-      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-      if (::getppid() != parent)
-        ::_exit(127);
-      ::signal(SIGINT, SIG_DFL);
-      ::signal(SIGTERM, SIG_DFL);
-      const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int null_fd = ::open("/dev/null", O_RDONLY);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-      }
-      if (null_fd >= 0)
-        ::dup2(null_fd, 0);
-      ::execv(argv[0], argv.data());
-      const char msg[] = "armscye-sweep: exec of the episode program failed\n";
-      [[maybe_unused]] const auto w = ::write(2, msg, sizeof msg - 1);
-      ::_exit(127);
-    }
-    ::setpgid(pid, pid);  // also from the parent: no race with a fast timeout kill
-    running[pid] = Running{job, Clock::now(), false};
+    ChildOptions options;
+    options.wall_limit_s = timeout_s;
+    options.log_file = job_dir / "episode.log";
+    options.null_stdin = true;
+    const Child c = startCommand({episode, "--scenario", (job_dir / "scenario.yaml").string(),
+                                  "--out", job_dir.string(), "--render", render},
+                                 options);
+    running.push_back(c);
+    job_of[c.pid] = job;
   };
 
-  const auto finish = [&](pid_t pid, int status) {
-    const auto it = running.find(pid);
-    if (it == running.end())
-      return;
-    const Running r = it->second;
-    running.erase(it);
-    ::kill(-pid, SIGKILL);  // stragglers the episode left in its group
-    const double process_s = secondsSince(r.start);
-    const fs::path job_dir = dir / "jobs" / r.job->id;
-    const json line = outcome(*r.job, config.shard, job_dir, status, r.timed_out, process_s);
+  const auto finish = [&](const ChildEnd& end) {
+    const auto it = job_of.find(end.pid);
+    const SweepJob* job = it->second;
+    job_of.erase(it);
+    const double process_s = end.wall_s;
+    const json line = outcome(*job, config.shard, dir / "jobs" / job->id, end);
     const std::string text = line.dump() + "\n";
     // One write per line (O_APPEND) and an fsync: a finished job survives a kill or power cut.
     if (::write(results_fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
@@ -377,45 +331,36 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
     }
     if (config.log && !config.progress_bar) {
       std::fprintf(config.log, "armscye-sweep: [%zu/%zu] %s %s %.2f s\n", done, total,
-                   r.job->id.c_str(), label.c_str(), process_s);
+                   job->id.c_str(), label.c_str(), process_s);
       std::fflush(config.log);
     }
     draw(true);
   };
 
-  while (!pending.empty() || !running.empty()) {
-    if (g_stop) {
-      stats.interrupted = true;
-      for (const auto& [pid, r] : running)
-        ::kill(-pid, SIGKILL);
-      while (!running.empty()) {
-        int st = 0;
-        const pid_t pid = ::waitpid(-1, &st, 0);
-        if (pid < 0)
-          break;
-        running.erase(pid);  // interrupted jobs are not finished: they run again on resume
+  try {
+    while (!pending.empty() || !running.empty()) {
+      if (g_stop) {
+        // Interrupted jobs are not finished: they run again on resume.
+        stats.interrupted = true;
+        killAll(running);
+        break;
       }
-      break;
-    }
-    while (static_cast<int>(running.size()) < workers && !pending.empty()) {
-      start(pending.front());
-      pending.pop_front();
-    }
-    int st = 0;
-    const pid_t pid = ::waitpid(-1, &st, WNOHANG);
-    if (pid > 0) {
-      finish(pid, st);
-      continue;
-    }
-    // Nothing exited: enforce the wall-time limits, then poll again shortly.
-    for (auto& [p, r] : running) {
-      if (!r.timed_out && secondsSince(r.start) > timeout_s) {
-        r.timed_out = true;
-        ::kill(-p, SIGKILL);
+      while (static_cast<int>(running.size()) < workers && !pending.empty()) {
+        start(pending.front());
+        pending.pop_front();
       }
+      // A short wait: the stop flag and the progress bar are looked at between waits.
+      if (const std::optional<ChildEnd> end = waitAny(running, 0.05))
+        finish(*end);
+      else
+        draw(false);
     }
-    draw(false);
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  } catch (...) {
+    killAll(running);  // a failed write or start: no episode outlives the sweep
+    ::close(results_fd);
+    ::sigaction(SIGINT, &old_int, nullptr);
+    ::sigaction(SIGTERM, &old_term, nullptr);
+    throw;
   }
   ::close(results_fd);
   ::sigaction(SIGINT, &old_int, nullptr);

@@ -12,11 +12,14 @@
 //   jobs/<id>/episode.log            its stdout and stderr
 //   jobs/<id>/results.json, ...      what the episode wrote
 //
-// Labels: the episode's own label (exit 0 and a results.json with a label), or
-//   crash           killed by a signal or exited with a code other than 0 and 2
-//   bad_scenario    exit 2 (the episode rejected the scenario; see episode.log)
-//   invalid_result  exit 0 without a readable results.json label
+// Labels: the episode's own label (exit 0 and a results.json with a label), or one of the
+// runner's (engine/batch/job_labels.hpp, shared with the experiments):
+//   crashed         killed by a signal, or exited with a code other than 0, 2 and 3
 //   wall_timeout    ran past the wall-time limit (its process group got SIGKILL)
+//   bad_scenario    exit 2 (the episode rejected the scenario; see episode.log)
+//   setup_failure   exit 3 (the scenario is valid but cannot be built: placement, reach, mesh)
+//   invalid_result  exit 0 without a readable results.json label
+// The episodes are child_process.hpp's children: own process group, killed with the sweep.
 #pragma once
 
 #include <cstdio>

@@ -99,7 +99,7 @@ TEST(ArmscyeSweep, CrashAndHangAreOutcomesAndTheSweepGoesOn) {
                         p["fake.label"].get<std::string>()] = x["label"];
   }
   EXPECT_EQ(label_by_crash_hang["falsefalsesuccess"], "success");
-  EXPECT_EQ(label_by_crash_hang["truefalsesuccess"], "crash");
+  EXPECT_EQ(label_by_crash_hang["truefalsesuccess"], "crashed");
   EXPECT_EQ(label_by_crash_hang["falsetruesuccess"], "wall_timeout");
   EXPECT_EQ(label_by_crash_hang["falsefalseslip"], "slip");
   for (const auto& x : rs) {
@@ -107,6 +107,28 @@ TEST(ArmscyeSweep, CrashAndHangAreOutcomesAndTheSweepGoesOn) {
       EXPECT_EQ(x["metrics"]["progress_final"], 1.0);
     }
   }
+}
+
+TEST(ArmscyeSweep, ExitStatusesBecomeTheRunnersLabels) {
+  const fs::path d = makeSweep("exit_codes", "  - {key: fake.exit_code, values: [0, 1, 2, 3]}\n");
+  const ToolRun r = runTool(sweepCmd(d, "--workers 2"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rs = lines(d / "out" / "results.jsonl");
+  ASSERT_EQ(rs.size(), 4u) << r.output;
+  std::map<int, std::string> label_by_code;
+  for (const auto& x : rs) {
+    const int code = std::stoi(x["params"]["fake.exit_code"].get<std::string>());
+    EXPECT_EQ(x["exit_code"], code) << x.dump();
+    label_by_code[code] = x["label"];
+    EXPECT_FALSE(x.contains("metrics")) << x.dump();
+  }
+  EXPECT_EQ(label_by_code[0], "invalid_result");  // exit 0 without results.json
+  EXPECT_EQ(label_by_code[1], "crashed");         // an internal error
+  EXPECT_EQ(label_by_code[2], "bad_scenario");
+  EXPECT_EQ(label_by_code[3], "setup_failure");
+  EXPECT_NE(r.output.find("bad_scenario=1 crashed=1 invalid_result=1 setup_failure=1"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST(ArmscyeSweep, ResumeSkipsFinishedJobsAndIgnoresATornLastLine) {

@@ -5,7 +5,9 @@
 //   fake.busy_s     busy CPU work before finishing [s of process CPU time] (throughput)
 //   fake.crash      true: abort()
 //   fake.hang       true: sleep forever
-//   fake.exit_code  exit with this code without writing results
+//   fake.exit_code  exit with this code without writing results (0: no results.json, 2: a bad
+//                   scenario, 3: a valid scenario that cannot be built;
+//                   engine/batch/job_labels.hpp)
 //   fake.log_file   append "<out dir>\n" here when starting (tests count runs per job)
 //   fake.fail_above {key: dotted.key, max: X}: label "stuck_at_elbow" when that key > X
 // Usage: armscye_fake_episode --scenario S.yaml --out DIR [--render none|snapshots|video]

@@ -7,7 +7,9 @@
 //   armscye-sweep merge DIR [MORE_DIRS_OR_JSONL...]
 // `run` on an existing DIR resumes. Under a Slurm array job, `run` without --shard takes its
 // slice from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT. Bad input exits with status 2; an
-// interrupted run (SIGINT/SIGTERM) exits with 130.
+// interrupted run (SIGINT/SIGTERM) exits with 130. A job's label is its episode's, or the runner's
+// (engine/batch/job_labels.hpp): crashed, wall_timeout, bad_scenario (exit 2), setup_failure
+// (exit 3), invalid_result.
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 

@@ -41,11 +41,11 @@ TEST(SweepSummary, TablesPerAxisAndPair) {
     rs.push_back(result("1", "x", "success"));
   rs.push_back(result("1", "y", "slip"));
   rs.push_back(result("2", "x", "success"));
-  rs.push_back(result("2", "y", "crash"));
+  rs.push_back(result("2", "y", "crashed"));
   rs.push_back(result("2", "y", "slip"));
   const std::vector<SweepAxis> axes = {{"a", {"2", "1"}, -1}, {"b", {"x", "y"}, -1}};
   const SweepSummary s = summarizeResults(rs, axes);
-  EXPECT_EQ(s.labels, (std::vector<std::string>{"success", "crash", "slip"}));
+  EXPECT_EQ(s.labels, (std::vector<std::string>{"success", "crashed", "slip"}));
   EXPECT_EQ(s.overall.n, 7u);
   EXPECT_EQ(s.overall.successes, 4u);
   ASSERT_EQ(s.per_axis.size(), 2u);
@@ -60,7 +60,7 @@ TEST(SweepSummary, TablesPerAxisAndPair) {
   const SummaryCell& c = s.per_pair[0].cells[1];  // a=2, b=y
   EXPECT_EQ(c.values, (std::vector<std::string>{"2", "y"}));
   EXPECT_EQ(c.n, 2u);
-  EXPECT_EQ(c.labels.at("crash"), 1u);
+  EXPECT_EQ(c.labels.at("crashed"), 1u);
   EXPECT_EQ(c.labels.at("slip"), 1u);
 
   // Zipped axes get no pair table.
@@ -75,7 +75,7 @@ TEST(SweepSummary, TablesPerAxisAndPair) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_EQ(text.str(),
-            "a,n,successes,success_rate,wilson95_low,wilson95_high,success,crash,slip\n"
+            "a,n,successes,success_rate,wilson95_low,wilson95_high,success,crashed,slip\n"
             "2,3,1,0.333333,0.0614919,0.79234,1,1,1\n"
             "1,4,3,0.75,0.300642,0.954413,3,0,1\n");
   std::ifstream f(dir / "failures.csv");
