@@ -11,23 +11,12 @@
 
 #include "engine/io/csv_table.hpp"
 #include "engine/io/fnv1a.hpp"
+#include "engine/io/yaml_reader.hpp"
 
 namespace armscye {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// Error context: the spec file; messages read "FILE:LINE: key 'K': what".
-struct Ctx {
-  std::string file;
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
-                         const std::string& what) const {
-    const YAML::Mark m = at.Mark();
-    const std::string line = m.line >= 0 ? ":" + std::to_string(m.line + 1) : std::string();
-    throw InputError(file + line + ": key '" + key + "': " + what);
-  }
-};
 
 std::string formatNumber(double v, int significant) {
   char buf[64];
@@ -36,57 +25,19 @@ std::string formatNumber(double v, int significant) {
   return s == "-0" ? "0" : s;
 }
 
-double number(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
-  if (!n || !n.IsScalar())
-    ctx.fail(n ? n : YAML::Node(), key, "expected a number");
-  try {
-    const double v = n.as<double>();
-    if (!std::isfinite(v))
-      ctx.fail(n, key, "expected a finite number, got '" + n.Scalar() + "'");
-    return v;
-  } catch (const YAML::Exception&) {
-    ctx.fail(n, key, "expected a number, got '" + n.Scalar() + "'");
-  }
-}
-
-std::int64_t integer(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar())
-    ctx.fail(n, key, "expected an integer");
-  try {
-    return n.as<std::int64_t>();
-  } catch (const YAML::Exception&) {
-    ctx.fail(n, key, "expected an integer, got '" + n.Scalar() + "'");
-  }
-}
-
-std::string scalar(const Ctx& ctx, const YAML::Node& n, const std::string& key) {
+std::string scalar(const YamlSection& ctx, const YAML::Node& n, const std::string& key) {
   if (!n.IsScalar())
     ctx.fail(n, key, "expected a scalar (number, bool or string)");
   return n.Scalar();
 }
 
-const YAML::Node require(const Ctx& ctx, const YAML::Node& map, const std::string& name,
-                         const std::string& prefix) {
-  const YAML::Node n = map[name];
-  if (!n)
-    ctx.fail(map, prefix + name, "missing");
-  return n;
+// A required key of a map section.
+void require(const YamlSection& map, const std::string& name) {
+  if (!map.node()[name])
+    map.fail(map.node(), map.full(name), "missing");
 }
 
-void checkKeys(const Ctx& ctx, const YAML::Node& map, const std::set<std::string>& allowed,
-               const std::string& prefix) {
-  for (const auto& kv : map) {
-    const std::string k = kv.first.as<std::string>();
-    if (!allowed.count(k)) {
-      std::string list;
-      for (const auto& a : allowed)
-        list += (list.empty() ? "" : ", ") + a;
-      ctx.fail(kv.first, prefix + k, "unknown key (expected one of: " + list + ")");
-    }
-  }
-}
-
-void checkDottedKey(const Ctx& ctx, const YAML::Node& at, const std::string& key,
+void checkDottedKey(const YamlSection& ctx, const YAML::Node& at, const std::string& key,
                     const std::string& where) {
   if (key.empty() || key.front() == '.' || key.back() == '.' ||
       key.find("..") != std::string::npos) {
@@ -96,60 +47,63 @@ void checkDottedKey(const Ctx& ctx, const YAML::Node& at, const std::string& key
 }
 
 /// One axis entry (values | range | random).
-SweepAxis parseAxis(const Ctx& ctx, const YAML::Node& n, const std::string& where,
+SweepAxis parseAxis(const YamlSection& parent, const YAML::Node& n, const std::string& where,
                     std::int64_t spec_seed) {
   if (!n.IsMap())
-    ctx.fail(n, where, "expected a map with 'key' and one of values, range, random");
-  checkKeys(ctx, n, {"key", "values", "range", "random"}, where + ".");
+    parent.fail(n, where, "expected a map with 'key' and one of values, range, random");
+  YamlSection s(n, parent.source(), where);
+  require(s, "key");
   SweepAxis axis;
-  axis.key = scalar(ctx, require(ctx, n, "key", where + "."), where + ".key");
-  checkDottedKey(ctx, n["key"], axis.key, where + ".key");
-  const int kinds = (n["values"] ? 1 : 0) + (n["range"] ? 1 : 0) + (n["random"] ? 1 : 0);
+  axis.key = s.string("key", "");
+  checkDottedKey(s, n["key"], axis.key, s.full("key"));
+  const int kinds =
+      (s.has("values") ? 1 : 0) + (s.has("range") ? 1 : 0) + (s.has("random") ? 1 : 0);
   if (kinds != 1)
-    ctx.fail(n, where, "expected exactly one of values, range, random");
+    s.fail(n, where, "expected exactly one of values, range, random");
 
   if (const YAML::Node v = n["values"]) {
     if (!v.IsSequence() || v.size() == 0)
-      ctx.fail(v, where + ".values", "expected a non-empty list of scalars");
+      s.fail(v, s.full("values"), "expected a non-empty list of scalars");
     for (std::size_t i = 0; i < v.size(); ++i)
-      axis.values.push_back(scalar(ctx, v[i], where + ".values[" + std::to_string(i) + "]"));
-  } else if (const YAML::Node r = n["range"]) {
-    const std::string p = where + ".range";
-    if (!r.IsMap())
-      ctx.fail(r, p, "expected a map {start, stop, step}");
-    checkKeys(ctx, r, {"start", "stop", "step"}, p + ".");
-    const double start = number(ctx, require(ctx, r, "start", p + "."), p + ".start");
-    const double stop = number(ctx, require(ctx, r, "stop", p + "."), p + ".stop");
-    const double step = number(ctx, require(ctx, r, "step", p + "."), p + ".step");
+      axis.values.push_back(scalar(s, v[i], s.full("values") + "[" + std::to_string(i) + "]"));
+  } else if (n["range"]) {
+    if (!n["range"].IsMap())
+      s.fail(n["range"], s.full("range"), "expected a map {start, stop, step}");
+    YamlSection r = s.sub("range");
+    for (const char* k : {"start", "stop", "step"})
+      require(r, k);
+    const double start = r.number("start", 0.0);
+    const double stop = r.number("stop", 0.0);
+    const double step = r.number("step", 0.0);
+    r.finish();
     if (!(step > 0.0))
-      ctx.fail(r["step"], p + ".step", "expected a positive number");
+      r.fail("step", "expected a positive number");
     if (stop < start)
-      ctx.fail(r["stop"], p + ".stop", "expected stop >= start");
+      r.fail("stop", "expected stop >= start");
     // The small tolerance keeps a stop that lies on the grid despite rounding (0.1 steps).
     // Checked as a double first: a huge span would overflow the integer cast.
     const double span = std::floor((stop - start) / step + 1e-9);
     if (!(span < 100000.0))
-      ctx.fail(r, p, "more than 100000 values");
+      r.fail(r.node(), r.full(""), "more than 100000 values");
     const auto count = static_cast<std::int64_t>(span) + 1;
     for (std::int64_t i = 0; i < count; ++i)
       axis.values.push_back(formatNumber(start + static_cast<double>(i) * step, 12));
   } else {
-    const YAML::Node rnd = n["random"];
-    const std::string p = where + ".random";
-    if (!rnd.IsMap())
-      ctx.fail(rnd, p, "expected a map {min, max, count, log, integer}");
-    checkKeys(ctx, rnd, {"min", "max", "count", "log", "integer"}, p + ".");
-    const double lo = number(ctx, require(ctx, rnd, "min", p + "."), p + ".min");
-    const double hi = number(ctx, require(ctx, rnd, "max", p + "."), p + ".max");
-    const std::int64_t count = integer(ctx, require(ctx, rnd, "count", p + "."), p + ".count");
-    const bool log_scale = rnd["log"] ? rnd["log"].as<bool>(false) : false;
-    const bool as_int = rnd["integer"] ? rnd["integer"].as<bool>(false) : false;
+    if (!n["random"].IsMap())
+      s.fail(n["random"], s.full("random"), "expected a map {min, max, count, log, integer}");
+    YamlSection r = s.sub("random");
+    for (const char* k : {"min", "max", "count"})
+      require(r, k);
+    const double lo = r.number("min", 0.0);
+    const double hi = r.number("max", 0.0);
+    const std::int64_t count = r.integer("count", 1, 1, 100000);
+    const bool log_scale = r.boolean("log", false);
+    const bool as_int = r.boolean("integer", false);
+    r.finish();
     if (hi < lo)
-      ctx.fail(rnd["max"], p + ".max", "expected max >= min");
-    if (count < 1 || count > 100000)
-      ctx.fail(rnd["count"], p + ".count", "expected 1..100000");
+      r.fail("max", "expected max >= min");
     if (log_scale && !(lo > 0.0))
-      ctx.fail(rnd["min"], p + ".min", "expected min > 0 with log: true");
+      r.fail("min", "expected min > 0 with log: true");
     // mt19937_64 is fully specified by the standard and the mapping to [0, 1) is ours, so the
     // samples are the same on every platform for the same spec seed and key.
     std::mt19937_64 rng(static_cast<std::uint64_t>(spec_seed) ^ fnv1a(axis.key));
@@ -162,6 +116,7 @@ SweepAxis parseAxis(const Ctx& ctx, const YAML::Node& n, const std::string& wher
       axis.values.push_back(formatNumber(x, 6));
     }
   }
+  s.finish();
   return axis;
 }
 
@@ -192,54 +147,42 @@ void absolutizeFiles(YAML::Node& node, const fs::path& dir) {
 }  // namespace
 
 SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
-  const Ctx ctx{path.string()};
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(path.string() + ":" + std::to_string(e.mark.line + 1) +
-                     ": YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = parseYaml(yaml_text, path.string());
   if (!root.IsMap())
     throw InputError(path.string() + ": expected a YAML map with 'base' and 'axes'");
-  checkKeys(ctx, root,
-            {"name", "base", "repeats", "seed", "seed_key", "episode_timeout_s", "render", "fixed",
-             "axes", "description"},
-            "");
+  YamlSection top(root, path.string(), "");
+  const YamlSection& ctx = top;
 
   SweepSpec spec;
   spec.spec_path = fs::absolute(path).lexically_normal();
-  spec.name = root["name"] ? scalar(ctx, root["name"], "name") : path.stem().string();
-  const std::string base = scalar(ctx, require(ctx, root, "base", ""), "base");
-  const fs::path base_path(base);
+  spec.name = top.string("name", path.stem().string());
+  (void)top.string("description", "");
+  require(top, "base");
+  const fs::path base_path(top.string("base", ""));
   spec.base_scenario =
       (base_path.is_absolute() ? base_path : spec.spec_path.parent_path() / base_path)
           .lexically_normal();
-  if (root["repeats"]) {
-    const std::int64_t r = integer(ctx, root["repeats"], "repeats");
-    if (r < 1 || r > 100000)
-      ctx.fail(root["repeats"], "repeats", "expected 1..100000");
-    spec.repeats = static_cast<int>(r);
+  spec.repeats = top.integer("repeats", spec.repeats, 1, 100000);
+  if (top.has("seed")) {
+    // an int64 written as an integer; beyond 2^53 a double would round it
+    try {
+      spec.seed = root["seed"].as<std::int64_t>();
+    } catch (const YAML::Exception&) {
+      top.fail("seed", "expected an integer, got '" + yamlNodeText(root["seed"]) + "'");
+    }
   }
-  if (root["seed"])
-    spec.seed = integer(ctx, root["seed"], "seed");
-  if (root["seed_key"]) {
-    spec.seed_key = scalar(ctx, root["seed_key"], "seed_key");
+  if (top.has("seed_key")) {
+    spec.seed_key = top.string("seed_key", spec.seed_key);
     checkDottedKey(ctx, root["seed_key"], spec.seed_key, "seed_key");
   }
-  if (root["episode_timeout_s"]) {
-    spec.episode_timeout_s = number(ctx, root["episode_timeout_s"], "episode_timeout_s");
-    if (!(spec.episode_timeout_s > 0.0))
-      ctx.fail(root["episode_timeout_s"], "episode_timeout_s", "expected a positive number");
-  }
-  if (root["render"]) {
-    spec.render = scalar(ctx, root["render"], "render");
-    if (spec.render != "none" && spec.render != "snapshots" && spec.render != "video")
-      ctx.fail(root["render"], "render", "expected none, snapshots or video");
-  }
-  if (const YAML::Node f = root["fixed"]) {
+  spec.episode_timeout_s = top.number("episode_timeout_s", spec.episode_timeout_s);
+  if (top.has("episode_timeout_s") && !(spec.episode_timeout_s > 0.0))
+    top.fail("episode_timeout_s", "expected a positive number");
+  spec.render = top.choice("render", spec.render, {"none", "snapshots", "video"});
+  if (top.has("fixed")) {
+    const YAML::Node f = root["fixed"];
     if (!f.IsMap())
-      ctx.fail(f, "fixed", "expected a map of dotted keys to scalars");
+      top.fail(f, "fixed", "expected a map of dotted keys to scalars");
     for (const auto& kv : f) {
       const std::string k = kv.first.as<std::string>();
       checkDottedKey(ctx, kv.first, k, "fixed." + k);
@@ -247,7 +190,10 @@ SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
     }
   }
 
-  const YAML::Node axes = require(ctx, root, "axes", "");
+  require(top, "axes");
+  (void)top.has("axes");
+  top.finish();
+  const YAML::Node axes = root["axes"];
   if (!axes.IsSequence())
     ctx.fail(axes, "axes", "expected a list of axes");
   int zip_groups = 0;
@@ -255,7 +201,9 @@ SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
     const std::string where = "axes[" + std::to_string(i) + "]";
     const YAML::Node a = axes[i];
     if (a.IsMap() && a["zip"]) {
-      checkKeys(ctx, a, {"zip"}, where + ".");
+      YamlSection zs(a, path.string(), where);
+      (void)zs.has("zip");
+      zs.finish();
       const YAML::Node z = a["zip"];
       if (!z.IsSequence() || z.size() < 1)
         ctx.fail(z, where + ".zip", "expected a non-empty list of axes");
@@ -282,7 +230,7 @@ SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
   std::set<std::string> keys;
   for (const auto& a : spec.axes) {
     if (!keys.insert(a.key).second || a.key == spec.seed_key)
-      throw InputError(path.string() + ": key 'axes': key '" + a.key +
+      throw InputError(path.string() + ": axes: key '" + a.key +
                        "' appears twice (or is the seed key)");
   }
   return spec;
@@ -302,7 +250,7 @@ SweepSpec loadSweepSpec(const fs::path& path) {
 YAML::Node loadBaseScenario(const SweepSpec& spec) {
   const std::string p = spec.base_scenario.string();
   if (!fs::exists(spec.base_scenario))
-    throw InputError(spec.spec_path.string() + ": key 'base': scenario '" + p + "' not found");
+    throw InputError(spec.spec_path.string() + ": base: scenario '" + p + "' not found");
   YAML::Node base;
   try {
     base = YAML::LoadFile(p);
@@ -353,7 +301,7 @@ std::vector<SweepJob> expandJobs(const SweepSpec& spec) {
   for (const auto& d : dims) {
     combos *= spec.axes[d.front()].values.size();
     if (combos > 10000000)
-      throw InputError(spec.spec_path.string() + ": key 'axes': more than 10^7 combinations");
+      throw InputError(spec.spec_path.string() + ": axes: more than 10^7 combinations");
   }
 
   std::vector<SweepJob> jobs;
@@ -379,7 +327,7 @@ std::vector<SweepJob> expandJobs(const SweepSpec& spec) {
       all.emplace_back(spec.seed_key, std::to_string(job.seed));
       job.id = jobId(all);
       if (!ids.insert(job.id).second)
-        throw InputError(spec.spec_path.string() + ": key 'axes': two jobs with the same " +
+        throw InputError(spec.spec_path.string() + ": axes: two jobs with the same " +
                          "parameters (repeated axis values?)");
       jobs.push_back(std::move(job));
     }

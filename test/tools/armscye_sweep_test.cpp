@@ -257,9 +257,8 @@ TEST(ArmscyeSweep, BadInputExitsTwoWithFileAndKey) {
   const fs::path d = makeSweep("bad", "  - {key: a, range: {start: 0, stop: 1}}\n");
   ToolRun r = runTool(sweepCmd(d));
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find((d / "spec.yaml").string() + ":3: key 'axes[0].range.step': missing"),
-            std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find((d / "spec.yaml").string() + ":3:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("axes[0].range.step: missing"), std::string::npos) << r.output;
   r = runTool(sweepCmd(d, "--shard 2/2"));
   EXPECT_EQ(r.status, 2) << r.output;
   // An axis key below a scalar of the base scenario: refused before any episode runs.
@@ -274,7 +273,7 @@ TEST(ArmscyeSweep, BadInputExitsTwoWithFileAndKey) {
   std::ofstream(d / "spec.yaml", std::ios::trunc) << "base: missing.yaml\naxes: []\n";
   r = runTool(sweepCmd(d));
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("key 'base': scenario"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("base: scenario"), std::string::npos) << r.output;
   r = runTool("armscye-sweep run --spec " + (d / "spec.yaml").string() + " --out x --episode " +
               (d / "no-such-program").string());
   EXPECT_EQ(r.status, 2) << r.output;

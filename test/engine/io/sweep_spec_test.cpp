@@ -110,25 +110,22 @@ axes:
 }
 
 TEST(SweepSpec, ErrorsNameFileLineAndKey) {
-  EXPECT_NE(errorOf("axes: []\n").find("/sweeps/spec.yaml:1: key 'base': missing"),
-            std::string::npos)
+  EXPECT_NE(errorOf("axes: []\n").find("/sweeps/spec.yaml:1:1: base: missing"), std::string::npos)
       << errorOf("axes: []\n");
   const std::string step =
       errorOf("base: b.yaml\naxes:\n  - key: a\n    range: {start: 0, stop: 1, step: 0}\n");
-  EXPECT_NE(step.find(":4: key 'axes[0].range.step': expected a positive number"),
-            std::string::npos)
-      << step;
+  EXPECT_NE(step.find(":4:"), std::string::npos) << step;
+  EXPECT_NE(step.find("axes[0].range.step: expected a positive number"), std::string::npos) << step;
   const std::string zip = errorOf(
       "base: b.yaml\naxes:\n  - zip:\n      - {key: a, values: [1, 2]}\n"
       "      - {key: b, values: [1]}\n");
-  EXPECT_NE(zip.find("key 'axes[0].zip[1]': zipped axes need equal lengths"), std::string::npos)
-      << zip;
-  EXPECT_NE(errorOf("base: b.yaml\naxis: []\n").find("key 'axis': unknown key"), std::string::npos);
+  EXPECT_NE(zip.find("axes[0].zip[1]: zipped axes need equal lengths"), std::string::npos) << zip;
+  EXPECT_NE(errorOf("base: b.yaml\naxis: []\n").find("axis: unknown key"), std::string::npos);
   EXPECT_NE(errorOf("base: b.yaml\naxes:\n  - {key: a, values: [1]}\n  - {key: a, values: [2]}\n")
                 .find("'a' appears twice"),
             std::string::npos);
   EXPECT_NE(errorOf("base: b.yaml\naxes: [ {key: a, values: [1, {x: 1}]} ]\n")
-                .find("key 'axes[0].values[1]': expected a scalar"),
+                .find("axes[0].values[1]: expected a scalar"),
             std::string::npos);
   // a span no integer holds (fuzz regression: the count overflowed its cast)
   EXPECT_NE(errorOf("base: b.yaml\naxes:\n  - {key: a, range: {start: 0, stop: 1e300, step: 1}}\n")
