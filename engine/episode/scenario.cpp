@@ -63,7 +63,7 @@ void readHuman(YamlSection s, HumanBehaviourConfig& h) {
   s.finish();
 }
 
-Eigen::Isometry3d readBase(Section& s, const Eigen::Isometry3d& base) {
+Eigen::Isometry3d readBase(YamlSection& s, const Eigen::Isometry3d& base) {
   const Eigen::Vector3d p = s.vec3("base_m", base.translation());
   const Eigen::Vector3d x = base.linear().col(0);
   const double yaw = s.number("base_yaw_deg", std::atan2(x.y(), x.x()) / kDeg, -360.0, 360.0);

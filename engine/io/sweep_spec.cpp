@@ -190,9 +190,9 @@ SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
     }
   }
 
-  require(top, "axes");
   (void)top.has("axes");
   top.finish();
+  require(top, "axes");
   const YAML::Node axes = root["axes"];
   if (!axes.IsSequence())
     ctx.fail(axes, "axes", "expected a list of axes");

@@ -24,8 +24,8 @@ void checkRange(double v, double lo, double hi, bool lo_open, const std::string&
 
 // A number in (0, hi].
 double positive(YamlSection& s, const std::string& key, double value, double hi) {
-  const double v = s.number(key, value, 0.0, hi);
-  if (!(v > 0.0)) {
+  const double v = s.number(key, value);
+  if (!(v > 0.0 && v <= hi)) {
     std::ostringstream os;
     os << "expected a number in (0, " << hi << "], got " << v;
     s.fail(key, os.str());

@@ -131,7 +131,7 @@ TEST(SweepSpec, ErrorsNameFileLineAndKey) {
   EXPECT_NE(errorOf("base: b.yaml\naxes:\n  - {key: a, range: {start: 0, stop: 1e300, step: 1}}\n")
                 .find("more than 100000 values"),
             std::string::npos);
-  EXPECT_NE(errorOf("base: [b\n").find("YAML syntax error"), std::string::npos);
+  EXPECT_NE(errorOf("base: [b\n").find("malformed YAML"), std::string::npos);
   EXPECT_NE(errorOf("base: b.yaml\naxes:\n  - {key: a., values: [1]}\n").find("dotted key path"),
             std::string::npos);
 }
