@@ -1,0 +1,140 @@
+// The typed episode summary and its JSON result line: exact text, round trips, the same metrics
+// as results.json, and errors that name the bad key.
+#include "engine/episode/episode_summary.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "engine/episode/episode_report.hpp"
+#include "engine/episode/experiment_support.hpp"
+#include "engine/io/csv_table.hpp"
+
+namespace armscye {
+namespace {
+
+EpisodeResult knownResult() {
+  EpisodeResult r;
+  r.outcome = Outcome::stuck_at_elbow;
+  r.detail = "ring stopped at s 0.41";
+  r.events = {{1.0, "dressing_start", "go", 0.0}, {3.5, "elbow_passage", "", 2.0}};
+  EpisodeMetrics& m = r.metrics;
+  m.progress_final = 0.5;
+  m.progress_min_final = 0.25;
+  m.progress_max = 0.75;
+  m.winding_final = 1.0;
+  m.psi_initial_deg = 90.0;
+  m.psi_final_deg = 95.5;
+  m.estimator_error_max_m = 0.03125;
+  m.estimator_error_avg_m = 0.015625;
+  m.peak_pull_N = 4.5;
+  m.peak_force_on_arm_N = 2.25;
+  m.min_clearance_m = 0.0625;
+  m.path_length_m = 0.875;
+  m.policy_progress_final = 0.625;
+  m.sim_time_s = 12.0;
+  m.wall_time_s = 3.5;
+  m.cloth_steps = 48000;
+  r.state_hash = 0x00ab12cd34ef5678ULL;
+  return r;
+}
+
+EpisodeSummary knownSummary() {
+  return summarizeEpisode("psi90_inner", {{"psi_deg", 90.0}, {"strategy", "inner"}}, knownResult(),
+                          0.375, 0.5);
+}
+
+TEST(EpisodeSummary, KnownSummaryGivesTheExactLine) {
+  const std::string expected =
+      R"({"detail":"ring stopped at s 0.41","events":["dressing_start","elbow_passage"],)"
+      R"("metrics":{"cloth_steps":48000,"estimator_error_avg_m":0.015625,)"
+      R"("estimator_error_max_m":0.03125,"min_clearance_m":0.0625,"path_length_m":0.875,)"
+      R"("peak_force_on_arm_N":2.25,"peak_pull_N":4.5,"policy_progress_final":0.625,)"
+      R"("progress_final":0.5,"progress_max":0.75,"progress_min_final":0.25,)"
+      R"("psi_at_elbow_passage_deg":-1.0,"psi_final_deg":95.5,"psi_initial_deg":90.0,)"
+      R"("sim_time_s":12.0,"winding_final":1.0},"name":"psi90_inner","outcome":"stuck_at_elbow",)"
+      R"("params":{"psi_deg":90.0,"strategy":"inner"},"s_elbow_begin":0.375,"s_elbow_end":0.5,)"
+      R"("state_hash":"00ab12cd34ef5678","wall_time_s":3.5})";
+  EXPECT_EQ(toJson(knownSummary()).dump(), expected);
+}
+
+TEST(EpisodeSummary, LineCarriesTheMetricsOfResultsJson) {
+  // Oracle: the line's metrics are the episode's results.json metrics (written elsewhere), its
+  // state hash the same text, and its wall time the metrics' one.
+  const EpisodeResult r = knownResult();
+  const nlohmann::json full = episodeResultsJson(Scenario{}, r);
+  const nlohmann::json line = toJson(knownSummary());
+  EXPECT_EQ(line["metrics"], full["metrics"]);
+  EXPECT_EQ(line["state_hash"], full["state_hash"]);
+  EXPECT_EQ(line["wall_time_s"], full["wall_time_s"]);
+}
+
+TEST(EpisodeSummary, RoundTripIsExact) {
+  EpisodeSummary s = knownSummary();
+  s.run->metrics.peak_pull_N = 0.1 + 0.2;  // not a short decimal
+  s.run->metrics.min_clearance_m = std::numeric_limits<double>::quiet_NaN();
+  const nlohmann::json j = toJson(s);
+  const EpisodeSummary back = episodeSummaryFromJson(nlohmann::json::parse(j.dump()));
+  EXPECT_EQ(toJson(back).dump(), j.dump());
+  EXPECT_EQ(back.name, s.name);
+  EXPECT_EQ(back.outcome, s.outcome);
+  ASSERT_TRUE(back.run.has_value());
+  EXPECT_EQ(back.run->state_hash, s.run->state_hash);
+  EXPECT_EQ(back.metrics().peak_pull_N, 0.1 + 0.2);
+  EXPECT_TRUE(std::isnan(back.metrics().min_clearance_m));  // written as null
+  EXPECT_EQ(back.metrics().wall_time_s, 3.5);
+  EXPECT_EQ(back.metrics().cloth_steps, 48000);
+  EXPECT_EQ(back.run->events, s.run->events);
+  EXPECT_EQ(back.run->s_elbow_begin, 0.375);
+}
+
+TEST(EpisodeSummary, FailedEpisodeHasOnlyItsLabel) {
+  const EpisodeSummary s{"bad", {{"k", 1}}, kSetupFailureLabel, "no mesh", {}};
+  const nlohmann::json j = toJson(s);
+  EXPECT_EQ(j.dump(),
+            R"({"detail":"no mesh","name":"bad","outcome":"setup_failure","params":{"k":1}})");
+  const EpisodeSummary back = episodeSummaryFromJson(j);
+  EXPECT_FALSE(back.run.has_value());
+  EXPECT_EQ(back.params, s.params);
+  EXPECT_THROW(back.metrics(), std::logic_error);
+}
+
+// The InputError message of reading `line`, or "" when it reads.
+std::string readError(const nlohmann::json& line) {
+  try {
+    episodeSummaryFromJson(line);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(EpisodeSummary, BadLinesNameTheKey) {
+  const nlohmann::json good = toJson(knownSummary());
+  EXPECT_EQ(readError(good), "");
+  nlohmann::json j = good;
+  j.erase("outcome");
+  EXPECT_NE(readError(j).find("outcome"), std::string::npos) << readError(j);
+  j = good;
+  j["metrics"]["peak_pull_N"] = "high";
+  EXPECT_NE(readError(j).find("metrics.peak_pull_N: expected a number"), std::string::npos)
+      << readError(j);
+  j = good;
+  j["metrics"].erase("cloth_steps");
+  EXPECT_NE(readError(j).find("metrics.cloth_steps"), std::string::npos) << readError(j);
+  j = good;
+  j["state_hash"] = "xyz";
+  EXPECT_NE(readError(j).find("state_hash"), std::string::npos) << readError(j);
+  j = good;
+  j["events"] = {1, 2};
+  EXPECT_NE(readError(j).find("events"), std::string::npos) << readError(j);
+  j = good;
+  j.erase("wall_time_s");
+  EXPECT_NE(readError(j).find("wall_time_s"), std::string::npos) << readError(j);
+  EXPECT_NE(readError(nlohmann::json::array()).find("object"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace armscye
