@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -56,14 +57,78 @@ KnotPath knotPath(const std::vector<double>& x) {
   return p;
 }
 
-struct Evaluation {
+struct DemosConfig {
+  std::string scenario_path;         ///< base scenario (static arm, no stretch); required
+  std::string out = "assets/demos";  ///< demonstration folder
+  /// elbow angles of the training postures [deg]
+  std::vector<double> postures = {80.48, 81.65, 87.49, 106.07, 131.13, 143.47, 149.3, 160.98};
+  int iterations = 4;      ///< cross-entropy iterations
+  int population = 8;      ///< candidates per iteration
+  int elite = 3;           ///< elite candidates per iteration
+  std::uint64_t seed = 1;  ///< search seed
+  int jobs = 0;            ///< episodes side by side (0: all cores)
+};
+
+// A point of an executed path in D's base frame, from the dressing start on.
+struct PathPoint {
+  double t_s;
+  Eigen::Vector3d B_p;  ///< [m]
+};
+
+// One candidate's episode, as its child sends it back.
+struct Candidate {
   double cost = 1e9;
   std::string label;
-  double progress = 0.0;
-  double path_length = 0.0;
-  double force = 0.0;
-  Demonstration demo;
+  double progress = 0.0;     ///< best ring progress [-]
+  double path_length = 0.0;  ///< [m]
+  double force = 0.0;        ///< peak cloth-on-arm force [N]
+  std::vector<PathPoint> path;
+  ArmPosture posture;                                     ///< the static posture, D frame
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< D's TCP orientation at the end
 };
+
+// The best candidate of a posture's search and its parameters.
+struct SearchResult {
+  Candidate best;
+  std::vector<double> best_x;
+};
+
+nlohmann::json toJson(const Candidate& c) {
+  nlohmann::json path = nlohmann::json::array();
+  for (const PathPoint& p : c.path)
+    path.push_back({p.t_s, p.B_p.x(), p.B_p.y(), p.B_p.z()});
+  const ArmPosture& P = c.posture;
+  return {{"cost", c.cost},
+          {"label", c.label},
+          {"progress", c.progress},
+          {"path_length", c.path_length},
+          {"force", c.force},
+          {"path", path},
+          {"posture",
+           {P.p_s.x(), P.p_s.y(), P.p_s.z(), P.p_e.x(), P.p_e.y(), P.p_e.z(), P.p_h.x(), P.p_h.y(),
+            P.p_h.z()}},
+          {"q", {c.q.x(), c.q.y(), c.q.z(), c.q.w()}}};
+}
+
+Candidate candidateFromJson(const nlohmann::json& j) {
+  Candidate c;
+  c.cost = j.at("cost").get<double>();
+  c.label = j.at("label").get<std::string>();
+  c.progress = j.at("progress").get<double>();
+  c.path_length = j.at("path_length").get<double>();
+  c.force = j.at("force").get<double>();
+  for (const auto& row : j.at("path")) {
+    const std::vector<double> v = row.get<std::vector<double>>();
+    c.path.push_back({v.at(0), Eigen::Vector3d(v.at(1), v.at(2), v.at(3))});
+  }
+  const std::vector<double> P = j.at("posture").get<std::vector<double>>();
+  c.posture.p_s = Eigen::Vector3d(P.at(0), P.at(1), P.at(2));
+  c.posture.p_e = Eigen::Vector3d(P.at(3), P.at(4), P.at(5));
+  c.posture.p_h = Eigen::Vector3d(P.at(6), P.at(7), P.at(8));
+  const std::vector<double> q = j.at("q").get<std::vector<double>>();
+  c.q = Eigen::Quaterniond(q.at(3), q.at(0), q.at(1), q.at(2));
+  return c;
+}
 
 // Cost: a success costs its path length plus 5 cm per newton of peak cloth-on-arm force; a
 // failure costs more than any success, less the further the ring got.
@@ -74,6 +139,24 @@ double cost(const EpisodeResult& r) {
   return 10.0 + 10.0 * (1.0 - std::clamp(m.progress_max, 0.0, 1.0)) + m.path_length_m;
 }
 
+// The executed path in D's base frame, from the dressing start on, every 20 ms.
+std::vector<PathPoint> executedPath(const EpisodeResult& r, const Eigen::Isometry3d& B_T_W) {
+  double t_start = 0.0;
+  for (const EpisodeEvent& e : r.events)
+    if (e.type == "dressing_start")
+      t_start = e.t;
+  std::vector<PathPoint> path;
+  double next = t_start;
+  for (const EpisodeSample& s : r.samples) {
+    if (s.t + 1e-9 < next)
+      continue;
+    next += 0.02;
+    path.push_back({s.t - t_start, B_T_W * s.W_p_gripper});
+  }
+  return path;
+}
+
+// One candidate's episode (runs in a child).
 std::string evaluate(const Scenario& base, double psi_deg, const std::vector<double>& x) {
   Scenario sc = base;
   sc.scene.elbow_angle = psi_deg * kDeg;
@@ -81,35 +164,183 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
   sc.policy.knots = knotPath(x);
   Episode ep(sc, makePolicy(sc));
   const EpisodeResult& r = ep.run();
-  nlohmann::json j;
-  j["cost"] = cost(r);
-  j["label"] = outcomeName(r.outcome);
-  j["progress"] = r.metrics.progress_max;
-  j["path_length"] = r.metrics.path_length_m;
-  j["force"] = r.metrics.peak_force_on_arm_N;
-  // the executed path in D's base frame, from the dressing start on, every 20 ms
-  const Eigen::Isometry3d B_T_W = sc.scene.W_T_B_D.inverse();
-  double t_start = 0.0;
-  for (const EpisodeEvent& e : r.events)
-    if (e.type == "dressing_start")
-      t_start = e.t;
-  nlohmann::json path = nlohmann::json::array();
-  double next = t_start;
-  for (const EpisodeSample& s : r.samples) {
-    if (s.t + 1e-9 < next)
-      continue;
-    next += 0.02;
-    const Eigen::Vector3d p = B_T_W * s.W_p_gripper;
-    path.push_back({s.t - t_start, p.x(), p.y(), p.z()});
-  }
-  j["path"] = path;
-  const ArmPosture P = ep.scene().initialPostureD();
-  j["posture"] = {P.p_s.x(), P.p_s.y(), P.p_s.z(), P.p_e.x(), P.p_e.y(),
-                  P.p_e.z(), P.p_h.x(), P.p_h.y(), P.p_h.z()};
+  Candidate c;
+  c.cost = cost(r);
+  c.label = outcomeName(r.outcome);
+  c.progress = r.metrics.progress_max;
+  c.path_length = r.metrics.path_length_m;
+  c.force = r.metrics.peak_force_on_arm_N;
+  c.path = executedPath(r, sc.scene.W_T_B_D.inverse());
+  c.posture = ep.scene().initialPostureD();
   const Eigen::Map<const Eigen::Matrix4d> T(ep.scene().stateD().O_T_EE.data());
-  const Eigen::Quaterniond q(T.block<3, 3>(0, 0));
-  j["q"] = {q.x(), q.y(), q.z(), q.w()};
-  return j.dump();
+  c.q = Eigen::Quaterniond(T.block<3, 3>(0, 0));
+  return toJson(c).dump();
+}
+
+double knotLimit(std::size_t d) {
+  return d % 2 == 0 ? kMaxDeltaL : kMaxDeltaTheta;
+}
+
+// The cross-entropy search's sampling distribution over the knot offsets.
+struct SearchDistribution {
+  std::vector<double> mean, sigma;
+};
+
+std::vector<std::vector<double>> sampleCandidates(std::mt19937_64& rng,
+                                                  const SearchDistribution& dist, int population,
+                                                  int iteration) {
+  const std::size_t dim = dist.mean.size();
+  std::vector<std::vector<double>> xs(static_cast<std::size_t>(population));
+  for (int k = 0; k < population; ++k) {
+    auto& x = xs[static_cast<std::size_t>(k)];
+    x.resize(dim);
+    for (std::size_t d = 0; d < dim; ++d) {
+      // the first candidate of the first iteration is the plain path along the arm
+      const double v = (iteration == 0 && k == 0)
+                           ? 0.0
+                           : std::normal_distribution<double>(dist.mean[d], dist.sigma[d])(rng);
+      x[d] = std::clamp(v, -knotLimit(d), knotLimit(d));
+    }
+  }
+  return xs;
+}
+
+// The elite's mean and spread (with a floor, so the search keeps exploring).
+void refit(SearchDistribution& dist, const std::vector<std::vector<double>>& xs,
+           std::vector<std::pair<double, int>> ranked, int elite) {
+  std::sort(ranked.begin(), ranked.end());
+  const int ne = std::min<int>(elite, static_cast<int>(ranked.size()));
+  for (std::size_t d = 0; d < dist.mean.size() && ne > 0; ++d) {
+    double m = 0.0;
+    for (int e = 0; e < ne; ++e)
+      m += xs[static_cast<std::size_t>(ranked[static_cast<std::size_t>(e)].second)][d] / ne;
+    double v = 0.0;
+    for (int e = 0; e < ne; ++e) {
+      const double dx =
+          xs[static_cast<std::size_t>(ranked[static_cast<std::size_t>(e)].second)][d] - m;
+      v += dx * dx / ne;
+    }
+    dist.mean[d] = m;
+    dist.sigma[d] = std::max(std::sqrt(v), 0.05 * knotLimit(d));
+  }
+}
+
+SearchResult searchPosture(const DemosConfig& c, const Scenario& base, double psi) {
+  std::mt19937_64 rng(c.seed * 1000003ULL + static_cast<std::uint64_t>(std::lround(psi * 100)));
+  const std::size_t dim = 2 * kKnotS.size();
+  SearchDistribution dist{std::vector<double>(dim, 0.0), std::vector<double>(dim)};
+  for (std::size_t d = 0; d < dim; ++d)
+    dist.sigma[d] = 0.5 * knotLimit(d);
+  std::optional<SearchResult> best;
+  for (int it = 0; it < c.iterations; ++it) {
+    const std::vector<std::vector<double>> xs = sampleCandidates(rng, dist, c.population, it);
+    const auto res = runInChildren(
+        c.population, [&](int k) { return evaluate(base, psi, xs[static_cast<std::size_t>(k)]); },
+        {c.jobs, 600.0, ""});
+    std::vector<std::pair<double, int>> ranked;
+    for (int k = 0; k < c.population; ++k) {
+      const auto& r = res[static_cast<std::size_t>(k)];
+      if (!r)
+        continue;
+      const Candidate cand = candidateFromJson(nlohmann::json::parse(*r));
+      ranked.push_back({cand.cost, k});
+      if (!best || cand.cost < best->best.cost)
+        best = SearchResult{cand, xs[static_cast<std::size_t>(k)]};
+    }
+    if (!best)
+      throw std::runtime_error("psi " + std::to_string(psi) + " deg: every candidate crashed");
+    refit(dist, xs, ranked, c.elite);
+    std::printf("psi %6.2f deg  iteration %d: best cost %.3f (%s, ring %.3f)\n", psi, it + 1,
+                best->best.cost, best->best.label.c_str(), best->best.progress);
+    std::fflush(stdout);
+  }
+  return *best;
+}
+
+// The best path as a demonstration (in rejected/ when it did not succeed: no demonstration,
+// kept aside, not trained on) and its search record in search/<name>.json.
+void writeDemonstration(const DemosConfig& c, double psi, const SearchResult& s) {
+  const Candidate& best = s.best;
+  Demonstration demo;
+  char name[64];
+  std::snprintf(name, sizeof name, "psi%06.2f", psi);
+  demo.name = name;
+  demo.posture = best.posture;
+  for (const PathPoint& p : best.path) {
+    demo.t.push_back(p.t_s);
+    demo.x.push_back(p.B_p);
+    demo.q.push_back(best.q);
+  }
+  const std::filesystem::path out(c.out);
+  const bool ok = best.label == "success";
+  const std::filesystem::path folder = ok ? out : out / "rejected";
+  std::filesystem::create_directories(folder);
+  std::error_code ec;
+  std::filesystem::remove(out / (demo.name + ".csv"), ec);
+  std::filesystem::remove(out / "rejected" / (demo.name + ".csv"), ec);
+  const std::string file = (folder / (demo.name + ".csv")).string();
+  writeDemonstrationCsv(file, demo);
+  const nlohmann::json entry = {{"psi_deg", psi},
+                                {"file", std::filesystem::relative(file, c.out).string()},
+                                {"label", best.label},
+                                {"cost", best.cost},
+                                {"ring_progress", best.progress},
+                                {"path_length_m", best.path_length},
+                                {"peak_force_on_arm_N", best.force},
+                                {"knots_s", kKnotS},
+                                {"x", s.best_x},
+                                {"seed", c.seed},
+                                {"iterations", c.iterations},
+                                {"population", c.population}};
+  std::filesystem::create_directories(out / "search");
+  writeFileAtomic((out / "search" / (demo.name + ".json")).string(), entry.dump(2) + "\n");
+  std::printf("psi %6.2f deg -> %s: %s, path %.3f m, force %.2f N\n", psi, file.c_str(),
+              best.label.c_str(), best.path_length, best.force);
+}
+
+// search.json: every posture searched so far (reruns of some postures merge in).
+void writeSearchLog(const std::string& out) {
+  std::vector<std::filesystem::path> parts;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(out) / "search"))
+    if (e.path().extension() == ".json")
+      parts.push_back(e.path());
+  std::sort(parts.begin(), parts.end());
+  nlohmann::json log = nlohmann::json::array();
+  for (const auto& p : parts) {
+    std::ifstream f(p);
+    log.push_back(nlohmann::json::parse(f));
+  }
+  writeFileAtomic((std::filesystem::path(out) / "search.json").string(), log.dump(2) + "\n");
+}
+
+void addOptions(CLI::App& app, DemosConfig& c) {
+  app.add_option("--scenario", c.scenario_path, "base scenario (static arm, no stretch)")
+      ->required();
+  app.add_option("--out", c.out, "demonstration folder")->capture_default_str();
+  app.add_option("--postures", c.postures, "elbow angles [deg]")->delimiter(',');
+  app.add_option("--iterations", c.iterations, "cross-entropy iterations")
+      ->check(CLI::Range(1, 50));
+  app.add_option("--population", c.population, "candidates per iteration")
+      ->check(CLI::Range(2, 200));
+  app.add_option("--elite", c.elite, "elite candidates per iteration")->check(CLI::Range(1, 100));
+  app.add_option("--seed", c.seed, "search seed")->capture_default_str();
+  app.add_option("--jobs", c.jobs, "episodes side by side (0: all cores)");
+}
+
+int run(const DemosConfig& c) {
+  Scenario base;
+  try {
+    base = loadScenario(c.scenario_path);
+  } catch (const ScenarioError& e) {
+    throw InputError(e.what());
+  }
+  if (c.elite > c.population)
+    throw InputError("--elite must not exceed --population");
+  std::filesystem::create_directories(c.out);
+  for (const double psi : c.postures)
+    writeDemonstration(c, psi, searchPosture(c, base, psi));
+  writeSearchLog(c.out);
+  return 0;
 }
 
 }  // namespace
@@ -118,149 +349,7 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Training demonstrations found by a path search in the twin", "armscye-demos");
-  std::string scenario_path;
-  std::string out = "assets/demos";
-  std::vector<double> postures = {80.48, 81.65, 87.49, 106.07, 131.13, 143.47, 149.3, 160.98};
-  int iterations = 4;
-  int population = 8;
-  int elite = 3;
-  std::uint64_t seed = 1;
-  int jobs = 0;
-  app.add_option("--scenario", scenario_path, "base scenario (static arm, no stretch)")->required();
-  app.add_option("--out", out, "demonstration folder")->capture_default_str();
-  app.add_option("--postures", postures, "elbow angles [deg]")->delimiter(',');
-  app.add_option("--iterations", iterations, "cross-entropy iterations")->check(CLI::Range(1, 50));
-  app.add_option("--population", population, "candidates per iteration")->check(CLI::Range(2, 200));
-  app.add_option("--elite", elite, "elite candidates per iteration")->check(CLI::Range(1, 100));
-  app.add_option("--seed", seed, "search seed")->capture_default_str();
-  app.add_option("--jobs", jobs, "episodes side by side (0: all cores)");
-  return runCli(app, argc, argv, [&]() -> int {
-    Scenario base;
-    try {
-      base = loadScenario(scenario_path);
-    } catch (const ScenarioError& e) {
-      throw InputError(e.what());
-    }
-    if (elite > population)
-      throw InputError("--elite must not exceed --population");
-    std::filesystem::create_directories(out);
-    nlohmann::json log = nlohmann::json::array();
-    for (const double psi : postures) {
-      std::mt19937_64 rng(seed * 1000003ULL + static_cast<std::uint64_t>(std::lround(psi * 100)));
-      const std::size_t dim = 2 * kKnotS.size();
-      std::vector<double> mean(dim, 0.0);
-      std::vector<double> sigma(dim);
-      for (std::size_t d = 0; d < dim; ++d)
-        sigma[d] = 0.5 * (d % 2 == 0 ? kMaxDeltaL : kMaxDeltaTheta);
-      nlohmann::json best;
-      std::vector<double> best_x;
-      for (int it = 0; it < iterations; ++it) {
-        std::vector<std::vector<double>> xs(static_cast<std::size_t>(population));
-        for (int k = 0; k < population; ++k) {
-          auto& x = xs[static_cast<std::size_t>(k)];
-          x.resize(dim);
-          for (std::size_t d = 0; d < dim; ++d) {
-            const double lim = d % 2 == 0 ? kMaxDeltaL : kMaxDeltaTheta;
-            // the first candidate of the first iteration is the plain path along the arm
-            const double v = (it == 0 && k == 0)
-                                 ? 0.0
-                                 : std::normal_distribution<double>(mean[d], sigma[d])(rng);
-            x[d] = std::clamp(v, -lim, lim);
-          }
-        }
-        const auto res = runInChildren(
-            population, [&](int k) { return evaluate(base, psi, xs[static_cast<std::size_t>(k)]); },
-            {jobs, 600.0, ""});
-        std::vector<std::pair<double, int>> ranked;
-        for (int k = 0; k < population; ++k) {
-          const auto& r = res[static_cast<std::size_t>(k)];
-          if (!r)
-            continue;
-          const nlohmann::json j = nlohmann::json::parse(*r);
-          ranked.push_back({j["cost"].get<double>(), k});
-          if (best.is_null() || j["cost"].get<double>() < best["cost"].get<double>()) {
-            best = j;
-            best_x = xs[static_cast<std::size_t>(k)];
-          }
-        }
-        std::sort(ranked.begin(), ranked.end());
-        const int ne = std::min<int>(elite, static_cast<int>(ranked.size()));
-        for (std::size_t d = 0; d < dim && ne > 0; ++d) {
-          double m = 0.0;
-          for (int e = 0; e < ne; ++e)
-            m += xs[static_cast<std::size_t>(ranked[static_cast<std::size_t>(e)].second)][d] / ne;
-          double v = 0.0;
-          for (int e = 0; e < ne; ++e) {
-            const double dx =
-                xs[static_cast<std::size_t>(ranked[static_cast<std::size_t>(e)].second)][d] - m;
-            v += dx * dx / ne;
-          }
-          const double floor = 0.05 * (d % 2 == 0 ? kMaxDeltaL : kMaxDeltaTheta);
-          mean[d] = m;
-          sigma[d] = std::max(std::sqrt(v), floor);
-        }
-        std::printf("psi %6.2f deg  iteration %d: best cost %.3f (%s, ring %.3f)\n", psi, it + 1,
-                    best["cost"].get<double>(), best["label"].get<std::string>().c_str(),
-                    best["progress"].get<double>());
-        std::fflush(stdout);
-      }
-      // the best path as a demonstration
-      Demonstration demo;
-      char name[64];
-      std::snprintf(name, sizeof name, "psi%06.2f", psi);
-      demo.name = name;
-      const std::vector<double> P = best["posture"].get<std::vector<double>>();
-      demo.posture.p_s = Eigen::Vector3d(P[0], P[1], P[2]);
-      demo.posture.p_e = Eigen::Vector3d(P[3], P[4], P[5]);
-      demo.posture.p_h = Eigen::Vector3d(P[6], P[7], P[8]);
-      const Eigen::Quaterniond q(best["q"][3].get<double>(), best["q"][0].get<double>(),
-                                 best["q"][1].get<double>(), best["q"][2].get<double>());
-      for (const auto& row : best["path"]) {
-        const std::vector<double> v = row.get<std::vector<double>>();
-        demo.t.push_back(v[0]);
-        demo.x.emplace_back(v[1], v[2], v[3]);
-        demo.q.push_back(q);
-      }
-      // a path that did not succeed is no demonstration: it is kept aside, not trained on
-      const bool ok = best["label"].get<std::string>() == "success";
-      const std::filesystem::path folder =
-          ok ? std::filesystem::path(out) : std::filesystem::path(out) / "rejected";
-      std::filesystem::create_directories(folder);
-      std::error_code ec;
-      std::filesystem::remove(std::filesystem::path(out) / (demo.name + ".csv"), ec);
-      std::filesystem::remove(std::filesystem::path(out) / "rejected" / (demo.name + ".csv"), ec);
-      const std::string file = (folder / (demo.name + ".csv")).string();
-      writeDemonstrationCsv(file, demo);
-      nlohmann::json entry = {{"psi_deg", psi},
-                              {"file", std::filesystem::relative(file, out).string()},
-                              {"label", best["label"]},
-                              {"cost", best["cost"]},
-                              {"ring_progress", best["progress"]},
-                              {"path_length_m", best["path_length"]},
-                              {"peak_force_on_arm_N", best["force"]},
-                              {"knots_s", kKnotS},
-                              {"x", best_x},
-                              {"seed", seed},
-                              {"iterations", iterations},
-                              {"population", population}};
-      std::filesystem::create_directories(std::filesystem::path(out) / "search");
-      writeFileAtomic((std::filesystem::path(out) / "search" / (demo.name + ".json")).string(),
-                      entry.dump(2) + "\n");
-      std::printf("psi %6.2f deg -> %s: %s, path %.3f m, force %.2f N\n", psi, file.c_str(),
-                  best["label"].get<std::string>().c_str(), best["path_length"].get<double>(),
-                  best["force"].get<double>());
-    }
-    // search.json: every posture searched so far (reruns of some postures merge in)
-    std::vector<std::filesystem::path> parts;
-    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(out) / "search"))
-      if (e.path().extension() == ".json")
-        parts.push_back(e.path());
-    std::sort(parts.begin(), parts.end());
-    for (const auto& p : parts) {
-      std::ifstream f(p);
-      log.push_back(nlohmann::json::parse(f));
-    }
-    writeFileAtomic((std::filesystem::path(out) / "search.json").string(), log.dump(2) + "\n");
-    return 0;
-  });
+  DemosConfig c;
+  addOptions(app, c);
+  return runCli(app, argc, argv, [&]() -> int { return run(c); });
 }

@@ -21,125 +21,169 @@
 #include "engine/io/cli_support.hpp"
 #include "engine/report/figures.hpp"
 
+namespace {
+
+using namespace armscye;
+
+struct DressConfig {
+  std::string scenario_path;         ///< scenario YAML; required
+  std::string out = "out/dress";     ///< output folder
+  std::string render = "snapshots";  ///< none | snapshots | video
+  std::string view = "arm_plane";    ///< arm_plane | front | side | top
+  int width = 960;                   ///< image width [px]
+  int height = 540;                  ///< image height [px]
+  double fps = 30.0;                 ///< video frames per simulated second
+  int video_width = 640;             ///< video frame width [px]
+  int video_height = 360;            ///< video frame height [px]
+  bool quiet = false;                ///< no progress lines
+};
+
+void addOptions(CLI::App& app, DressConfig& c) {
+  app.add_option("--scenario", c.scenario_path, "scenario YAML")->required();
+  app.add_option("--out", c.out, "output folder")->capture_default_str();
+  app.add_option("--render", c.render, "none | snapshots | video")
+      ->check(CLI::IsMember({"none", "snapshots", "video"}))
+      ->capture_default_str();
+  app.add_option("--view", c.view, "arm_plane | front | side | top")
+      ->check(CLI::IsMember({"arm_plane", "front", "side", "top"}))
+      ->capture_default_str();
+  app.add_option("--width", c.width, "image width [px]")->check(CLI::Range(64, 4096));
+  app.add_option("--height", c.height, "image height [px]")->check(CLI::Range(64, 4096));
+  app.add_option("--video-width", c.video_width, "video frame width [px]")
+      ->check(CLI::Range(64, 4096))
+      ->capture_default_str();
+  app.add_option("--video-height", c.video_height, "video frame height [px]")
+      ->check(CLI::Range(64, 4096))
+      ->capture_default_str();
+  app.add_option("--fps", c.fps, "video frames per simulated second")
+      ->check(CLI::Range(1.0, 240.0));
+  app.add_flag("--quiet", c.quiet, "no progress lines");
+}
+
+// The scenario and its episode; every problem building them is bad input.
+std::unique_ptr<Episode> buildEpisode(const std::string& path, Scenario& scenario) {
+  try {
+    scenario = loadScenario(path);
+    return std::make_unique<Episode>(scenario, makePolicy(scenario));
+  } catch (const ScenarioError& e) {
+    throw InputError(e.what());
+  } catch (const std::runtime_error& e) {
+    // placement (robot IK), mesh loading and grasp problems are scenario problems too
+    throw InputError(path + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+// The pictures of an episode: snapshots (start, elbow, end, filmstrip) and the video.
+class EpisodePictures {
+ public:
+  EpisodePictures(const DressConfig& c, const Episode& episode)
+      : c_(c), episode_(episode), camera_(episodeCamera(episode, episodeViewFromName(c.view))) {
+    rc_.width_px = c.width;
+    rc_.height_px = c.height;
+    vc_ = rc_;
+    vc_.width_px = c.video_width;
+    vc_.height_px = c.video_height;
+    if (snapshots())
+      snap("start.png", "start");
+    if (c.render == "video")
+      video_ = std::make_unique<VideoRecorder>(path("episode.avi"), c.fps,
+                                               cv::Size(c.video_width, c.video_height));
+  }
+
+  // After each step: the elbow snapshot at the first elbow passage, video frames on time.
+  void afterStep(double t) {
+    if (snapshots() && !elbow_shot_) {
+      for (const EpisodeEvent& e : episode_.result().events) {
+        if (e.type == "elbow_passage") {
+          snap("elbow.png", "elbow");
+          elbow_shot_ = true;
+        }
+      }
+    }
+    if (video_ && t + 1e-9 >= static_cast<double>(frame_) / c_.fps) {
+      video_->write(renderEpisode(episode_, camera_, vc_));
+      ++frame_;
+    }
+  }
+
+  void finish() {
+    if (snapshots()) {
+      snap("end.png", "end: " + outcomeName(episode_.result().outcome));
+      FilmstripConfig fc;
+      fc.tile_width_px = 480;
+      writeImageAtomic(path("filmstrip.png"), makeFilmstrip(strip_, labels_, fc));
+    }
+    if (video_) {
+      video_->write(renderEpisode(episode_, camera_, vc_));
+      video_->close();
+    }
+  }
+
+ private:
+  bool snapshots() const { return c_.render != "none"; }
+  std::string path(const char* name) const {
+    return (std::filesystem::path(c_.out) / name).string();
+  }
+  void snap(const char* file, const std::string& label) {
+    cv::Mat img = renderEpisode(episode_, camera_, rc_);
+    writeImageAtomic(path(file), img);
+    strip_.push_back(img);
+    labels_.push_back(label);
+  }
+
+  const DressConfig& c_;
+  const Episode& episode_;
+  Camera camera_;
+  RenderConfig rc_, vc_;
+  std::vector<cv::Mat> strip_;
+  std::vector<std::string> labels_;
+  std::unique_ptr<VideoRecorder> video_;
+  bool elbow_shot_ = false;
+  long long frame_ = 0;
+};
+
+void printSummary(const std::string& out, const EpisodeResult& r) {
+  std::printf(
+      "%s: %s (%s)\n  ring progress %.3f, psi %.1f -> %.1f deg, estimator error max %.1f "
+      "mm, peak pull %.2f N, sim %.2f s, wall %.2f s\n",
+      out.c_str(), outcomeName(r.outcome).c_str(), r.detail.c_str(), r.metrics.progress_final,
+      r.metrics.psi_initial_deg, r.metrics.psi_final_deg, r.metrics.estimator_error_max_m * 1000.0,
+      r.metrics.peak_pull_N, r.metrics.sim_time_s, r.metrics.wall_time_s);
+}
+
+int run(const DressConfig& c) {
+  Scenario scenario;
+  const std::unique_ptr<Episode> episode = buildEpisode(c.scenario_path, scenario);
+  std::filesystem::create_directories(c.out);
+  EpisodePictures pictures(c, *episode);
+  double next_print = 1.0;
+  while (episode->step()) {
+    const double t = episode->scene().time();
+    pictures.afterStep(t);
+    if (!c.quiet && t >= next_print) {
+      const EpisodeSample& s = episode->result().samples.back();
+      std::printf("t %5.1f s  ring s %.3f  policy s %.3f  psi %.1f deg  pull %.2f N\n", t, s.s_ring,
+                  s.s_policy, s.psi * 57.29577951308232, s.pull);
+      std::fflush(stdout);
+      next_print += 1.0;
+    }
+  }
+  pictures.finish();
+  const EpisodeResult& r = episode->result();
+  writeEpisodeOutputs(c.out, scenario, r);
+  printSummary(c.out, r);
+  return 0;
+}
+
+}  // namespace
+
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
-  using namespace armscye;
   CLI::App app("One closed-loop dressing episode", "armscye-dress");
-  std::string scenario_path;
-  std::string out = "out/dress";
-  std::string render = "snapshots";
-  std::string view = "arm_plane";
-  int width = 960;
-  int height = 540;
-  double fps = 30.0;
-  int video_width = 640;
-  int video_height = 360;
-  bool quiet = false;
-  app.add_option("--scenario", scenario_path, "scenario YAML")->required();
-  app.add_option("--out", out, "output folder")->capture_default_str();
-  app.add_option("--render", render, "none | snapshots | video")
-      ->check(CLI::IsMember({"none", "snapshots", "video"}))
-      ->capture_default_str();
-  app.add_option("--view", view, "arm_plane | front | side | top")
-      ->check(CLI::IsMember({"arm_plane", "front", "side", "top"}))
-      ->capture_default_str();
-  app.add_option("--width", width, "image width [px]")->check(CLI::Range(64, 4096));
-  app.add_option("--height", height, "image height [px]")->check(CLI::Range(64, 4096));
-  app.add_option("--video-width", video_width, "video frame width [px]")
-      ->check(CLI::Range(64, 4096))
-      ->capture_default_str();
-  app.add_option("--video-height", video_height, "video frame height [px]")
-      ->check(CLI::Range(64, 4096))
-      ->capture_default_str();
-  app.add_option("--fps", fps, "video frames per simulated second")->check(CLI::Range(1.0, 240.0));
-  app.add_flag("--quiet", quiet, "no progress lines");
-  return runCli(app, argc, argv, [&]() -> int {
-    Scenario scenario;
-    std::unique_ptr<Episode> episode;
-    try {
-      scenario = loadScenario(scenario_path);
-      episode = std::make_unique<Episode>(scenario, makePolicy(scenario));
-    } catch (const ScenarioError& e) {
-      throw InputError(e.what());
-    } catch (const std::runtime_error& e) {
-      // placement (robot IK), mesh loading and grasp problems are scenario problems too
-      throw InputError(scenario_path + ": " + e.what());
-    } catch (const std::invalid_argument& e) {
-      throw InputError(scenario_path + ": " + e.what());
-    }
-    std::filesystem::create_directories(out);
-    const auto path = [&](const char* name) {
-      return (std::filesystem::path(out) / name).string();
-    };
-
-    RenderConfig rc;
-    rc.width_px = width;
-    rc.height_px = height;
-    const bool pictures = render != "none";
-    const Camera camera = episodeCamera(*episode, episodeViewFromName(view));
-    std::vector<cv::Mat> strip;
-    std::vector<std::string> labels;
-    std::unique_ptr<VideoRecorder> video;
-    const auto snap = [&](const char* file, const std::string& label) {
-      cv::Mat img = renderEpisode(*episode, camera, rc);
-      writeImageAtomic(path(file), img);
-      strip.push_back(img);
-      labels.push_back(label);
-    };
-    if (pictures)
-      snap("start.png", "start");
-    RenderConfig vc = rc;
-    vc.width_px = video_width;
-    vc.height_px = video_height;
-    if (render == "video")
-      video = std::make_unique<VideoRecorder>(path("episode.avi"), fps,
-                                              cv::Size(video_width, video_height));
-
-    bool elbow_shot = false;
-    long long frame = 0;
-    double next_print = 1.0;
-    while (episode->step()) {
-      const double t = episode->scene().time();
-      if (pictures && !elbow_shot) {
-        for (const EpisodeEvent& e : episode->result().events) {
-          if (e.type == "elbow_passage") {
-            snap("elbow.png", "elbow");
-            elbow_shot = true;
-          }
-        }
-      }
-      if (video && t + 1e-9 >= static_cast<double>(frame) / fps) {
-        video->write(renderEpisode(*episode, camera, vc));
-        ++frame;
-      }
-      if (!quiet && t >= next_print) {
-        const EpisodeSample& s = episode->result().samples.back();
-        std::printf("t %5.1f s  ring s %.3f  policy s %.3f  psi %.1f deg  pull %.2f N\n", t,
-                    s.s_ring, s.s_policy, s.psi * 57.29577951308232, s.pull);
-        std::fflush(stdout);
-        next_print += 1.0;
-      }
-    }
-    const EpisodeResult& r = episode->result();
-    if (pictures) {
-      snap("end.png", "end: " + outcomeName(r.outcome));
-      FilmstripConfig fc;
-      fc.tile_width_px = 480;
-      writeImageAtomic(path("filmstrip.png"), makeFilmstrip(strip, labels, fc));
-    }
-    if (video) {
-      video->write(renderEpisode(*episode, camera, vc));
-      video->close();
-    }
-    writeEpisodeOutputs(out, scenario, r);
-    std::printf(
-        "%s: %s (%s)\n  ring progress %.3f, psi %.1f -> %.1f deg, estimator error max %.1f "
-        "mm, peak pull %.2f N, sim %.2f s, wall %.2f s\n",
-        out.c_str(), outcomeName(r.outcome).c_str(), r.detail.c_str(), r.metrics.progress_final,
-        r.metrics.psi_initial_deg, r.metrics.psi_final_deg,
-        r.metrics.estimator_error_max_m * 1000.0, r.metrics.peak_pull_N, r.metrics.sim_time_s,
-        r.metrics.wall_time_s);
-    return 0;
-  });
+  DressConfig c;
+  addOptions(app, c);
+  return runCli(app, argc, argv, [&]() -> int { return run(c); });
 }

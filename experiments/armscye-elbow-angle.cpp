@@ -133,368 +133,446 @@ ForcedPath forcedPath(const Scenario& scenario, int side, double turn_rad) {
   return out;
 }
 
+struct ElbowAngleConfig {
+  ExperimentOptions o = {.out = "out/elbow-angle"};  ///< --out, --quick, --jobs, --trials, --seed
+  /// base scenario (static arm, knot path)
+  std::string scenario_path = sourceTreePath("assets/scenarios/demo_search.yaml");
+  std::string demos_dir = sourceTreePath("assets/demos");  ///< demonstration CSVs (Table I)
+  double psi_min_deg = 60.0;                               ///< smallest elbow angle [deg]
+  double psi_max_deg = 180.0;                              ///< largest elbow angle [deg]
+  double psi_step_deg = 10.0;                              ///< elbow-angle step [deg]
+  /// turn of the gripper about the progress curve towards the inner / outer side [deg]
+  double turn_deg = 45.0;
+  double psi_cap_deg = 179.0;  ///< largest elbow angle the twin runs (180 has no arm plane) [deg]
+  EpisodeSizeOptions size = {.quick_duration_s = 9.0};  ///< --nodes
+  int trials() const { return o.trialsOr(1, 1); }
+};
+
+const std::vector<std::string> kStrategies = {"inner", "outer", "over"};
+
+// One episode's typed key, in job order.
+struct Trial {
+  double psi_deg = 0.0;  ///< the tested angle (the twin runs at most psi_cap_deg) [deg]
+  int side = 0;          ///< +1 inner, -1 outer, 0 over
+  int trial = 0;
+  std::string strategy() const { return side > 0 ? "inner" : side < 0 ? "outer" : "over"; }
+};
+
+// The outcome of one (psi, strategy) cell over its trials.
+struct Cell {
+  double psi;
+  std::string strategy;
+  LabelTally tally;
+  double path_len = 0.0;  // mean over trials [m]
+  std::vector<std::string> outcomes;
+};
+
+struct StrategyCheck {
+  std::vector<double> psis;
+  std::vector<Cell> cells;  ///< psi-major, strategies in kStrategies order
+  std::optional<double> crossover, first_inner;
+  const Cell& cell(double psi, const std::string& strategy) const {
+    for (const Cell& c : cells)
+      if (c.psi == psi && c.strategy == strategy)
+        return c;
+    throw std::logic_error("no cell");
+  }
+};
+
+void addOptions(CLI::App& app, ElbowAngleConfig& c) {
+  addExperimentOptions(app, c.o);
+  app.add_option("--scenario", c.scenario_path, "base scenario (static arm, knot path)")
+      ->capture_default_str();
+  app.add_option("--demos", c.demos_dir, "demonstration CSV folder (Table I)")
+      ->capture_default_str();
+  app.add_option("--psi-min", c.psi_min_deg, "smallest elbow angle [deg]")->capture_default_str();
+  app.add_option("--psi-max", c.psi_max_deg, "largest elbow angle [deg]")->capture_default_str();
+  app.add_option("--psi-step", c.psi_step_deg, "elbow-angle step [deg]")->capture_default_str();
+  app.add_option("--turn-deg", c.turn_deg,
+                 "turn of the gripper about the progress curve towards the inner / outer side; "
+                 "at 90 deg the Panda's fingers reach the arm")
+      ->capture_default_str();
+  app.add_option("--psi-cap", c.psi_cap_deg,
+                 "largest elbow angle the twin runs (180 has no arm plane)")
+      ->capture_default_str();
+  addEpisodeSizeOptions(app, c.size, false);
+}
+
+void validate(const ElbowAngleConfig& c) {
+  validateExperimentOptions(c.o);
+  if (!(c.psi_cap_deg >= 30.0 && c.psi_cap_deg <= 179.0))
+    throw InputError("--psi-cap: expected 30 to 179 deg");
+  if (!(c.turn_deg > 0.0 && c.turn_deg <= 120.0))
+    throw InputError("--turn-deg: expected (0, 120] deg");
+  if (!(c.psi_step_deg > 0.0) || !(c.psi_min_deg >= 30.0) || !(c.psi_max_deg <= 180.0) ||
+      c.psi_min_deg > c.psi_max_deg)
+    throw InputError("--psi-min/--psi-max/--psi-step: need 30 <= min <= max <= 180, step > 0");
+}
+
+std::vector<Demonstration> readDemos(const std::string& dir) {
+  try {
+    return readDemonstrationDir(dir);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(dir + ": " + e.what());
+  }
+}
+
+// Table I: the demonstrations' transition points, by psi.
+std::vector<TransitionPoint> tableI(const std::vector<Demonstration>& demos,
+                                    const DressingCurveConfig& curve) {
+  std::vector<TransitionPoint> tps;
+  tps.reserve(demos.size());
+  for (const Demonstration& d : demos)
+    tps.push_back(transitionPoint(d, curve));
+  std::sort(tps.begin(), tps.end(), [](const TransitionPoint& a, const TransitionPoint& b) {
+    return a.psi_deg < b.psi_deg;
+  });
+  return tps;
+}
+
+std::vector<double> psiGrid(const ElbowAngleConfig& c) {
+  std::vector<double> psis;
+  for (double p = c.psi_min_deg; p <= c.psi_max_deg + 1e-9; p += c.psi_step_deg)
+    psis.push_back(p);
+  if (c.o.quick && psis.size() > 3)
+    psis = {psis.front(), psis[psis.size() / 2], psis.back()};
+  return psis;
+}
+
+std::vector<Trial> makeTrials(const std::vector<double>& psis, int trials) {
+  std::vector<Trial> out;
+  for (double psi : psis)
+    for (int side : {+1, -1, 0})
+      for (int trial = 0; trial < trials; ++trial)
+        out.push_back({psi, side, trial});
+  return out;
+}
+
+EpisodeJob makeJob(const ElbowAngleConfig& c, const Scenario& base, const Trial& t) {
+  EpisodeJob job;
+  job.scenario = base;
+  // psi = 180 deg has no arm plane; the twin runs it at 179 deg
+  const double psi_run = std::min(t.psi_deg, c.psi_cap_deg);
+  job.scenario.scene.elbow_angle = psi_run * kDeg;
+  if (t.trial > 0) {
+    PerturbationConfig pc;  // repetitions: calibration and friction only, psi unchanged
+    pc.elbow_angle_deg = 0.0;
+    pc.upper_arm_yaw_deg = 0.0;
+    applyPerturbation(job.scenario, drawPerturbation(pc, c.o.seed, t.trial));
+  }
+  ForcedPath fp;
+  try {
+    fp = forcedPath(job.scenario, t.side, c.turn_deg * kDeg);
+  } catch (const std::exception& e) {
+    throw InputError(c.scenario_path + ": psi " + fixed(t.psi_deg, 0) + " deg: " + e.what());
+  }
+  job.scenario.policy.type = PolicyType::knot_path;
+  job.scenario.policy.knots = fp.knots;
+  const std::string strategy = t.strategy();
+  job.name = "psi" + fixed(t.psi_deg, 0) + "_" + strategy +
+             (c.trials() > 1 ? "_t" + std::to_string(t.trial) : "");
+  const std::vector<double>& turn = fp.knots.delta_theta;
+  job.params = {{"psi_deg", t.psi_deg},
+                {"psi_run_deg", psi_run},
+                {"strategy", strategy},
+                {"trial", t.trial},
+                {"knots_s", fp.knots.s},
+                {"knots_delta_theta_deg",
+                 std::vector<double>{0.0, turn[1] / kDeg, turn[2] / kDeg, turn[3] / kDeg, 0.0}}};
+  return job;
+}
+
+// Per (psi, strategy): tally, mean executed path, and the crossover angles.
+StrategyCheck analyse(const std::vector<double>& psis, const std::vector<Trial>& trials,
+                      const std::vector<EpisodeSummary>& summaries) {
+  StrategyCheck check;
+  check.psis = psis;
+  for (double psi : psis) {
+    for (const std::string& strategy : kStrategies) {
+      Cell c{psi, strategy, {}, 0.0, {}};
+      std::vector<std::size_t> mine;
+      for (std::size_t i = 0; i < trials.size(); ++i)
+        if (std::abs(trials[i].psi_deg - psi) < 1e-9 && trials[i].strategy() == strategy)
+          mine.push_back(i);
+      for (std::size_t i : mine) {
+        c.outcomes.push_back(summaries[i].outcome);
+        if (summaries[i].run)
+          c.path_len += summaries[i].metrics().path_length_m / static_cast<double>(mine.size());
+      }
+      c.tally = tallyLabels(c.outcomes);
+      check.cells.push_back(c);
+    }
+  }
+  // crossover: smallest psi from which inner succeeds at every larger tested psi
+  for (auto it = psis.rbegin(); it != psis.rend(); ++it) {
+    const Cell& c = check.cell(*it, "inner");
+    if (c.tally.successes == c.tally.n && c.tally.n > 0)
+      check.crossover = *it;
+    else
+      break;
+  }
+  for (double psi : psis) {
+    if (check.cell(psi, "inner").tally.successes > 0) {
+      check.first_inner = psi;
+      break;
+    }
+  }
+  return check;
+}
+
+void writeCsvs(const std::filesystem::path& out, const std::vector<TransitionPoint>& tps,
+               const StrategyCheck& check) {
+  // writeCsvAtomic wants finite cells: write -999 for "no elbow segment" (flagged by found=0)
+  std::vector<std::vector<double>> t1rows;
+  t1rows.reserve(tps.size());
+  for (const TransitionPoint& tp : tps)
+    t1rows.push_back({tp.psi_deg, tp.found && std::isfinite(tp.distance_m) ? tp.distance_m : -999.0,
+                      tp.found ? 1.0 : 0.0});
+  writeCsvAtomic((out / "table_I.csv").string(), {"psi_deg", "distance_m", "found"}, t1rows);
+  std::vector<std::vector<double>> srows;
+  srows.reserve(check.cells.size());
+  for (const Cell& c : check.cells)
+    srows.push_back({c.psi,
+                     c.strategy == "inner"   ? 1.0
+                     : c.strategy == "outer" ? -1.0
+                                             : 0.0,
+                     static_cast<double>(c.tally.n), static_cast<double>(c.tally.successes),
+                     c.path_len});
+  writeCsvAtomic((out / "strategies.csv").string(),
+                 {"psi_deg", "side", "trials", "successes", "path_length_m"}, srows);
+}
+
+// Fig. 10: demonstrations on the arm plane, aligned at the elbow.
+void writeFig10(const std::filesystem::path& out, const std::vector<Demonstration>& demos,
+                const DressingCurveConfig& curve) {
+  std::vector<Series> series;
+  std::vector<PointAnnotation> points;
+  for (std::size_t i = 0; i < demos.size(); ++i) {
+    const DressingFrame f = makeDressingFrame(demos[i].posture, Eigen::Vector3d::UnitZ(), curve);
+    const PlaneFrame pf = planeFrame(f);
+    Series arm, path;
+    const Colour col = paletteColour(i);
+    for (const Eigen::Vector3d& p : {f.posture.p_h, f.posture.p_e, f.posture.p_s}) {
+      const Eigen::Vector2d q = pf(p);
+      arm.x.push_back(q.x());
+      arm.y.push_back(q.y());
+    }
+    arm.colour = col;
+    arm.thickness_px = 4;
+    for (const Eigen::Vector3d& x : demos[i].x) {
+      const Eigen::Vector2d q = pf(x);
+      path.x.push_back(q.x());
+      path.y.push_back(q.y());
+    }
+    path.colour = col;
+    path.line = LineStyle::dashed;
+    path.label = "psi " + fixed(f.psi / kDeg, 1);
+    series.push_back(arm);
+    series.push_back(path);
+    const TransitionPoint tp = transitionPoint(demos[i], curve);
+    if (tp.found) {
+      const Eigen::Vector2d q = pf(tp.x_arm);
+      points.push_back({fixed(tp.distance_m, 3), q.x(), q.y(), col, Marker::cross, 9});
+    }
+  }
+  if (series.empty())
+    return;
+  PlotConfig pc;
+  pc.title = "Fig. 10 (ours): demonstrations on the arm plane, transition points";
+  pc.x_label = "along elbow->shoulder [m]";
+  pc.y_label = "towards the inner side [m]";
+  writeImageAtomic((out / "fig10_paths.png").string(), pathPlot(series, points, pc));
+}
+
+void writeStrategiesFigure(const std::filesystem::path& out, const StrategyCheck& check) {
+  std::vector<Series> s(4);
+  s[0].label = "inner: path length";
+  s[1].label = "outer: path length";
+  s[2].label = "inner: success (x0.5 m)";
+  s[3].label = "outer: success (x0.5 m)";
+  for (double psi : check.psis) {
+    for (std::size_t k = 0; k < 2; ++k) {
+      const Cell& c = check.cell(psi, k == 0 ? "inner" : "outer");
+      s[k].x.push_back(psi);
+      s[k].y.push_back(c.path_len);
+      s[k + 2].x.push_back(psi);
+      s[k + 2].y.push_back(0.5 * c.tally.rate());
+    }
+  }
+  s[2].line = s[3].line = LineStyle::none;
+  s[2].marker = Marker::circle;
+  s[3].marker = Marker::square;
+  s[0].marker = s[1].marker = Marker::triangle;
+  PlotConfig pc;
+  pc.title = "Forced inner vs outer path: executed length and success";
+  pc.x_label = "elbow angle psi [deg]";
+  pc.y_label = "path length [m] / success x 0.5";
+  writeImageAtomic((out / "strategies.png").string(), linePlot(s, pc));
+}
+
+std::string strategyOf(const TransitionPoint& tp, const char* none) {
+  return !tp.found ? none : tp.distance_m >= 0 ? "inner" : "outer";
+}
+
+nlohmann::json optionalJson(const std::optional<double>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json resultsJson(const ElbowAngleConfig& c, const std::vector<TransitionPoint>& tps,
+                           const StrategyCheck& check,
+                           const std::vector<EpisodeSummary>& summaries) {
+  nlohmann::json results;
+  results["experiment"] = "elbow-angle";
+  results["quick"] = c.o.quick;
+  results["seed"] = c.o.seed;
+  results["scenario"] = c.scenario_path;
+  results["demos"] = c.demos_dir;
+  for (const TransitionPoint& tp : tps)
+    results["table_I"].push_back(
+        {{"demo", tp.demo},
+         {"psi_deg", tp.psi_deg},
+         {"distance_m", tp.found ? nlohmann::json(tp.distance_m) : nlohmann::json(nullptr)},
+         {"strategy", strategyOf(tp, "none")}});
+  results["paper_table_I"] = {{"psi_deg", kPaperPsiDeg}, {"distance_m", kPaperDistanceM}};
+  for (const Cell& cell : check.cells)
+    results["strategies"].push_back({{"psi_deg", cell.psi},
+                                     {"strategy", cell.strategy},
+                                     {"tally", tallyJson(cell.tally)},
+                                     {"outcomes", cell.outcomes},
+                                     {"path_length_m", cell.path_len}});
+  results["crossover_psi_deg"] = optionalJson(check.crossover);
+  results["first_inner_success_psi_deg"] = optionalJson(check.first_inner);
+  results["episodes"] = toJson(summaries);
+  return results;
+}
+
+std::string tableIMarkdown(const ElbowAngleConfig& c, const std::vector<TransitionPoint>& tps) {
+  std::string md = "# Elbow angle and strategy (Table I, Fig. 10)\n\n";
+  md +=
+      "Transition point: middle (by path length) of the part of each demonstration that lies "
+      "in the elbow region of its progress curve, projected on the arm plane; signed distance "
+      "to the elbow, positive = inner side (towards the elbow arc's centre).\n\n";
+  md += "## Table I, paper\n\n";
+  std::vector<std::vector<std::string>> paper;
+  for (std::size_t i = 0; i < kPaperPsiDeg.size(); ++i)
+    paper.push_back({fixed(kPaperPsiDeg[i], 2), fixed(kPaperDistanceM[i], 3),
+                     kPaperDistanceM[i] >= 0 ? "inner" : "outer"});
+  md += markdownTable({"psi (deg), paper", "distance (m), paper", "strategy"}, paper);
+  md += "\n## Table I, ours (demonstrations in " + c.demos_dir + ")\n\n";
+  std::vector<std::vector<std::string>> ours;
+  ours.reserve(tps.size());
+  for (const TransitionPoint& tp : tps)
+    ours.push_back({tp.demo, fixed(tp.psi_deg, 2),
+                    tp.found ? fixed(tp.distance_m, 3) : "no elbow segment", strategyOf(tp, "-")});
+  md += markdownTable({"demonstration", "psi (deg)", "distance (m)", "strategy"}, ours);
+  md += "\n![Fig. 10, ours](fig10_paths.png)\n\n";
+  return md;
+}
+
+std::string strategyTableMarkdown(const StrategyCheck& check) {
+  const auto labels = [](const Cell& c) {
+    std::string s;
+    for (const auto& [k, v] : c.tally.labels)
+      s += (s.empty() ? "" : ", ") + k + (c.tally.n > 1 ? " x" + std::to_string(v) : "");
+    return s;
+  };
+  std::vector<std::vector<std::string>> rows;
+  for (double psi : check.psis) {
+    const Cell& in = check.cell(psi, "inner");
+    const Cell& ou = check.cell(psi, "outer");
+    const Cell& ov = check.cell(psi, "over");
+    rows.push_back({fixed(psi, 0), labels(in), fixed(in.path_len, 3), labels(ou),
+                    fixed(ou.path_len, 3), labels(ov), fixed(ov.path_len, 3)});
+  }
+  return markdownTable({"psi (deg)", "inner: outcome", "inner: path (m)", "outer: outcome",
+                        "outer: path (m)", "over: outcome", "over: path (m)"},
+                       rows);
+}
+
+std::string crossoverText(const std::optional<double>& psi) {
+  return psi ? fixed(*psi, 0) + " deg" : std::string("none in range");
+}
+
+std::string physicsMarkdown(const ElbowAngleConfig& c, int nodes, const StrategyCheck& check,
+                            const std::vector<EpisodeSummary>& summaries) {
+  std::string md = "## Physics check: forced inner and outer paths\n\n";
+  md += "Static arm, no stretch; knot paths turning the gripper by " + fixed(c.turn_deg, 0) +
+        " deg about the progress curve to the inner or outer side before the elbow arc and back "
+        "at the shoulder (the "
+        "sign computed from the dressing frame of each posture), and for reference the plain "
+        "path straight over the arm (no turn, \"over\"). psi above " +
+        fixed(c.psi_cap_deg, 0) + " deg is run at " + fixed(c.psi_cap_deg, 0) +
+        " deg (a straight arm has no plane). Sleeve nodes: " + std::to_string(nodes) +
+        ", trials per cell: " + std::to_string(c.trials()) + ".\n\n";
+  md += strategyTableMarkdown(check);
+  md += "\n![strategies](strategies.png)\n\n";
+  md += "Why each path that did not succeed ended (the episode's own label detail):\n\n";
+  for (const EpisodeSummary& s : summaries)
+    if (s.outcome != "success")
+      md += "- " + s.name + ": " + s.outcome + ", " + s.detail + "\n";
+  md += "\n";
+  md +=
+      "Crossover angle (smallest tested psi from which the inner path succeeds at every larger "
+      "tested psi): " +
+      crossoverText(check.crossover) +
+      "; first psi with an inner success: " + crossoverText(check.first_inner) + ".\n\n";
+  md +=
+      "Paper: the demonstrators chose the outer strategy up to psi = 106 deg and the inner one "
+      "from 143 deg (Table I); the paper has no physics check of the boundary.\n\n";
+  return md;
+}
+
+int run(const ElbowAngleConfig& c) {
+  validate(c);
+  const double t0 = wallClockSeconds();
+  std::filesystem::create_directories(c.o.out);
+  const std::filesystem::path out(c.o.out);
+  // Table I from the demonstrations
+  const std::vector<Demonstration> demos = readDemos(c.demos_dir);
+  Scenario base = loadScenarioWith(c.scenario_path, {"knot-path", std::nullopt});
+  const DressingCurveConfig curve = base.policy.knot_params.curve;
+  const std::vector<TransitionPoint> tps = tableI(demos, curve);
+  // physics check: forced inner and outer paths
+  const std::vector<double> psis = psiGrid(c);
+  applyEpisodeSizeOptions(c.size, c.o.quick, base);
+  base.scene.behaviour.mode = HumanMode::static_arm;
+  base.controller.stretch_enabled = false;
+  const std::vector<Trial> trials = makeTrials(psis, c.trials());
+  std::vector<EpisodeJob> jobs;
+  for (const Trial& t : trials)
+    jobs.push_back(makeJob(c, base, t));
+  std::printf("armscye-elbow-angle: %zu demonstrations, %zu episodes\n", demos.size(), jobs.size());
+  EpisodeRunConfig rc;
+  rc.workers = c.o.jobs;
+  rc.episodes_dir = (out / "episodes").string();
+  const std::vector<EpisodeSummary> summaries = runEpisodes(jobs, rc);
+
+  const StrategyCheck check = analyse(psis, trials, summaries);
+  writeCsvs(out, tps, check);
+  writeFig10(out, demos, curve);
+  writeStrategiesFigure(out, check);
+  nlohmann::json results = resultsJson(c, tps, check, summaries);
+  const double wall = wallClockSeconds() - t0;
+  results["wall_time_s"] = wall;
+  writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
+  const std::string md = tableIMarkdown(c, tps) +
+                         physicsMarkdown(c, base.scene.target_nodes, check, summaries) +
+                         "Wall time: " + fixed(wall, 1) + " s.\n";
+  writeFileAtomic((out / "report.md").string(), md);
+  std::printf("armscye-elbow-angle: crossover %s, wall %.1f s, wrote %s\n",
+              crossoverText(check.crossover).c_str(), wall, (out / "report.md").string().c_str());
+  return 0;
+}
+
 }  // namespace
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Table I / Fig. 10: elbow angle vs inner and outer strategy", "armscye-elbow-angle");
-  ExperimentOptions o;
-  o.out = "out/elbow-angle";
-  std::string scenario_path = sourceTreePath("assets/scenarios/demo_search.yaml");
-  std::string demos_dir = sourceTreePath("assets/demos");
-  double psi_min = 60.0, psi_max = 180.0, psi_step = 10.0;
-  EpisodeSizeOptions size;
-  size.quick_duration_s = 9.0;
-  double turn_deg = 45.0;
-  double psi_cap = 179.0;
-  addExperimentOptions(app, o);
-  app.add_option("--scenario", scenario_path, "base scenario (static arm, knot path)")
-      ->capture_default_str();
-  app.add_option("--demos", demos_dir, "demonstration CSV folder (Table I)")->capture_default_str();
-  app.add_option("--psi-min", psi_min, "smallest elbow angle [deg]")->capture_default_str();
-  app.add_option("--psi-max", psi_max, "largest elbow angle [deg]")->capture_default_str();
-  app.add_option("--psi-step", psi_step, "elbow-angle step [deg]")->capture_default_str();
-  app.add_option("--turn-deg", turn_deg,
-                 "turn of the gripper about the progress curve towards the inner / outer side; "
-                 "at 90 deg the Panda's fingers reach the arm")
-      ->capture_default_str();
-  app.add_option("--psi-cap", psi_cap, "largest elbow angle the twin runs (180 has no arm plane)")
-      ->capture_default_str();
-  addEpisodeSizeOptions(app, size, false);
-  return runCli(app, argc, argv, [&]() -> int {
-    validateExperimentOptions(o);
-    if (!(psi_cap >= 30.0 && psi_cap <= 179.0))
-      throw InputError("--psi-cap: expected 30 to 179 deg");
-    if (!(turn_deg > 0.0 && turn_deg <= 120.0))
-      throw InputError("--turn-deg: expected (0, 120] deg");
-    if (!(psi_step > 0.0) || !(psi_min >= 30.0) || !(psi_max <= 180.0) || psi_min > psi_max)
-      throw InputError("--psi-min/--psi-max/--psi-step: need 30 <= min <= max <= 180, step > 0");
-    const double t0 = wallClockSeconds();
-    std::filesystem::create_directories(o.out);
-    const std::filesystem::path out(o.out);
-
-    // --- Table I from the demonstrations
-    std::vector<Demonstration> demos;
-    try {
-      demos = readDemonstrationDir(demos_dir);
-    } catch (const InputError&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw InputError(demos_dir + ": " + e.what());
-    }
-    Scenario base = loadScenarioWith(scenario_path, {"knot-path", std::nullopt});
-    const DressingCurveConfig curve = base.policy.knot_params.curve;
-    std::vector<TransitionPoint> tps;
-    tps.reserve(demos.size());
-    for (const Demonstration& d : demos)
-      tps.push_back(transitionPoint(d, curve));
-    std::sort(tps.begin(), tps.end(), [](const TransitionPoint& a, const TransitionPoint& b) {
-      return a.psi_deg < b.psi_deg;
-    });
-
-    // --- physics check: forced inner and outer paths
-    std::vector<double> psis;
-    for (double p = psi_min; p <= psi_max + 1e-9; p += psi_step)
-      psis.push_back(p);
-    if (o.quick && psis.size() > 3)
-      psis = {psis.front(), psis[psis.size() / 2], psis.back()};
-    const int trials = o.trialsOr(1, 1);
-    applyEpisodeSizeOptions(size, o.quick, base);
-    base.scene.behaviour.mode = HumanMode::static_arm;
-    base.controller.stretch_enabled = false;
-
-    std::vector<EpisodeJob> jobs;
-    for (double psi : psis) {
-      for (int side : {+1, -1, 0}) {
-        for (int trial = 0; trial < trials; ++trial) {
-          EpisodeJob job;
-          job.scenario = base;
-          // psi = 180 deg has no arm plane; the twin runs it at 179 deg
-          const double psi_run = std::min(psi, psi_cap);
-          job.scenario.scene.elbow_angle = psi_run * kDeg;
-          if (trial > 0) {
-            PerturbationConfig pc;  // repetitions: calibration and friction only, psi unchanged
-            pc.elbow_angle_deg = 0.0;
-            pc.upper_arm_yaw_deg = 0.0;
-            applyPerturbation(job.scenario, drawPerturbation(pc, o.seed, trial));
-          }
-          ForcedPath fp;
-          try {
-            fp = forcedPath(job.scenario, side, turn_deg * kDeg);
-          } catch (const std::exception& e) {
-            throw InputError(scenario_path + ": psi " + fixed(psi, 0) + " deg: " + e.what());
-          }
-          job.scenario.policy.type = PolicyType::knot_path;
-          job.scenario.policy.knots = fp.knots;
-          const std::string strategy = side > 0 ? "inner" : side < 0 ? "outer" : "over";
-          job.name = "psi" + fixed(psi, 0) + "_" + strategy +
-                     (trials > 1 ? "_t" + std::to_string(trial) : "");
-          job.params = {
-              {"psi_deg", psi},
-              {"psi_run_deg", psi_run},
-              {"strategy", strategy},
-              {"trial", trial},
-              {"knots_s", fp.knots.s},
-              {"knots_delta_theta_deg", std::vector<double>{0.0, fp.knots.delta_theta[1] / kDeg,
-                                                            fp.knots.delta_theta[2] / kDeg,
-                                                            fp.knots.delta_theta[3] / kDeg, 0.0}}};
-          jobs.push_back(job);
-        }
-      }
-    }
-    std::printf("armscye-elbow-angle: %zu demonstrations, %zu episodes\n", demos.size(),
-                jobs.size());
-    EpisodeRunConfig rc;
-    rc.workers = o.jobs;
-    rc.episodes_dir = (out / "episodes").string();
-    const std::vector<nlohmann::json> lines = runEpisodes(jobs, rc);
-
-    // --- per (psi, strategy) summary
-    struct Cell {
-      double psi;
-      std::string strategy;
-      LabelTally tally;
-      double path_len = 0.0;  // mean over trials [m]
-      std::vector<std::string> outcomes;
-    };
-    std::vector<Cell> cells;
-    for (double psi : psis) {
-      for (const char* strategy : {"inner", "outer", "over"}) {
-        Cell c{psi, strategy, {}, 0.0, {}};
-        std::vector<nlohmann::json> mine;
-        for (const nlohmann::json& l : lines) {
-          if (std::abs(l["params"]["psi_deg"].get<double>() - psi) < 1e-9 &&
-              l["params"]["strategy"] == strategy)
-            mine.push_back(l);
-        }
-        c.tally = tallyLines(mine);
-        for (const nlohmann::json& l : mine) {
-          c.outcomes.push_back(l["outcome"]);
-          if (l.contains("metrics"))
-            c.path_len +=
-                l["metrics"]["path_length_m"].get<double>() / static_cast<double>(mine.size());
-        }
-        cells.push_back(c);
-      }
-    }
-    const auto cell_of = [&](double psi, const std::string& s) -> const Cell& {
-      for (const Cell& c : cells)
-        if (c.psi == psi && c.strategy == s)
-          return c;
-      throw std::logic_error("no cell");
-    };
-    // crossover: smallest psi from which inner succeeds at every larger tested psi
-    std::optional<double> crossover, first_inner;
-    for (auto it = psis.rbegin(); it != psis.rend(); ++it) {
-      const Cell& c = cell_of(*it, "inner");
-      if (c.tally.successes == c.tally.n && c.tally.n > 0)
-        crossover = *it;
-      else
-        break;
-    }
-    for (double psi : psis) {
-      if (cell_of(psi, "inner").tally.successes > 0) {
-        first_inner = psi;
-        break;
-      }
-    }
-
-    // --- CSVs
-    std::vector<std::vector<double>> t1rows;
-    t1rows.reserve(tps.size());
-    for (const TransitionPoint& tp : tps)
-      t1rows.push_back({tp.psi_deg, tp.found ? tp.distance_m : std::nan(""), tp.found ? 1.0 : 0.0});
-    // writeCsvAtomic wants finite cells: write -999 for "no elbow segment" (flagged by found=0)
-    for (auto& r : t1rows)
-      if (!std::isfinite(r[1]))
-        r[1] = -999.0;
-    writeCsvAtomic((out / "table_I.csv").string(), {"psi_deg", "distance_m", "found"}, t1rows);
-    std::vector<std::vector<double>> srows;
-    srows.reserve(cells.size());
-    for (const Cell& c : cells)
-      srows.push_back({c.psi,
-                       c.strategy == "inner"   ? 1.0
-                       : c.strategy == "outer" ? -1.0
-                                               : 0.0,
-                       static_cast<double>(c.tally.n), static_cast<double>(c.tally.successes),
-                       c.path_len});
-    writeCsvAtomic((out / "strategies.csv").string(),
-                   {"psi_deg", "side", "trials", "successes", "path_length_m"}, srows);
-
-    // --- Fig. 10: demonstrations on the arm plane, aligned at the elbow
-    std::vector<Series> series;
-    std::vector<PointAnnotation> points;
-    for (std::size_t i = 0; i < demos.size(); ++i) {
-      const DressingFrame f = makeDressingFrame(demos[i].posture, Eigen::Vector3d::UnitZ(), curve);
-      const PlaneFrame pf = planeFrame(f);
-      Series arm, path;
-      const Colour col = paletteColour(i);
-      for (const Eigen::Vector3d& p : {f.posture.p_h, f.posture.p_e, f.posture.p_s}) {
-        const Eigen::Vector2d q = pf(p);
-        arm.x.push_back(q.x());
-        arm.y.push_back(q.y());
-      }
-      arm.colour = col;
-      arm.thickness_px = 4;
-      for (const Eigen::Vector3d& x : demos[i].x) {
-        const Eigen::Vector2d q = pf(x);
-        path.x.push_back(q.x());
-        path.y.push_back(q.y());
-      }
-      path.colour = col;
-      path.line = LineStyle::dashed;
-      path.label = "psi " + fixed(f.psi / kDeg, 1);
-      series.push_back(arm);
-      series.push_back(path);
-      const TransitionPoint tp = transitionPoint(demos[i], curve);
-      if (tp.found) {
-        const Eigen::Vector2d q = pf(tp.x_arm);
-        points.push_back({fixed(tp.distance_m, 3), q.x(), q.y(), col, Marker::cross, 9});
-      }
-    }
-    if (!series.empty()) {
-      PlotConfig pc;
-      pc.title = "Fig. 10 (ours): demonstrations on the arm plane, transition points";
-      pc.x_label = "along elbow->shoulder [m]";
-      pc.y_label = "towards the inner side [m]";
-      writeImageAtomic((out / "fig10_paths.png").string(), pathPlot(series, points, pc));
-    }
-    {
-      std::vector<Series> s(4);
-      s[0].label = "inner: path length";
-      s[1].label = "outer: path length";
-      s[2].label = "inner: success (x0.5 m)";
-      s[3].label = "outer: success (x0.5 m)";
-      for (double psi : psis) {
-        for (int k = 0; k < 2; ++k) {
-          const Cell& c = cell_of(psi, k == 0 ? "inner" : "outer");
-          s[static_cast<std::size_t>(k)].x.push_back(psi);
-          s[static_cast<std::size_t>(k)].y.push_back(c.path_len);
-          s[static_cast<std::size_t>(k) + 2].x.push_back(psi);
-          s[static_cast<std::size_t>(k) + 2].y.push_back(0.5 * c.tally.rate());
-        }
-      }
-      s[2].line = s[3].line = LineStyle::none;
-      s[2].marker = Marker::circle;
-      s[3].marker = Marker::square;
-      s[0].marker = s[1].marker = Marker::triangle;
-      PlotConfig pc;
-      pc.title = "Forced inner vs outer path: executed length and success";
-      pc.x_label = "elbow angle psi [deg]";
-      pc.y_label = "path length [m] / success x 0.5";
-      writeImageAtomic((out / "strategies.png").string(), linePlot(s, pc));
-    }
-
-    // --- results.json
-    nlohmann::json results;
-    results["experiment"] = "elbow-angle";
-    results["quick"] = o.quick;
-    results["seed"] = o.seed;
-    results["scenario"] = scenario_path;
-    results["demos"] = demos_dir;
-    for (const TransitionPoint& tp : tps) {
-      results["table_I"].push_back(
-          {{"demo", tp.demo},
-           {"psi_deg", tp.psi_deg},
-           {"distance_m", tp.found ? nlohmann::json(tp.distance_m) : nlohmann::json(nullptr)},
-           {"strategy", !tp.found            ? "none"
-                        : tp.distance_m >= 0 ? "inner"
-                                             : "outer"}});
-    }
-    results["paper_table_I"] = {{"psi_deg", kPaperPsiDeg}, {"distance_m", kPaperDistanceM}};
-    for (const Cell& c : cells)
-      results["strategies"].push_back({{"psi_deg", c.psi},
-                                       {"strategy", c.strategy},
-                                       {"tally", tallyJson(c.tally)},
-                                       {"outcomes", c.outcomes},
-                                       {"path_length_m", c.path_len}});
-    results["crossover_psi_deg"] = crossover ? nlohmann::json(*crossover) : nlohmann::json(nullptr);
-    results["first_inner_success_psi_deg"] =
-        first_inner ? nlohmann::json(*first_inner) : nlohmann::json(nullptr);
-    results["episodes"] = lines;
-    const double wall = wallClockSeconds() - t0;
-    results["wall_time_s"] = wall;
-    writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
-
-    // --- report.md
-    std::string md = "# Elbow angle and strategy (Table I, Fig. 10)\n\n";
-    md +=
-        "Transition point: middle (by path length) of the part of each demonstration that lies "
-        "in the elbow region of its progress curve, projected on the arm plane; signed distance "
-        "to the elbow, positive = inner side (towards the elbow arc's centre).\n\n";
-    md += "## Table I, paper\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      for (std::size_t i = 0; i < kPaperPsiDeg.size(); ++i)
-        rows.push_back({fixed(kPaperPsiDeg[i], 2), fixed(kPaperDistanceM[i], 3),
-                        kPaperDistanceM[i] >= 0 ? "inner" : "outer"});
-      md += markdownTable({"psi (deg), paper", "distance (m), paper", "strategy"}, rows);
-    }
-    md += "\n## Table I, ours (demonstrations in " + demos_dir + ")\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      rows.reserve(tps.size());
-      for (const TransitionPoint& tp : tps)
-        rows.push_back({tp.demo, fixed(tp.psi_deg, 2),
-                        tp.found ? fixed(tp.distance_m, 3) : "no elbow segment",
-                        !tp.found            ? "-"
-                        : tp.distance_m >= 0 ? "inner"
-                                             : "outer"});
-      md += markdownTable({"demonstration", "psi (deg)", "distance (m)", "strategy"}, rows);
-    }
-    md += "\n![Fig. 10, ours](fig10_paths.png)\n\n";
-    md += "## Physics check: forced inner and outer paths\n\n";
-    md += "Static arm, no stretch; knot paths turning the gripper by " + fixed(turn_deg, 0) +
-          " deg about the progress curve to the inner or outer side before the elbow arc and back "
-          "at the shoulder (the "
-          "sign computed from the dressing frame of each posture), and for reference the plain "
-          "path straight over the arm (no turn, \"over\"). psi above " +
-          fixed(psi_cap, 0) + " deg is run at " + fixed(psi_cap, 0) +
-          " deg (a straight arm has no plane). Sleeve nodes: " +
-          std::to_string(base.scene.target_nodes) + ", trials per cell: " + std::to_string(trials) +
-          ".\n\n";
-    {
-      std::vector<std::vector<std::string>> rows;
-      for (double psi : psis) {
-        const Cell& in = cell_of(psi, "inner");
-        const Cell& ou = cell_of(psi, "outer");
-        const Cell& ov = cell_of(psi, "over");
-        const auto labels = [](const Cell& c) {
-          std::string s;
-          for (const auto& [k, v] : c.tally.labels)
-            s += (s.empty() ? "" : ", ") + k + (c.tally.n > 1 ? " x" + std::to_string(v) : "");
-          return s;
-        };
-        rows.push_back({fixed(psi, 0), labels(in), fixed(in.path_len, 3), labels(ou),
-                        fixed(ou.path_len, 3), labels(ov), fixed(ov.path_len, 3)});
-      }
-      md += markdownTable({"psi (deg)", "inner: outcome", "inner: path (m)", "outer: outcome",
-                           "outer: path (m)", "over: outcome", "over: path (m)"},
-                          rows);
-    }
-    md += "\n![strategies](strategies.png)\n\n";
-    md += "Why each path that did not succeed ended (the episode's own label detail):\n\n";
-    for (const nlohmann::json& l : lines) {
-      if (l["outcome"] != "success")
-        md += "- " + l["name"].get<std::string>() + ": " + l["outcome"].get<std::string>() + ", " +
-              l.value("detail", std::string()) + "\n";
-    }
-    md += "\n";
-    md +=
-        "Crossover angle (smallest tested psi from which the inner path succeeds at every larger "
-        "tested psi): " +
-        (crossover ? fixed(*crossover, 0) + " deg" : std::string("none in range")) +
-        "; first psi with an inner success: " +
-        (first_inner ? fixed(*first_inner, 0) + " deg" : std::string("none in range")) + ".\n\n";
-    md +=
-        "Paper: the demonstrators chose the outer strategy up to psi = 106 deg and the inner one "
-        "from 143 deg (Table I); the paper has no physics check of the boundary.\n\n";
-    md += "Wall time: " + fixed(wall, 1) + " s.\n";
-    writeFileAtomic((out / "report.md").string(), md);
-    std::printf("armscye-elbow-angle: crossover %s, wall %.1f s, wrote %s\n",
-                crossover ? (fixed(*crossover, 0) + " deg").c_str() : "none in range", wall,
-                (out / "report.md").string().c_str());
-    return 0;
-  });
+  ElbowAngleConfig c;
+  addOptions(app, c);
+  return runCli(app, argc, argv, [&]() -> int { return run(c); });
 }

@@ -2,6 +2,7 @@
 // A stretch is synthesised from each starting posture by a joint-stiffness arm that is *not*
 // the estimator's rule (engine/sim/synthetic_stretch.hpp); Q is fitted on a separate training
 // stretch, and the estimated elbow is compared with the ground truth (Table II's metric).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -27,6 +28,110 @@ armscye::ArmPosture startPosture(double psi_deg, double elevation_deg) {
   return p;
 }
 
+struct PostureDemoConfig {
+  std::string out = "out/posture-demo";  ///< output folder
+  std::uint64_t seed = 1;                ///< tremor seed (case k: seed + k)
+};
+
+// Elbow error of an estimator run over a stretch [m].
+struct ErrorStats {
+  double max_m = 0.0, avg_m = 0.0;
+};
+
+struct CaseResult {
+  std::string name;
+  double psi_start_deg = 0.0, psi_end_deg = 0.0;
+  ErrorStats fitted, paper;  ///< with the fitted Q, with the paper's Q
+};
+
+// The estimator on a stretch's hands; `rows` (when given) gets the elbow track for the CSV.
+ErrorStats estimate(const armscye::SyntheticStretch& s, const armscye::EstimatorConfig& ec,
+                    std::vector<std::vector<double>>* rows) {
+  using namespace armscye;
+  const ArmModel model = makeArmModel(s.postures.front());
+  EstimatorState est = initEstimator(model, s.postures.front());
+  ErrorStats err;
+  for (std::size_t i = 0; i < s.postures.size(); ++i) {
+    if (i > 0) {
+      estimateStep(model, ec, est, s.postures[i].p_h);
+    }
+    const double e = (est.posture.p_e - s.postures[i].p_e).norm();
+    err.max_m = std::max(err.max_m, e);
+    err.avg_m += e / static_cast<double>(s.postures.size());
+    if (rows) {
+      const auto& g = s.postures[i].p_e;
+      rows->push_back({s.t[i], g.x(), g.y(), g.z(), est.posture.p_e.x(), est.posture.p_e.y(),
+                       est.posture.p_e.z(), e * 1e3});
+    }
+  }
+  return err;
+}
+
+CaseResult runCase(const PostureDemoConfig& c, const armscye::SyntheticStretchConfig& cfg,
+                   const armscye::EstimatorConfig& fitted, int idx, double psi0, double elev) {
+  using namespace armscye;
+  SyntheticStretchConfig sc = cfg;
+  sc.seed = c.seed + static_cast<std::uint64_t>(idx);
+  const SyntheticStretch s = synthesizeStretch(startPosture(psi0, elev), sc);
+  EstimatorConfig paper = fitted;
+  paper.Q_diag = EstimatorConfig{}.Q_diag;
+  CaseResult r;
+  r.name = "case" + std::to_string(idx);
+  r.psi_start_deg = psi0;
+  std::vector<std::vector<double>> rows;
+  r.fitted = estimate(s, fitted, &rows);
+  r.paper = estimate(s, paper, nullptr);
+  writeCsvAtomic(c.out + "/" + r.name + ".csv",
+                 {"t", "true_elbow_x", "true_elbow_y", "true_elbow_z", "est_elbow_x", "est_elbow_y",
+                  "est_elbow_z", "error_mm"},
+                 rows);
+  r.psi_end_deg = elbowAngle(s.postures.back()) * 180.0 / M_PI;
+  return r;
+}
+
+nlohmann::json caseJson(const CaseResult& r) {
+  return {{"name", r.name},
+          {"psi_start_deg", r.psi_start_deg},
+          {"psi_end_deg", r.psi_end_deg},
+          {"error_max_mm", r.fitted.max_m * 1e3},
+          {"error_avg_mm", r.fitted.avg_m * 1e3},
+          {"paper_Q_error_max_mm", r.paper.max_m * 1e3},
+          {"paper_Q_error_avg_mm", r.paper.avg_m * 1e3}};
+}
+
+int run(const PostureDemoConfig& c) {
+  using namespace armscye;
+  SyntheticStretchConfig cfg;
+  cfg.seed = c.seed;
+  // Q from a training stretch
+  const SyntheticStretch train = synthesizeStretch(startPosture(95.0, 10.0), cfg);
+  const ArmModel train_model = makeArmModel(train.postures.front());
+  EstimatorConfig est_cfg;
+  est_cfg.Q_diag = fitQ(anglesOf(train_model, train.postures));
+  std::printf("Q fitted on the training stretch = diag(%.2f, %.2f, %.2f, %.2f)\n",
+              est_cfg.Q_diag[0], est_cfg.Q_diag[1], est_cfg.Q_diag[2], est_cfg.Q_diag[3]);
+  std::printf("%-8s %8s %8s %14s %14s %14s %14s\n", "case", "psi0", "psi_end", "err_max_mm",
+              "err_avg_mm", "paperQ_max_mm", "paperQ_avg_mm");
+  nlohmann::json results;
+  results["Q_fitted"] = {est_cfg.Q_diag[0], est_cfg.Q_diag[1], est_cfg.Q_diag[2],
+                         est_cfg.Q_diag[3]};
+  const std::vector<std::pair<double, double>> cases = {
+      {80.0, 0.0}, {90.0, 20.0}, {105.0, -10.0}, {120.0, 15.0}, {70.0, 5.0}};
+  int idx = 0;
+  for (const auto& [psi0, elev] : cases) {
+    const CaseResult r = runCase(c, cfg, est_cfg, ++idx, psi0, elev);
+    std::printf("%-8s %8.1f %8.1f %14.1f %14.1f %14.1f %14.1f\n", r.name.c_str(), psi0,
+                r.psi_end_deg, r.fitted.max_m * 1e3, r.fitted.avg_m * 1e3, r.paper.max_m * 1e3,
+                r.paper.avg_m * 1e3);
+    results["cases"].push_back(caseJson(r));
+  }
+  results["paper_table_II"] = {{"error_max_mm", {28, 26, 32, 28}},
+                               {"error_avg_mm", {17, 14, 23, 15}}};
+  writeFileAtomic(c.out + "/results.json", results.dump(2) + "\n");
+  std::printf("wrote %s/results.json and case*.csv\n", c.out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
@@ -34,76 +139,8 @@ armscye::ArmPosture startPosture(double psi_deg, double elevation_deg) {
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   using namespace armscye;
   CLI::App app("Posture estimation on synthetic stretches", "armscye-posture-demo");
-  std::string out = "out/posture-demo";
-  std::uint64_t seed = 1;
-  app.add_option("--out", out, "output folder")->capture_default_str();
-  app.add_option("--seed", seed, "tremor seed")->capture_default_str();
-  return runCli(app, argc, argv, [&]() -> int {
-    SyntheticStretchConfig cfg;
-    cfg.seed = seed;
-    // Q from a training stretch
-    const SyntheticStretch train = synthesizeStretch(startPosture(95.0, 10.0), cfg);
-    const ArmModel train_model = makeArmModel(train.postures.front());
-    EstimatorConfig est_cfg;
-    est_cfg.Q_diag = fitQ(anglesOf(train_model, train.postures));
-    std::printf("Q fitted on the training stretch = diag(%.2f, %.2f, %.2f, %.2f)\n",
-                est_cfg.Q_diag[0], est_cfg.Q_diag[1], est_cfg.Q_diag[2], est_cfg.Q_diag[3]);
-    std::printf("%-8s %8s %8s %14s %14s %14s %14s\n", "case", "psi0", "psi_end", "err_max_mm",
-                "err_avg_mm", "paperQ_max_mm", "paperQ_avg_mm");
-
-    nlohmann::json results;
-    results["Q_fitted"] = {est_cfg.Q_diag[0], est_cfg.Q_diag[1], est_cfg.Q_diag[2],
-                           est_cfg.Q_diag[3]};
-    const std::vector<std::pair<double, double>> cases = {
-        {80.0, 0.0}, {90.0, 20.0}, {105.0, -10.0}, {120.0, 15.0}, {70.0, 5.0}};
-    int idx = 0;
-    for (const auto& [psi0, elev] : cases) {
-      ++idx;
-      SyntheticStretchConfig c = cfg;
-      c.seed = seed + static_cast<std::uint64_t>(idx);
-      const SyntheticStretch s = synthesizeStretch(startPosture(psi0, elev), c);
-      const ArmModel model = makeArmModel(s.postures.front());
-      double err[2][2] = {{0, 0}, {0, 0}};
-      const Eigen::Vector4d Q_diags[2] = {est_cfg.Q_diag, EstimatorConfig{}.Q_diag};
-      std::vector<std::vector<double>> rows;
-      for (int v = 0; v < 2; ++v) {
-        EstimatorConfig ec = est_cfg;
-        ec.Q_diag = Q_diags[v];
-        EstimatorState est = initEstimator(model, s.postures.front());
-        for (std::size_t i = 0; i < s.postures.size(); ++i) {
-          if (i > 0) {
-            estimateStep(model, ec, est, s.postures[i].p_h);
-          }
-          const double e = (est.posture.p_e - s.postures[i].p_e).norm();
-          err[v][0] = std::max(err[v][0], e);
-          err[v][1] += e / static_cast<double>(s.postures.size());
-          if (v == 0) {
-            const auto& g = s.postures[i].p_e;
-            rows.push_back({s.t[i], g.x(), g.y(), g.z(), est.posture.p_e.x(), est.posture.p_e.y(),
-                            est.posture.p_e.z(), e * 1e3});
-          }
-        }
-      }
-      const std::string name = "case" + std::to_string(idx);
-      writeCsvAtomic(out + "/" + name + ".csv",
-                     {"t", "true_elbow_x", "true_elbow_y", "true_elbow_z", "est_elbow_x",
-                      "est_elbow_y", "est_elbow_z", "error_mm"},
-                     rows);
-      const double psi_end = elbowAngle(s.postures.back()) * 180.0 / M_PI;
-      std::printf("%-8s %8.1f %8.1f %14.1f %14.1f %14.1f %14.1f\n", name.c_str(), psi0, psi_end,
-                  err[0][0] * 1e3, err[0][1] * 1e3, err[1][0] * 1e3, err[1][1] * 1e3);
-      results["cases"].push_back({{"name", name},
-                                  {"psi_start_deg", psi0},
-                                  {"psi_end_deg", psi_end},
-                                  {"error_max_mm", err[0][0] * 1e3},
-                                  {"error_avg_mm", err[0][1] * 1e3},
-                                  {"paper_Q_error_max_mm", err[1][0] * 1e3},
-                                  {"paper_Q_error_avg_mm", err[1][1] * 1e3}});
-    }
-    results["paper_table_II"] = {{"error_max_mm", {28, 26, 32, 28}},
-                                 {"error_avg_mm", {17, 14, 23, 15}}};
-    writeFileAtomic(out + "/results.json", results.dump(2) + "\n");
-    std::printf("wrote %s/results.json and case*.csv\n", out.c_str());
-    return 0;
-  });
+  PostureDemoConfig c;
+  app.add_option("--out", c.out, "output folder")->capture_default_str();
+  app.add_option("--seed", c.seed, "tremor seed")->capture_default_str();
+  return runCli(app, argc, argv, [&]() -> int { return run(c); });
 }

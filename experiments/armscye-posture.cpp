@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,9 +37,63 @@ const std::vector<double> kPaperMaxMm = {28, 26, 32, 28};
 const std::vector<double> kPaperAvgMm = {17, 14, 23, 15};
 constexpr double kRnnPosMaxMm = 44, kRnnPosAvgMm = 41, kRnnFeatMaxMm = 25, kRnnFeatAvgMm = 24;
 
+struct PostureConfig {
+  ExperimentOptions o = {.out = "out/posture"};  ///< --out, --quick, --jobs, --trials (poses)
+  /// base scenario (arm, robots, stretch gains)
+  std::string scenario_path = sourceTreePath("assets/scenarios/default.yaml");
+  double duration_s = 0.0;  ///< stretch duration [s]; 0 = 4 (quick: 2)
+};
+
 struct Pose {
   double psi_deg;
   double pitch_deg;
+};
+
+// One 1 kHz sample of a stretch, in D's base frame.
+struct StretchSample {
+  double t_s = 0.0;
+  Eigen::Vector3d hand = Eigen::Vector3d::Zero();  ///< measured hand (I's TCP, calibrated) [m]
+  ArmPosture truth;                                ///< true posture [m]
+  Eigen::Vector3d p_e_online = Eigen::Vector3d::Zero();  ///< the in-loop estimate [m]
+};
+
+// What a stretch's child sends back.
+struct StretchRun {
+  std::optional<std::string> setup_failure;  ///< the scene could not be built
+  bool failed = false;                       ///< the scene failed on the way
+  std::string failure;
+  ArmPosture initial_D;  ///< the estimator's initial posture
+  Eigen::Isometry3d W_T_B_D = Eigen::Isometry3d::Identity();
+  std::vector<StretchSample> record;
+};
+
+// One pose's stretch as the analysis sees it.
+struct Case {
+  Pose pose;
+  std::string status = "ok";
+  std::vector<StretchSample> rec;
+  ArmPosture initial;
+  Eigen::Isometry3d W_T_B = Eigen::Isometry3d::Identity();
+  double psi_end_deg = 0.0;
+};
+
+struct Replay {
+  double max_m = 0.0, avg_m = 0.0;
+  std::vector<Eigen::Vector3d> p_e;  // estimate, D frame
+};
+
+// A sample of a case's Fig. 11 track (every 10th), world frame.
+struct TrackPoint {
+  double t_s;
+  Eigen::Vector3d W_true, W_est;
+  double error_mm;
+};
+
+// An evaluated case (k >= 1): the replays with the fitted, the paper's and the identity Q.
+struct CaseEval {
+  Replay fit, paper, ident;
+  double online_vs_replay_m = 0.0;  ///< online estimate vs the paper-Q replay: an oracle
+  std::vector<TrackPoint> track;
 };
 
 std::vector<double> vec(const Eigen::Vector3d& v) {
@@ -47,73 +103,436 @@ Eigen::Vector3d vec3(const nlohmann::json& j) {
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
-// One stretch in the twin (runs in a child). Returns JSON with the 1 kHz record.
-std::string stretchJob(const Scenario& base, const Pose& pose, double duration_s) {
+// The child -> parent line; a sample is one array of 16 numbers (t, hand, p_s, p_e, p_h,
+// online p_e), packed and unpacked only here.
+std::vector<double> packSample(const StretchSample& s) {
+  return {s.t_s,           s.hand.x(),       s.hand.y(),       s.hand.z(),
+          s.truth.p_s.x(), s.truth.p_s.y(),  s.truth.p_s.z(),  s.truth.p_e.x(),
+          s.truth.p_e.y(), s.truth.p_e.z(),  s.truth.p_h.x(),  s.truth.p_h.y(),
+          s.truth.p_h.z(), s.p_e_online.x(), s.p_e_online.y(), s.p_e_online.z()};
+}
+StretchSample unpackSample(const std::vector<double>& v) {
+  if (v.size() != 16)
+    throw std::runtime_error("stretch sample: expected 16 numbers");
+  StretchSample s;
+  s.t_s = v[0];
+  s.hand = Eigen::Vector3d(v[1], v[2], v[3]);
+  s.truth.p_s = Eigen::Vector3d(v[4], v[5], v[6]);
+  s.truth.p_e = Eigen::Vector3d(v[7], v[8], v[9]);
+  s.truth.p_h = Eigen::Vector3d(v[10], v[11], v[12]);
+  s.p_e_online = Eigen::Vector3d(v[13], v[14], v[15]);
+  return s;
+}
+
+nlohmann::json toJson(const StretchRun& r) {
+  if (r.setup_failure)
+    return {{"setup_failure", *r.setup_failure}};
+  std::vector<std::vector<double>> rec;
+  rec.reserve(r.record.size());
+  for (const StretchSample& s : r.record)
+    rec.push_back(packSample(s));
+  const Eigen::Matrix4d& T = r.W_T_B_D.matrix();
+  return {{"initial_D", {vec(r.initial_D.p_s), vec(r.initial_D.p_e), vec(r.initial_D.p_h)}},
+          {"W_T_B_D", std::vector<double>(T.data(), T.data() + 16)},
+          {"failed", r.failed},
+          {"failure", r.failure},
+          {"record", rec}};
+}
+
+StretchRun stretchRunFromJson(const nlohmann::json& j) {
+  StretchRun r;
+  if (j.contains("setup_failure")) {
+    r.setup_failure = j.at("setup_failure").get<std::string>();
+    return r;
+  }
+  r.failed = j.at("failed").get<bool>();
+  r.failure = j.at("failure").get<std::string>();
+  const nlohmann::json& init = j.at("initial_D");
+  r.initial_D = {vec3(init.at(0)), vec3(init.at(1)), vec3(init.at(2))};
+  const std::vector<double> m = j.at("W_T_B_D").get<std::vector<double>>();
+  r.W_T_B_D.matrix() = Eigen::Map<const Eigen::Matrix4d>(m.data());
+  for (const nlohmann::json& row : j.at("record"))
+    r.record.push_back(unpackSample(row.get<std::vector<double>>()));
+  return r;
+}
+
+// One stretch in the twin (runs in a child), recorded at 1 kHz.
+StretchRun stretch(const Scenario& base, const Pose& pose, double duration_s) {
   DressingSceneConfig c = base.scene;
   c.with_cloth = false;
   c.elbow_angle = pose.psi_deg * kDeg;
   c.upper_arm_pitch = pose.pitch_deg * kDeg;
   c.behaviour.mode = HumanMode::compliant;
-  nlohmann::json j;
-  try {
-    DressingScene scene(c);
-    BimanualConfig bc = makeDressingSchemeConfig(base, scene.model()).bimanual;
-    bc.stretch_enabled = true;
-    BimanualController ctrl(bc, scene.initialPostureD(), scene.stateI());
-    ctrl.setDressingTarget(toCartesianTarget(scene.stateD()));  // D holds still
-    const Eigen::Isometry3d& W_T_B = c.W_T_B_D;
-    j["initial_D"] = {vec(scene.initialPostureD().p_s), vec(scene.initialPostureD().p_e),
-                      vec(scene.initialPostureD().p_h)};
-    j["W_T_B_D"] = std::vector<double>(W_T_B.matrix().data(), W_T_B.matrix().data() + 16);
-    std::vector<std::vector<double>> rec;
-    const long long n = std::llround(duration_s / c.dt);
-    for (long long i = 0; i < n && !scene.failed(); ++i) {
-      const ArmPosture truth = scene.groundTruthIn(W_T_B);
-      const Eigen::Vector3d hand = handInDressingFrame(bc.calibration, scene.stateI().O_T_EE);
-      const Eigen::Vector3d est = ctrl.estimator().posture.p_e;
-      rec.push_back({scene.time(), hand.x(), hand.y(), hand.z(), truth.p_s.x(), truth.p_s.y(),
-                     truth.p_s.z(), truth.p_e.x(), truth.p_e.y(), truth.p_e.z(), truth.p_h.x(),
-                     truth.p_h.y(), truth.p_h.z(), est.x(), est.y(), est.z()});
-      scene.tick([&](const RobotState& state_I, const RobotState& state_D, double h) {
-        const BimanualCommand cmd = ctrl.update(state_I, state_D, h);
-        return SceneCommand{cmd.tau_I, cmd.tau_D};
-      });
-    }
-    j["failed"] = scene.failed();
-    j["failure"] = scene.failureReason();
-    j["record"] = rec;
-  } catch (const std::exception& e) {
-    j["setup_failure"] = e.what();
+  StretchRun run;
+  DressingScene scene(c);
+  BimanualConfig bc = makeDressingSchemeConfig(base, scene.model()).bimanual;
+  bc.stretch_enabled = true;
+  BimanualController ctrl(bc, scene.initialPostureD(), scene.stateI());
+  ctrl.setDressingTarget(toCartesianTarget(scene.stateD()));  // D holds still
+  run.W_T_B_D = c.W_T_B_D;
+  run.initial_D = scene.initialPostureD();
+  const long long n = std::llround(duration_s / c.dt);
+  for (long long i = 0; i < n && !scene.failed(); ++i) {
+    run.record.push_back({scene.time(), handInDressingFrame(bc.calibration, scene.stateI().O_T_EE),
+                          scene.groundTruthIn(run.W_T_B_D), ctrl.estimator().posture.p_e});
+    scene.tick([&](const RobotState& state_I, const RobotState& state_D, double h) {
+      const BimanualCommand cmd = ctrl.update(state_I, state_D, h);
+      return SceneCommand{cmd.tau_I, cmd.tau_D};
+    });
   }
-  return j.dump();
+  run.failed = scene.failed();
+  run.failure = scene.failureReason();
+  return run;
 }
 
-struct Replay {
-  double max_m = 0.0, avg_m = 0.0;
-  std::vector<Eigen::Vector3d> p_e;  // estimate, D frame
-};
+std::string stretchJob(const Scenario& base, const Pose& pose, double duration_s) {
+  try {
+    return toJson(stretch(base, pose, duration_s)).dump();
+  } catch (const std::exception& e) {
+    StretchRun failed;
+    failed.setup_failure = e.what();
+    return toJson(failed).dump();
+  }
+}
 
 // The estimator replayed on the measured hands with weights Q.
-using Record = std::vector<std::vector<double>>;
-
-Replay replay(const ArmModel& model, const ArmPosture& initial, const Record& rec,
-              const Eigen::Vector4d& Q) {
+Replay replay(const ArmModel& model, const ArmPosture& initial,
+              const std::vector<StretchSample>& rec, const Eigen::Vector4d& Q) {
   EstimatorConfig ec;
   ec.Q_diag = Q;
   EstimatorState st = initEstimator(model, initial);
   Replay r;
-  for (std::size_t i = 0; i < rec.size(); ++i) {
-    const auto& row = rec[i];
-    // the controller estimates in the tick after sensing row i, so row i's estimate is the
-    // state before the i-th update (the same alignment as the online record)
-    const Eigen::Vector3d truth(row[7], row[8], row[9]);
-    const double e = (st.posture.p_e - truth).norm();
+  for (const StretchSample& s : rec) {
+    // the controller estimates in the tick after sensing sample i, so sample i's estimate is
+    // the state before the i-th update (the same alignment as the online record)
+    const double e = (st.posture.p_e - s.truth.p_e).norm();
     r.max_m = std::max(r.max_m, e);
     r.avg_m += e / static_cast<double>(rec.size());
     r.p_e.push_back(st.posture.p_e);
-    estimateStep(model, ec, st, Eigen::Vector3d(row[1], row[2], row[3]));
+    estimateStep(model, ec, st, s.hand);
   }
   return r;
+}
+
+void addOptions(CLI::App& app, PostureConfig& c) {
+  addExperimentOptions(app, c.o);
+  app.add_option("--scenario", c.scenario_path, "base scenario (arm, robots, stretch gains)")
+      ->capture_default_str();
+  app.add_option("--duration", c.duration_s, "stretch duration [s]; 0 = 4 (quick: 2)");
+}
+
+// Case 0 fits Q; the others are evaluated (--trials adds poses beyond the first six).
+std::vector<Pose> makePoses(const PostureConfig& c) {
+  std::vector<Pose> poses = {{100, 0}, {80, 0}, {90, 10}, {110, -10}, {120, 5}, {70, 0}};
+  const int extra = c.o.trials > 6 ? c.o.trials - 6 : 0;
+  for (int k = 0; k < extra; ++k)
+    poses.push_back({75.0 + 7.0 * (k % 8), -10.0 + 5.0 * (k % 5)});
+  return poses;
+}
+
+Case parseCase(const Pose& pose, const std::optional<std::string>& raw) {
+  Case c;
+  c.pose = pose;
+  StretchRun run;
+  try {
+    run = stretchRunFromJson(nlohmann::json::parse(raw.value()));
+  } catch (const std::exception&) {
+    c.status = kCrashedLabel;
+    return c;
+  }
+  if (run.setup_failure) {
+    c.status = std::string(kSetupFailureLabel) + ": " + *run.setup_failure;
+  } else if (run.record.size() < 2) {
+    c.status = "no samples";
+  } else {
+    if (run.failed)
+      c.status = "scene failed: " + run.failure;
+    c.rec = std::move(run.record);
+    c.initial = run.initial_D;
+    c.W_T_B = run.W_T_B_D;
+    c.psi_end_deg = elbowAngle(c.rec.back().truth) / kDeg;
+  }
+  return c;
+}
+
+// Q from the first stretch's true angles, at 100 Hz (a motion-capture rate).
+Eigen::Vector4d fitQFromCase(const Case& c, const Eigen::Vector3d& hint) {
+  const ArmModel fit_model = makeArmModel(c.initial, hint);
+  std::vector<ArmPosture> fit_postures;
+  for (std::size_t i = 0; i < c.rec.size(); i += 10)
+    fit_postures.push_back(c.rec[i].truth);
+  return fitQ(anglesOf(fit_model, fit_postures));
+}
+
+CaseEval evaluateCase(const Case& c, const Eigen::Vector3d& hint, const Eigen::Vector4d& Q_fit) {
+  const ArmModel model = makeArmModel(c.initial, hint);
+  CaseEval ev;
+  ev.fit = replay(model, c.initial, c.rec, Q_fit);
+  ev.paper = replay(model, c.initial, c.rec, EstimatorConfig{}.Q_diag);
+  ev.ident = replay(model, c.initial, c.rec, Eigen::Vector4d::Ones());
+  for (std::size_t i = 0; i < c.rec.size(); ++i) {
+    const StretchSample& s = c.rec[i];
+    ev.online_vs_replay_m =
+        std::max(ev.online_vs_replay_m, (s.p_e_online - ev.paper.p_e[i]).norm());
+    const Eigen::Vector3d W_true = c.W_T_B * s.truth.p_e;
+    const Eigen::Vector3d W_est = c.W_T_B * ev.fit.p_e[i];
+    const double e = (W_true - W_est).norm();
+    if (i % 10 == 0)
+      ev.track.push_back({s.t_s, W_true, W_est, e * 1e3});
+  }
+  return ev;
+}
+
+void writeTrackCsv(const std::string& path, const std::vector<TrackPoint>& track) {
+  std::vector<std::vector<double>> rows;
+  rows.reserve(track.size());
+  for (const TrackPoint& p : track)
+    rows.push_back({p.t_s, p.W_true.x(), p.W_true.y(), p.W_true.z(), p.W_est.x(), p.W_est.y(),
+                    p.W_est.z(), p.error_mm});
+  writeCsvAtomic(path,
+                 {"t", "true_elbow_x", "true_elbow_y", "true_elbow_z", "est_elbow_x", "est_elbow_y",
+                  "est_elbow_z", "error_mm"},
+                 rows);
+}
+
+// Fig. 11: estimated vs true elbow x, y, z (world).
+void writeFig11(const std::string& path, std::size_t k, const Pose& pose,
+                const std::vector<TrackPoint>& track) {
+  std::vector<Series> s;
+  const char* axes[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    Series tr, es;
+    tr.label = std::string("true ") + axes[a];
+    es.label = std::string("estimated ") + axes[a];
+    tr.colour = es.colour = paletteColour(static_cast<std::size_t>(a));
+    es.line = LineStyle::dashed;
+    for (const TrackPoint& p : track) {
+      tr.x.push_back(p.t_s);
+      tr.y.push_back(p.W_true[a]);
+      es.x.push_back(p.t_s);
+      es.y.push_back(p.W_est[a]);
+    }
+    s.push_back(tr);
+    s.push_back(es);
+  }
+  PlotConfig pc;
+  pc.title = "Fig. 11 (ours), case " + std::to_string(k) + ": elbow, psi0 " +
+             fixed(pose.psi_deg, 0) + " deg, pitch " + fixed(pose.pitch_deg, 0) + " deg";
+  pc.x_label = "t [s]";
+  pc.y_label = "elbow position, world [m]";
+  writeImageAtomic(path, linePlot(s, pc));
+}
+
+void writeErrorsFigure(const std::filesystem::path& out, const std::vector<CaseEval>& evals,
+                       const std::vector<std::size_t>& ks) {
+  std::vector<Series> err_series;
+  for (std::size_t i = 0; i < evals.size(); ++i) {
+    Series e_fit;
+    e_fit.label = "case " + std::to_string(ks[i]);
+    for (const TrackPoint& p : evals[i].track) {
+      e_fit.x.push_back(p.t_s);
+      e_fit.y.push_back(p.error_mm);
+    }
+    err_series.push_back(e_fit);
+  }
+  if (err_series.empty())
+    return;
+  PlotConfig pc;
+  pc.title = "Elbow estimation error over the stretch (fitted Q)";
+  pc.x_label = "t [s]";
+  pc.y_label = "|p_e - p_e_hat| [mm]";
+  writeImageAtomic((out / "fig11_errors.png").string(), linePlot(err_series, pc));
+}
+
+// The evaluated cases (k >= 1 with samples), in case order.
+struct Evaluation {
+  Eigen::Vector4d Q_fit;
+  std::vector<std::size_t> ks;  ///< the case index of each eval
+  std::vector<CaseEval> evals;
+  const CaseEval* of(std::size_t k) const {
+    for (std::size_t i = 0; i < ks.size(); ++i)
+      if (ks[i] == k)
+        return &evals[i];
+    return nullptr;
+  }
+};
+
+Evaluation evaluate(const std::vector<Case>& cases, const Eigen::Vector3d& hint) {
+  Evaluation ev;
+  ev.Q_fit = fitQFromCase(cases[0], hint);
+  std::printf("Q fitted on pose 0 = diag(%.2f, %.2f, %.2f, %.2f)\n", ev.Q_fit[0], ev.Q_fit[1],
+              ev.Q_fit[2], ev.Q_fit[3]);
+  for (std::size_t k = 1; k < cases.size(); ++k) {
+    if (cases[k].rec.empty())
+      continue;
+    ev.ks.push_back(k);
+    ev.evals.push_back(evaluateCase(cases[k], hint, ev.Q_fit));
+  }
+  return ev;
+}
+
+void writeTableII(const std::filesystem::path& out, const std::vector<Case>& cases,
+                  const Evaluation& ev) {
+  std::vector<std::vector<double>> table;
+  for (std::size_t i = 0; i < ev.ks.size(); ++i) {
+    const Case& c = cases[ev.ks[i]];
+    const CaseEval& e = ev.evals[i];
+    table.push_back({static_cast<double>(ev.ks[i]), c.pose.psi_deg, c.pose.pitch_deg, c.psi_end_deg,
+                     e.fit.max_m * 1e3, e.fit.avg_m * 1e3, e.paper.max_m * 1e3, e.paper.avg_m * 1e3,
+                     e.ident.max_m * 1e3, e.ident.avg_m * 1e3});
+  }
+  writeCsvAtomic((out / "table_II.csv").string(),
+                 {"case", "psi_start_deg", "pitch_deg", "psi_end_deg", "error_max_mm",
+                  "error_avg_mm", "paper_Q_error_max_mm", "paper_Q_error_avg_mm",
+                  "identity_Q_error_max_mm", "identity_Q_error_avg_mm"},
+                 table);
+}
+
+nlohmann::json casesJson(const std::vector<Case>& cases, const Evaluation& ev) {
+  nlohmann::json out;
+  for (std::size_t k = 1; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    nlohmann::json cj = {{"case", k},
+                         {"psi_start_deg", c.pose.psi_deg},
+                         {"pitch_deg", c.pose.pitch_deg},
+                         {"status", c.status}};
+    if (const CaseEval* e = ev.of(k))
+      cj.update({{"psi_end_deg", c.psi_end_deg},
+                 {"error_max_mm", e->fit.max_m * 1e3},
+                 {"error_avg_mm", e->fit.avg_m * 1e3},
+                 {"paper_Q_error_max_mm", e->paper.max_m * 1e3},
+                 {"paper_Q_error_avg_mm", e->paper.avg_m * 1e3},
+                 {"identity_Q_error_max_mm", e->ident.max_m * 1e3},
+                 {"identity_Q_error_avg_mm", e->ident.avg_m * 1e3},
+                 {"online_vs_replay_max_mm", e->online_vs_replay_m * 1e3}});
+    out.push_back(cj);
+  }
+  return out;
+}
+
+nlohmann::json resultsJson(const PostureConfig& c, double duration_s,
+                           const std::vector<Pose>& poses, const std::vector<Case>& cases,
+                           const Evaluation& ev) {
+  const Eigen::Vector4d& Q_fit = ev.Q_fit;
+  const Eigen::Vector4d Q_paper = EstimatorConfig{}.Q_diag;
+  nlohmann::json results;
+  results["experiment"] = "posture";
+  results["quick"] = c.o.quick;
+  results["duration_s"] = duration_s;
+  results["Q_fitted"] = {Q_fit[0], Q_fit[1], Q_fit[2], Q_fit[3]};
+  results["Q_paper"] = {Q_paper[0], Q_paper[1], Q_paper[2], Q_paper[3]};
+  results["fit_pose"] = {{"psi_deg", poses[0].psi_deg}, {"pitch_deg", poses[0].pitch_deg}};
+  results["cases"] = casesJson(cases, ev);
+  results["paper_table_II"] = {
+      {"error_max_mm", kPaperMaxMm},
+      {"error_avg_mm", kPaperAvgMm},
+      {"rnn_position_only", {{"max_mm", kRnnPosMaxMm}, {"avg_mm", kRnnPosAvgMm}}},
+      {"rnn_with_features", {{"max_mm", kRnnFeatMaxMm}, {"avg_mm", kRnnFeatAvgMm}}}};
+  return results;
+}
+
+std::vector<std::vector<std::string>> oursRows(const std::vector<Case>& cases,
+                                               const Evaluation& ev) {
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t k = 1; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    const CaseEval* e = ev.of(k);
+    if (!e) {
+      rows.push_back({std::to_string(k), fixed(c.pose.psi_deg, 0), fixed(c.pose.pitch_deg, 0), "-",
+                      "-", "-", "-", "-", "-", "-", c.status});
+      continue;
+    }
+    rows.push_back({std::to_string(k), fixed(c.pose.psi_deg, 0), fixed(c.pose.pitch_deg, 0),
+                    fixed(c.psi_end_deg, 1), fixed(e->fit.max_m * 1e3, 1),
+                    fixed(e->fit.avg_m * 1e3, 1), fixed(e->paper.max_m * 1e3, 1),
+                    fixed(e->paper.avg_m * 1e3, 1), fixed(e->ident.max_m * 1e3, 1),
+                    fixed(e->ident.avg_m * 1e3, 1), c.status});
+  }
+  return rows;
+}
+
+std::string reportMarkdown(double duration_s, const std::vector<Pose>& poses,
+                           const std::vector<Case>& cases, const Evaluation& ev, double wall_s) {
+  const Eigen::Vector4d& Q_fit = ev.Q_fit;
+  std::string md = "# Posture estimation (Table II, Fig. 11)\n\n";
+  md +=
+      "Stretches by the optimal stretch controller in the twin (compliant mannequin arm, no "
+      "sleeve, dressing robot still), " +
+      fixed(duration_s, 1) + " s each. Q fitted (17)-(19) on the true angles of pose 0 (psi0 " +
+      fixed(poses[0].psi_deg, 0) + " deg, pitch " + fixed(poses[0].pitch_deg, 0) +
+      " deg) at 100 Hz: Q = diag(" + fixed(Q_fit[0], 2) + ", " + fixed(Q_fit[1], 2) + ", " +
+      fixed(Q_fit[2], 2) + ", " + fixed(Q_fit[3], 2) +
+      "); paper (19): diag(207.89, 654.28, 99.89, 184.65). Errors of the estimated elbow over "
+      "the whole stretch; the estimator is replayed on the measured hand positions recorded "
+      "in the loop (the stretch follows the measured hand, so Q hardly changes the motion).\n\n";
+  md += "## Paper\n\n";
+  md += markdownTable(
+      {"", "case 1", "case 2", "case 3", "case 4", "RNN position only", "RNN with features"},
+      {{"error_max (mm), paper", "28", "26", "32", "28", "44", "25"},
+       {"error_avg (mm), paper", "17", "14", "23", "15", "41", "24"}});
+  md += "\n## Ours\n\n";
+  md += markdownTable(
+      {"case", "psi0 (deg)", "pitch (deg)", "psi end (deg)", "error_max (mm), fitted Q",
+       "error_avg (mm), fitted Q", "error_max (mm), paper Q", "error_avg (mm), paper Q",
+       "error_max (mm), identity Q", "error_avg (mm), identity Q", "status"},
+      oursRows(cases, ev));
+  md += "\n![Fig. 11 errors](fig11_errors.png)\n\n";
+  for (const std::size_t k : ev.ks)
+    md += "![Fig. 11 case " + std::to_string(k) + "](fig11_case" + std::to_string(k) + ".png)\n";
+  md +=
+      "\nDifferences from the paper: ground truth is the twin's arm, not XSens; the person is "
+      "the twin's compliant joint-stiffness arm, not a human; the RNN figures are the paper's "
+      "(not rerun).\n\nWall time: " +
+      fixed(wall_s, 1) + " s.\n";
+  return md;
+}
+
+std::vector<Case> runStretches(const PostureConfig& c, const Scenario& base,
+                               const std::vector<Pose>& poses, double duration_s) {
+  ProcessPoolConfig pc;
+  pc.workers = c.o.jobs;
+  std::printf("armscye-posture: %zu stretches of %.1f s\n", poses.size(), duration_s);
+  const auto raw = runInChildren(
+      static_cast<int>(poses.size()),
+      [&](int i) { return stretchJob(base, poses[static_cast<std::size_t>(i)], duration_s); }, pc);
+  std::vector<Case> cases;
+  for (std::size_t i = 0; i < poses.size(); ++i)
+    cases.push_back(parseCase(poses[i], raw[i]));
+  if (cases[0].rec.empty())
+    throw std::runtime_error("the Q-fitting stretch (pose 0) failed: " + cases[0].status);
+  return cases;
+}
+
+int run(const PostureConfig& c) {
+  validateExperimentOptions(c.o);
+  if (c.duration_s < 0.0 || c.duration_s > 60.0)
+    throw InputError("--duration: expected 0 to 60 s");
+  const double duration_s = c.duration_s == 0.0 ? (c.o.quick ? 2.0 : 4.0) : c.duration_s;
+  const double t0 = wallClockSeconds();
+  const std::filesystem::path out(c.o.out);
+  std::filesystem::create_directories(out);
+  // the policy is irrelevant here: load the base as a knot path so no policy file is needed
+  const Scenario base = loadScenarioWith(c.scenario_path, {"knot-path", std::nullopt});
+  const std::vector<Pose> poses = makePoses(c);
+  const std::vector<Case> cases = runStretches(c, base, poses, duration_s);
+
+  const Evaluation ev = evaluate(cases, base.controller.D_towards_body);
+  for (std::size_t i = 0; i < ev.ks.size(); ++i) {
+    const std::string name = "case" + std::to_string(ev.ks[i]);
+    writeTrackCsv((out / (name + ".csv")).string(), ev.evals[i].track);
+    writeFig11((out / ("fig11_" + name + ".png")).string(), ev.ks[i], cases[ev.ks[i]].pose,
+               ev.evals[i].track);
+  }
+  writeTableII(out, cases, ev);
+  writeErrorsFigure(out, ev.evals, ev.ks);
+  nlohmann::json results = resultsJson(c, duration_s, poses, cases, ev);
+  const double wall = wallClockSeconds() - t0;
+  results["wall_time_s"] = wall;
+  writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
+  writeFileAtomic((out / "report.md").string(), reportMarkdown(duration_s, poses, cases, ev, wall));
+  std::printf("armscye-posture: wall %.1f s, wrote %s\n", wall,
+              (out / "report.md").string().c_str());
+  return 0;
 }
 
 }  // namespace
@@ -122,247 +541,7 @@ Replay replay(const ArmModel& model, const ArmPosture& initial, const Record& re
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("Table II / Fig. 11: posture estimation on the twin's stretches", "armscye-posture");
-  ExperimentOptions o;
-  o.out = "out/posture";
-  std::string scenario_path = sourceTreePath("assets/scenarios/default.yaml");
-  double duration_s = 0.0;
-  addExperimentOptions(app, o);
-  app.add_option("--scenario", scenario_path, "base scenario (arm, robots, stretch gains)")
-      ->capture_default_str();
-  app.add_option("--duration", duration_s, "stretch duration [s]; 0 = 4 (quick: 2)");
-  return runCli(app, argc, argv, [&]() -> int {
-    validateExperimentOptions(o);
-    if (duration_s < 0.0 || duration_s > 60.0)
-      throw InputError("--duration: expected 0 to 60 s");
-    if (duration_s == 0.0)
-      duration_s = o.quick ? 2.0 : 4.0;
-    const double t0 = wallClockSeconds();
-    const std::filesystem::path out(o.out);
-    std::filesystem::create_directories(out);
-    // the policy is irrelevant here: load the base as a knot path so no policy file is needed
-    const Scenario base = loadScenarioWith(scenario_path, {"knot-path", std::nullopt});
-    // case 0 fits Q; the others are evaluated (--trials adds poses beyond the first six)
-    std::vector<Pose> poses = {{100, 0}, {80, 0}, {90, 10}, {110, -10}, {120, 5}, {70, 0}};
-    const int extra = o.trials > 6 ? o.trials - 6 : 0;
-    for (int k = 0; k < extra; ++k)
-      poses.push_back({75.0 + 7.0 * (k % 8), -10.0 + 5.0 * (k % 5)});
-
-    ProcessPoolConfig pc;
-    pc.workers = o.jobs;
-    std::printf("armscye-posture: %zu stretches of %.1f s\n", poses.size(), duration_s);
-    const auto raw = runInChildren(
-        static_cast<int>(poses.size()),
-        [&](int i) { return stretchJob(base, poses[static_cast<std::size_t>(i)], duration_s); },
-        pc);
-
-    struct Case {
-      Pose pose;
-      std::string status = "ok";
-      Record rec;
-      ArmPosture initial;
-      Eigen::Isometry3d W_T_B = Eigen::Isometry3d::Identity();
-      double psi_end_deg = 0.0;
-    };
-    std::vector<Case> cases;
-    for (std::size_t i = 0; i < poses.size(); ++i) {
-      Case c;
-      c.pose = poses[i];
-      nlohmann::json j;
-      if (raw[i])
-        j = nlohmann::json::parse(*raw[i], nullptr, false);
-      if (!raw[i] || j.is_discarded()) {
-        c.status = "crashed";
-      } else if (j.contains("setup_failure")) {
-        c.status = "setup_failure: " + j["setup_failure"].get<std::string>();
-      } else if (j["record"].size() < 2) {
-        c.status = "no samples";
-      } else {
-        if (j["failed"].get<bool>())
-          c.status = "scene failed: " + j["failure"].get<std::string>();
-        c.rec = j["record"].get<Record>();
-        c.initial = {vec3(j["initial_D"][0]), vec3(j["initial_D"][1]), vec3(j["initial_D"][2])};
-        std::vector<double> m = j["W_T_B_D"];
-        c.W_T_B.matrix() = Eigen::Map<const Eigen::Matrix4d>(m.data());
-        const auto& last = c.rec.back();
-        ArmPosture end;
-        end.p_s = Eigen::Vector3d(last[4], last[5], last[6]);
-        end.p_e = Eigen::Vector3d(last[7], last[8], last[9]);
-        end.p_h = Eigen::Vector3d(last[10], last[11], last[12]);
-        c.psi_end_deg = elbowAngle(end) / kDeg;
-      }
-      cases.push_back(std::move(c));
-    }
-    if (cases[0].rec.empty())
-      throw std::runtime_error("the Q-fitting stretch (pose 0) failed: " + cases[0].status);
-
-    // Q from the first stretch's true angles, at 100 Hz (a motion-capture rate)
-    const Eigen::Vector3d hint = base.controller.D_towards_body;
-    const ArmModel fit_model = makeArmModel(cases[0].initial, hint);
-    std::vector<ArmPosture> fit_postures;
-    for (std::size_t i = 0; i < cases[0].rec.size(); i += 10) {
-      const auto& r = cases[0].rec[i];
-      ArmPosture p;
-      p.p_s = Eigen::Vector3d(r[4], r[5], r[6]);
-      p.p_e = Eigen::Vector3d(r[7], r[8], r[9]);
-      p.p_h = Eigen::Vector3d(r[10], r[11], r[12]);
-      fit_postures.push_back(p);
-    }
-    const Eigen::Vector4d Q_fit = fitQ(anglesOf(fit_model, fit_postures));
-    const Eigen::Vector4d Q_paper = EstimatorConfig{}.Q_diag;
-    std::printf("Q fitted on pose 0 = diag(%.2f, %.2f, %.2f, %.2f)\n", Q_fit[0], Q_fit[1], Q_fit[2],
-                Q_fit[3]);
-
-    nlohmann::json results;
-    results["experiment"] = "posture";
-    results["quick"] = o.quick;
-    results["duration_s"] = duration_s;
-    results["Q_fitted"] = {Q_fit[0], Q_fit[1], Q_fit[2], Q_fit[3]};
-    results["Q_paper"] = {Q_paper[0], Q_paper[1], Q_paper[2], Q_paper[3]};
-    results["fit_pose"] = {{"psi_deg", poses[0].psi_deg}, {"pitch_deg", poses[0].pitch_deg}};
-    std::vector<std::vector<double>> table;
-    std::vector<std::vector<std::string>> md_rows;
-    std::vector<Series> err_series;
-    for (std::size_t k = 1; k < cases.size(); ++k) {
-      const Case& c = cases[k];
-      nlohmann::json cj = {{"case", k},
-                           {"psi_start_deg", c.pose.psi_deg},
-                           {"pitch_deg", c.pose.pitch_deg},
-                           {"status", c.status}};
-      if (c.rec.empty()) {
-        results["cases"].push_back(cj);
-        md_rows.push_back({std::to_string(k), fixed(c.pose.psi_deg, 0), fixed(c.pose.pitch_deg, 0),
-                           "-", "-", "-", "-", "-", "-", "-", c.status});
-        continue;
-      }
-      const ArmModel model = makeArmModel(c.initial, hint);
-      const Replay fit = replay(model, c.initial, c.rec, Q_fit);
-      const Replay paper = replay(model, c.initial, c.rec, Q_paper);
-      const Replay ident = replay(model, c.initial, c.rec, Eigen::Vector4d::Ones());
-      // the online (in-loop, paper Q) estimate must match the paper-Q replay: an oracle
-      double online_vs_replay = 0.0;
-      std::vector<std::vector<double>> rows;
-      Series e_fit;
-      e_fit.label = "case " + std::to_string(k);
-      for (std::size_t i = 0; i < c.rec.size(); ++i) {
-        const auto& r = c.rec[i];
-        const Eigen::Vector3d online(r[13], r[14], r[15]);
-        online_vs_replay = std::max(online_vs_replay, (online - paper.p_e[i]).norm());
-        const Eigen::Vector3d W_true = c.W_T_B * Eigen::Vector3d(r[7], r[8], r[9]);
-        const Eigen::Vector3d W_est = c.W_T_B * fit.p_e[i];
-        const double e = (W_true - W_est).norm();
-        if (i % 10 == 0) {
-          rows.push_back(
-              {r[0], W_true.x(), W_true.y(), W_true.z(), W_est.x(), W_est.y(), W_est.z(), e * 1e3});
-          e_fit.x.push_back(r[0]);
-          e_fit.y.push_back(e * 1e3);
-        }
-      }
-      err_series.push_back(e_fit);
-      const std::string name = "case" + std::to_string(k);
-      writeCsvAtomic((out / (name + ".csv")).string(),
-                     {"t", "true_elbow_x", "true_elbow_y", "true_elbow_z", "est_elbow_x",
-                      "est_elbow_y", "est_elbow_z", "error_mm"},
-                     rows);
-      // Fig. 11: estimated vs true elbow x, y, z (world)
-      std::vector<Series> s;
-      const char* axes[3] = {"x", "y", "z"};
-      for (int a = 0; a < 3; ++a) {
-        Series tr, es;
-        tr.label = std::string("true ") + axes[a];
-        es.label = std::string("estimated ") + axes[a];
-        tr.colour = es.colour = paletteColour(static_cast<std::size_t>(a));
-        es.line = LineStyle::dashed;
-        for (const auto& row : rows) {
-          tr.x.push_back(row[0]);
-          tr.y.push_back(row[1 + a]);
-          es.x.push_back(row[0]);
-          es.y.push_back(row[4 + a]);
-        }
-        s.push_back(tr);
-        s.push_back(es);
-      }
-      PlotConfig pc2;
-      pc2.title = "Fig. 11 (ours), case " + std::to_string(k) + ": elbow, psi0 " +
-                  fixed(c.pose.psi_deg, 0) + " deg, pitch " + fixed(c.pose.pitch_deg, 0) + " deg";
-      pc2.x_label = "t [s]";
-      pc2.y_label = "elbow position, world [m]";
-      writeImageAtomic((out / ("fig11_" + name + ".png")).string(), linePlot(s, pc2));
-
-      table.push_back({static_cast<double>(k), c.pose.psi_deg, c.pose.pitch_deg, c.psi_end_deg,
-                       fit.max_m * 1e3, fit.avg_m * 1e3, paper.max_m * 1e3, paper.avg_m * 1e3,
-                       ident.max_m * 1e3, ident.avg_m * 1e3});
-      cj.update({{"psi_end_deg", c.psi_end_deg},
-                 {"error_max_mm", fit.max_m * 1e3},
-                 {"error_avg_mm", fit.avg_m * 1e3},
-                 {"paper_Q_error_max_mm", paper.max_m * 1e3},
-                 {"paper_Q_error_avg_mm", paper.avg_m * 1e3},
-                 {"identity_Q_error_max_mm", ident.max_m * 1e3},
-                 {"identity_Q_error_avg_mm", ident.avg_m * 1e3},
-                 {"online_vs_replay_max_mm", online_vs_replay * 1e3}});
-      results["cases"].push_back(cj);
-      md_rows.push_back({std::to_string(k), fixed(c.pose.psi_deg, 0), fixed(c.pose.pitch_deg, 0),
-                         fixed(c.psi_end_deg, 1), fixed(fit.max_m * 1e3, 1),
-                         fixed(fit.avg_m * 1e3, 1), fixed(paper.max_m * 1e3, 1),
-                         fixed(paper.avg_m * 1e3, 1), fixed(ident.max_m * 1e3, 1),
-                         fixed(ident.avg_m * 1e3, 1), c.status});
-    }
-    writeCsvAtomic((out / "table_II.csv").string(),
-                   {"case", "psi_start_deg", "pitch_deg", "psi_end_deg", "error_max_mm",
-                    "error_avg_mm", "paper_Q_error_max_mm", "paper_Q_error_avg_mm",
-                    "identity_Q_error_max_mm", "identity_Q_error_avg_mm"},
-                   table);
-    if (!err_series.empty()) {
-      PlotConfig pc3;
-      pc3.title = "Elbow estimation error over the stretch (fitted Q)";
-      pc3.x_label = "t [s]";
-      pc3.y_label = "|p_e - p_e_hat| [mm]";
-      writeImageAtomic((out / "fig11_errors.png").string(), linePlot(err_series, pc3));
-    }
-    results["paper_table_II"] = {
-        {"error_max_mm", kPaperMaxMm},
-        {"error_avg_mm", kPaperAvgMm},
-        {"rnn_position_only", {{"max_mm", kRnnPosMaxMm}, {"avg_mm", kRnnPosAvgMm}}},
-        {"rnn_with_features", {{"max_mm", kRnnFeatMaxMm}, {"avg_mm", kRnnFeatAvgMm}}}};
-    const double wall = wallClockSeconds() - t0;
-    results["wall_time_s"] = wall;
-    writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
-
-    std::string md = "# Posture estimation (Table II, Fig. 11)\n\n";
-    md +=
-        "Stretches by the optimal stretch controller in the twin (compliant mannequin arm, no "
-        "sleeve, dressing robot still), " +
-        fixed(duration_s, 1) + " s each. Q fitted (17)-(19) on the true angles of pose 0 (psi0 " +
-        fixed(poses[0].psi_deg, 0) + " deg, pitch " + fixed(poses[0].pitch_deg, 0) +
-        " deg) at 100 Hz: Q = diag(" + fixed(Q_fit[0], 2) + ", " + fixed(Q_fit[1], 2) + ", " +
-        fixed(Q_fit[2], 2) + ", " + fixed(Q_fit[3], 2) +
-        "); paper (19): diag(207.89, 654.28, 99.89, 184.65). Errors of the estimated elbow over "
-        "the whole stretch; the estimator is replayed on the measured hand positions recorded "
-        "in the loop (the stretch follows the measured hand, so Q hardly changes the motion).\n\n";
-    md += "## Paper\n\n";
-    md += markdownTable(
-        {"", "case 1", "case 2", "case 3", "case 4", "RNN position only", "RNN with features"},
-        {{"error_max (mm), paper", "28", "26", "32", "28", "44", "25"},
-         {"error_avg (mm), paper", "17", "14", "23", "15", "41", "24"}});
-    md += "\n## Ours\n\n";
-    md += markdownTable(
-        {"case", "psi0 (deg)", "pitch (deg)", "psi end (deg)", "error_max (mm), fitted Q",
-         "error_avg (mm), fitted Q", "error_max (mm), paper Q", "error_avg (mm), paper Q",
-         "error_max (mm), identity Q", "error_avg (mm), identity Q", "status"},
-        md_rows);
-    md += "\n![Fig. 11 errors](fig11_errors.png)\n\n";
-    for (std::size_t k = 1; k < cases.size(); ++k) {
-      if (!cases[k].rec.empty())
-        md +=
-            "![Fig. 11 case " + std::to_string(k) + "](fig11_case" + std::to_string(k) + ".png)\n";
-    }
-    md +=
-        "\nDifferences from the paper: ground truth is the twin's arm, not XSens; the person is "
-        "the twin's compliant joint-stiffness arm, not a human; the RNN figures are the paper's "
-        "(not rerun).\n\nWall time: " +
-        fixed(wall, 1) + " s.\n";
-    writeFileAtomic((out / "report.md").string(), md);
-    std::printf("armscye-posture: wall %.1f s, wrote %s\n", wall,
-                (out / "report.md").string().c_str());
-    return 0;
-  });
+  PostureConfig c;
+  addOptions(app, c);
+  return runCli(app, argc, argv, [&]() -> int { return run(c); });
 }

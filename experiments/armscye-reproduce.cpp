@@ -76,137 +76,203 @@ std::string embed(const std::string& md, const std::string& folder) {
   return out;
 }
 
+struct ReproduceConfig {
+  ExperimentOptions o = {.out = "out/reproduce"};      ///< passed on to every experiment
+  std::string demos = sourceTreePath("assets/demos");  ///< demonstration CSV folder
+  std::string dc = sourceTreePath("assets/policies/dressing_coordinate.json");  ///< policy
+  std::string tp = sourceTreePath("assets/policies/tpgmm.json");                ///< TP-GMM policy
+  std::string bin_dir;  ///< folder of the experiment programs; empty: beside this one
+};
+
+struct Experiment {
+  std::string program, folder, title;
+  std::vector<std::string> extra;  ///< the experiment's own arguments
+};
+
+// What one experiment program left: its exit status, wall time and results.json.
+struct ExperimentRun {
+  int rc = 0;
+  double wall_s = 0.0;
+  nlohmann::json results = nlohmann::json::object();  ///< its results.json without "episodes"
+  std::size_t episodes = 0;                           ///< episodes (posture: stretches)
+  double episode_wall_s = 0.0;                        ///< sum of the episodes' own wall times [s]
+  double episode_sim_s = 0.0;                         ///< sum of their simulated times [s]
+};
+
+void addOptions(CLI::App& app, ReproduceConfig& c) {
+  addExperimentOptions(app, c.o);
+  app.add_option("--demos", c.demos, "demonstration CSV folder")->capture_default_str();
+  app.add_option("--policy", c.dc, "dressing-coordinate policy")->capture_default_str();
+  app.add_option("--tpgmm", c.tp, "TP-GMM policy")->capture_default_str();
+  app.add_option("--bin-dir", c.bin_dir,
+                 "folder of the experiment programs; default: beside this one");
+}
+
+void validate(const ReproduceConfig& c) {
+  validateExperimentOptions(c.o);
+  for (const std::string& f : {c.dc, c.tp})
+    if (!std::filesystem::is_regular_file(f))
+      throw InputError(f + ": policy file not found");
+  if (!std::filesystem::is_directory(c.demos))
+    throw InputError(c.demos + ": demonstration folder not found");
+}
+
+std::vector<Experiment> experiments(const ReproduceConfig& c) {
+  return {{"armscye-elbow-angle",
+           "elbow-angle",
+           "Table I, Fig. 10 and the strategy check",
+           {"--demos", c.demos}},
+          {"armscye-posture", "posture", "Table II, Fig. 11", {}},
+          {"armscye-interactive", "interactive", "Fig. 15", {"--policy", c.dc}},
+          {"armscye-tpgmm", "tpgmm", "Table IV", {"--policy", c.dc, "--tpgmm", c.tp}}};
+}
+
+std::vector<std::string> programArgs(const ReproduceConfig& c, const Experiment& e,
+                                     const std::filesystem::path& prog) {
+  const std::filesystem::path out(c.o.out);
+  std::vector<std::string> args = {prog.string(),
+                                   "--out",
+                                   (out / e.folder).string(),
+                                   "--jobs",
+                                   std::to_string(c.o.jobs),
+                                   "--seed",
+                                   std::to_string(c.o.seed)};
+  if (c.o.quick)
+    args.push_back("--quick");
+  if (c.o.trials > 0) {
+    args.push_back("--trials");
+    args.push_back(std::to_string(c.o.trials));
+  }
+  args.insert(args.end(), e.extra.begin(), e.extra.end());
+  return args;
+}
+
+// Reads an experiment's results.json (if it wrote one): its episode summaries are counted and
+// summed, then left out (they stay in the experiment's own file).
+void readResults(const std::filesystem::path& rj, ExperimentRun& run) {
+  if (!std::filesystem::exists(rj))
+    return;
+  nlohmann::json sub = nlohmann::json::parse(readText(rj), nullptr, false);
+  if (sub.is_object() && sub.contains("episodes")) {
+    run.episodes = sub["episodes"].size();
+    for (const nlohmann::json& line : sub["episodes"]) {
+      const EpisodeSummary s = episodeSummaryFromJson(line);
+      if (s.run) {
+        run.episode_wall_s += s.metrics().wall_time_s;
+        run.episode_sim_s += s.metrics().sim_time_s;
+      }
+    }
+  } else if (sub.is_object() && sub.contains("cases")) {
+    run.episodes = sub["cases"].size() + 1;  // the posture experiment: its stretches
+  }
+  if (sub.is_object())
+    sub.erase("episodes");
+  run.results = sub;
+}
+
+ExperimentRun runExperiment(const ReproduceConfig& c, const std::string& bin_dir,
+                            const Experiment& e) {
+  const std::filesystem::path prog = std::filesystem::path(bin_dir) / e.program;
+  if (!std::filesystem::exists(prog))
+    throw InputError(prog.string() + ": experiment program not found (--bin-dir)");
+  std::printf("== %s\n", e.program.c_str());
+  ExperimentRun run;
+  const double ts = wallClockSeconds();
+  run.rc = runProgram(programArgs(c, e, prog));
+  run.wall_s = wallClockSeconds() - ts;
+  readResults(std::filesystem::path(c.o.out) / e.folder / "results.json", run);
+  return run;
+}
+
+nlohmann::json runJson(const ExperimentRun& r) {
+  nlohmann::json j = {{"exit_status", r.rc},
+                      {"wall_time_s", r.wall_s},
+                      {"episodes", r.episodes},
+                      {"results", r.results}};
+  j["episodes_wall_time_sum_s"] = r.episode_wall_s;
+  j["episodes_sim_time_sum_s"] = r.episode_sim_s;
+  return j;
+}
+
+std::vector<std::string> timingRow(const Experiment& e, const ExperimentRun& r) {
+  return {e.program,
+          std::to_string(r.rc),
+          fixed(r.wall_s, 1),
+          std::to_string(r.episodes),
+          r.episode_wall_s > 0 ? fixed(r.episode_wall_s, 1) : "-",
+          r.episode_sim_s > 0 ? fixed(r.episode_sim_s, 1) : "-",
+          r.episode_wall_s > 0 && r.episodes
+              ? fixed(r.episode_wall_s / static_cast<double>(r.episodes), 2)
+              : "-"};
+}
+
+std::string reportMarkdown(const ReproduceConfig& c,
+                           const std::vector<std::vector<std::string>>& timing,
+                           const std::string& body, double wall_s) {
+  std::string md = "# armscye: the paper's experiments in the twin\n\n";
+  md += std::string(c.o.quick ? "**Quick run** (few trials, 600-node sleeves, short limits: a "
+                                "check that every experiment runs, not a result). "
+                              : "Full run. ") +
+        "Every outcome is decided by the physics of the twin; the paper's numbers are copied "
+        "from the paper and labelled \"paper\".\n\n";
+  md += "## What took the time\n\n";
+  md += markdownTable({"experiment", "exit status", "wall time (s)", "episodes / stretches",
+                       "sum of episode wall times (s)", "simulated time (s)", "wall s per episode"},
+                      timing);
+  md += "\nTotal wall time: " + fixed(wall_s, 1) + " s (" + fixed(wall_s / 60.0, 1) +
+        " min), workers: " + (c.o.jobs > 0 ? std::to_string(c.o.jobs) : std::string("all cores")) +
+        ". Episodes run side by side in child processes, so an experiment's wall time is about the "
+        "sum of its episodes' wall times divided by the workers; the posture experiment's "
+        "stretches have no sleeve and are not episodes. The wall times depend on what else the "
+        "machine runs.\n";
+  md += body;
+  return md;
+}
+
+int run(const ReproduceConfig& c) {
+  validate(c);
+  const std::string bin_dir =
+      c.bin_dir.empty() ? std::filesystem::read_symlink("/proc/self/exe").parent_path().string()
+                        : c.bin_dir;
+  const std::filesystem::path out(c.o.out);
+  std::filesystem::create_directories(out);
+  const double t0 = wallClockSeconds();
+  nlohmann::json results;
+  results["experiment"] = "reproduce";
+  results["quick"] = c.o.quick;
+  results["seed"] = c.o.seed;
+  std::vector<std::vector<std::string>> timing;
+  std::string body;
+  int failures = 0;
+  const std::vector<Experiment> list = experiments(c);
+  for (const Experiment& e : list) {
+    const ExperimentRun r = runExperiment(c, bin_dir, e);
+    if (r.rc != 0)
+      ++failures;
+    results["experiments"][e.folder] = runJson(r);
+    timing.push_back(timingRow(e, r));
+    body += "\n---\n\n";
+    const std::filesystem::path rep = out / e.folder / "report.md";
+    body += std::filesystem::exists(rep)
+                ? embed(readText(rep), e.folder)
+                : "**No report: the program exited with status " + std::to_string(r.rc) + ".**\n";
+  }
+  const double wall = wallClockSeconds() - t0;
+  results["wall_time_s"] = wall;
+  writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
+  writeFileAtomic((out / "report.md").string(), reportMarkdown(c, timing, body, wall));
+  std::printf("armscye-reproduce: %d of %zu experiments failed, wall %.1f s, wrote %s\n", failures,
+              list.size(), wall, (out / "report.md").string().c_str());
+  return failures == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app("All four experiments and one report", "armscye-reproduce");
-  ExperimentOptions o;
-  o.out = "out/reproduce";
-  std::string demos = sourceTreePath("assets/demos");
-  std::string dc = sourceTreePath("assets/policies/dressing_coordinate.json");
-  std::string tp = sourceTreePath("assets/policies/tpgmm.json");
-  std::string bin_dir;
-  addExperimentOptions(app, o);
-  app.add_option("--demos", demos, "demonstration CSV folder")->capture_default_str();
-  app.add_option("--policy", dc, "dressing-coordinate policy")->capture_default_str();
-  app.add_option("--tpgmm", tp, "TP-GMM policy")->capture_default_str();
-  app.add_option("--bin-dir", bin_dir,
-                 "folder of the experiment programs; default: beside this one");
-  return runCli(app, argc, argv, [&]() -> int {
-    validateExperimentOptions(o);
-    for (const std::string& f : {dc, tp})
-      if (!std::filesystem::is_regular_file(f))
-        throw InputError(f + ": policy file not found");
-    if (!std::filesystem::is_directory(demos))
-      throw InputError(demos + ": demonstration folder not found");
-    if (bin_dir.empty())
-      bin_dir = std::filesystem::read_symlink("/proc/self/exe").parent_path().string();
-    const std::filesystem::path out(o.out);
-    std::filesystem::create_directories(out);
-    const double t0 = wallClockSeconds();
-
-    struct Experiment {
-      std::string program, folder, title;
-      std::vector<std::string> extra;
-    };
-    const std::vector<Experiment> experiments = {
-        {"armscye-elbow-angle",
-         "elbow-angle",
-         "Table I, Fig. 10 and the strategy check",
-         {"--demos", demos}},
-        {"armscye-posture", "posture", "Table II, Fig. 11", {}},
-        {"armscye-interactive", "interactive", "Fig. 15", {"--policy", dc}},
-        {"armscye-tpgmm", "tpgmm", "Table IV", {"--policy", dc, "--tpgmm", tp}}};
-    nlohmann::json results;
-    results["experiment"] = "reproduce";
-    results["quick"] = o.quick;
-    results["seed"] = o.seed;
-    std::vector<std::vector<std::string>> timing;
-    std::string body;
-    int failures = 0;
-    for (const Experiment& e : experiments) {
-      const std::filesystem::path prog = std::filesystem::path(bin_dir) / e.program;
-      if (!std::filesystem::exists(prog))
-        throw InputError(prog.string() + ": experiment program not found (--bin-dir)");
-      std::vector<std::string> args = {
-          prog.string(),          "--out",  (out / e.folder).string(), "--jobs",
-          std::to_string(o.jobs), "--seed", std::to_string(o.seed)};
-      if (o.quick)
-        args.push_back("--quick");
-      if (o.trials > 0) {
-        args.push_back("--trials");
-        args.push_back(std::to_string(o.trials));
-      }
-      args.insert(args.end(), e.extra.begin(), e.extra.end());
-      std::printf("== %s\n", e.program.c_str());
-      const double ts = wallClockSeconds();
-      const int rc = runProgram(args);
-      const double wall = wallClockSeconds() - ts;
-      nlohmann::json sub = nlohmann::json::object();
-      const std::filesystem::path rj = out / e.folder / "results.json";
-      std::size_t episodes = 0;
-      double episode_wall = 0.0;  // sum of the episodes' own wall times [s]
-      double episode_sim = 0.0;   // sum of their simulated times [s]
-      if (std::filesystem::exists(rj)) {
-        sub = nlohmann::json::parse(readText(rj), nullptr, false);
-        if (sub.is_object() && sub.contains("episodes")) {
-          episodes = sub["episodes"].size();
-          for (const nlohmann::json& l : sub["episodes"]) {
-            episode_wall += l.value("wall_time_s", 0.0);
-            if (l.contains("metrics"))
-              episode_sim += l["metrics"].value("sim_time_s", 0.0);
-          }
-        } else if (sub.is_object() && sub.contains("cases"))
-          episodes = sub["cases"].size() + 1;
-        if (sub.is_object())
-          sub.erase("episodes");  // the per-episode lines stay in the experiment's own file
-      }
-      if (rc != 0)
-        ++failures;
-      results["experiments"][e.folder] = {
-          {"exit_status", rc}, {"wall_time_s", wall}, {"episodes", episodes}, {"results", sub}};
-      results["experiments"][e.folder]["episodes_wall_time_sum_s"] = episode_wall;
-      results["experiments"][e.folder]["episodes_sim_time_sum_s"] = episode_sim;
-      timing.push_back({e.program, std::to_string(rc), fixed(wall, 1), std::to_string(episodes),
-                        episode_wall > 0 ? fixed(episode_wall, 1) : "-",
-                        episode_sim > 0 ? fixed(episode_sim, 1) : "-",
-                        episode_wall > 0 && episodes
-                            ? fixed(episode_wall / static_cast<double>(episodes), 2)
-                            : "-"});
-      body += "\n---\n\n";
-      const std::filesystem::path rep = out / e.folder / "report.md";
-      body += std::filesystem::exists(rep)
-                  ? embed(readText(rep), e.folder)
-                  : "**No report: the program exited with status " + std::to_string(rc) + ".**\n";
-    }
-    const double wall = wallClockSeconds() - t0;
-    results["wall_time_s"] = wall;
-    writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
-
-    std::string md = "# armscye: the paper's experiments in the twin\n\n";
-    md += std::string(o.quick ? "**Quick run** (few trials, 600-node sleeves, short limits: a "
-                                "check that every experiment runs, not a result). "
-                              : "Full run. ") +
-          "Every outcome is decided by the physics of the twin; the paper's numbers are copied "
-          "from the paper and labelled \"paper\".\n\n";
-    md += "## What took the time\n\n";
-    md +=
-        markdownTable({"experiment", "exit status", "wall time (s)", "episodes / stretches",
-                       "sum of episode wall times (s)", "simulated time (s)", "wall s per episode"},
-                      timing);
-    md +=
-        "\nTotal wall time: " + fixed(wall, 1) + " s (" + fixed(wall / 60.0, 1) +
-        " min), workers: " + (o.jobs > 0 ? std::to_string(o.jobs) : std::string("all cores")) +
-        ". Episodes run side by side in child processes, so an experiment's wall time is about the "
-        "sum of its episodes' wall times divided by the workers; the posture experiment's "
-        "stretches have no sleeve and are not episodes. The wall times depend on what else the "
-        "machine runs.\n";
-    md += body;
-    writeFileAtomic((out / "report.md").string(), md);
-    std::printf("armscye-reproduce: %d of %zu experiments failed, wall %.1f s, wrote %s\n",
-                failures, experiments.size(), wall, (out / "report.md").string().c_str());
-    return failures == 0 ? 0 : 1;
-  });
+  ReproduceConfig c;
+  addOptions(app, c);
+  return runCli(app, argc, argv, [&]() -> int { return run(c); });
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -29,6 +30,47 @@ double unit(std::mt19937_64& rng) {
 }
 double symmetric(std::mt19937_64& rng, double half_range) {
   return half_range * (2.0 * unit(rng) - 1.0);
+}
+
+// One job in its child: build, run, write its outputs; the summary as one JSON line.
+std::string runEpisodeInChild(const EpisodeJob& job, const EpisodeRunConfig& config) {
+  EpisodeJob local = job;
+  std::unique_ptr<Episode> episode;
+  try {
+    if (local.prepare)
+      local.prepare(local.scenario);
+    episode = std::make_unique<Episode>(local.scenario, makePolicy(local.scenario));
+  } catch (const std::exception& e) {
+    return toJson(EpisodeSummary{job.name, job.params, kSetupFailureLabel, e.what(), {}}).dump();
+  }
+  const EpisodeResult& r = episode->run();
+  if (!config.episodes_dir.empty()) {
+    writeEpisodeOutputs((std::filesystem::path(config.episodes_dir) / job.name).string(),
+                        local.scenario, r);
+  }
+  return toJson(summarizeEpisode(job.name, job.params, r, episode->sElbowBegin(),
+                                 episode->sElbowEnd()))
+      .dump();
+}
+
+// What a child sent back; a child that died, or sent no readable line, crashed.
+EpisodeSummary summaryFromChild(const EpisodeJob& job, const std::optional<std::string>& raw) {
+  if (raw) {
+    try {
+      return episodeSummaryFromJson(nlohmann::json::parse(*raw));
+    } catch (const std::exception&) {
+    }
+  }
+  return {job.name,
+          job.params,
+          kCrashedLabel,
+          "the child process crashed, was killed or exceeded the wall limit",
+          {}};
+}
+
+void printProgress(int finished, std::size_t total, const EpisodeSummary& s) {
+  std::printf("  [%d/%zu] %s: %s\n", finished, total, s.name.c_str(), s.outcome.c_str());
+  std::fflush(stdout);
 }
 
 }  // namespace
@@ -75,88 +117,26 @@ Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& over
   }
 }
 
-nlohmann::json episodeLine(const EpisodeJob& job, const EpisodeResult& result, double s_he,
-                           double s_es) {
-  const nlohmann::json full = episodeResultsJson(job.scenario, result);
-  nlohmann::json events = nlohmann::json::array();
-  for (const EpisodeEvent& e : result.events)
-    events.push_back(e.type);
-  return {{"name", job.name},
-          {"params", job.params},
-          {"outcome", outcomeName(result.outcome)},
-          {"detail", result.detail},
-          {"metrics", full["metrics"]},
-          {"wall_time_s", result.metrics.wall_time_s},
-          {"state_hash", full["state_hash"]},
-          {"s_elbow_begin", s_he},
-          {"s_elbow_end", s_es},
-          {"events", events}};
-}
-
-std::vector<nlohmann::json> runEpisodes(const std::vector<EpisodeJob>& jobs,
+std::vector<EpisodeSummary> runEpisodes(const std::vector<EpisodeJob>& jobs,
                                         const EpisodeRunConfig& config) {
-  const auto job = [&](int i) -> std::string {
-    const EpisodeJob& j = jobs[static_cast<std::size_t>(i)];
-    EpisodeJob local = j;
-    std::unique_ptr<Episode> episode;
-    try {
-      if (local.prepare)
-        local.prepare(local.scenario);
-      episode = std::make_unique<Episode>(local.scenario, makePolicy(local.scenario));
-    } catch (const std::exception& e) {
-      return nlohmann::json{{"name", j.name},
-                            {"params", j.params},
-                            {"outcome", kSetupFailureLabel},
-                            {"detail", e.what()}}
-          .dump();
-    }
-    const EpisodeResult& r = episode->run();
-    if (!config.episodes_dir.empty()) {
-      writeEpisodeOutputs((std::filesystem::path(config.episodes_dir) / j.name).string(),
-                          local.scenario, r);
-    }
-    return episodeLine(local, r, episode->sElbowBegin(), episode->sElbowEnd()).dump();
-  };
   ProcessPoolConfig pc;
   pc.workers = config.workers;
   pc.wall_limit_s = config.wall_limit_s;
   int finished = 0;
   const auto done = [&](int i, const std::optional<std::string>& r) {
     ++finished;
-    if (!config.progress)
-      return;
-    std::string label = kCrashedLabel;
-    if (r) {
-      try {
-        label = nlohmann::json::parse(*r).value("outcome", std::string(kCrashedLabel));
-      } catch (const std::exception&) {
-      }
-    }
-    std::printf("  [%d/%zu] %s: %s\n", finished, jobs.size(),
-                jobs[static_cast<std::size_t>(i)].name.c_str(), label.c_str());
-    std::fflush(stdout);
+    if (config.progress)
+      printProgress(finished, jobs.size(), summaryFromChild(jobs[static_cast<std::size_t>(i)], r));
   };
-  const std::vector<std::optional<std::string>> raw =
-      runInChildren(static_cast<int>(jobs.size()), job, pc, done);
-  std::vector<nlohmann::json> lines;
-  lines.reserve(jobs.size());
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    nlohmann::json line;
-    if (raw[i]) {
-      try {
-        line = nlohmann::json::parse(*raw[i]);
-      } catch (const std::exception&) {
-      }
-    }
-    if (!line.is_object()) {
-      line = {{"name", jobs[i].name},
-              {"params", jobs[i].params},
-              {"outcome", kCrashedLabel},
-              {"detail", "the child process crashed, was killed or exceeded the wall limit"}};
-    }
-    lines.push_back(std::move(line));
-  }
-  return lines;
+  const std::vector<std::optional<std::string>> raw = runInChildren(
+      static_cast<int>(jobs.size()),
+      [&](int i) { return runEpisodeInChild(jobs[static_cast<std::size_t>(i)], config); }, pc,
+      done);
+  std::vector<EpisodeSummary> summaries;
+  summaries.reserve(jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i)
+    summaries.push_back(summaryFromChild(jobs[i], raw[i]));
+  return summaries;
 }
 
 std::size_t LabelTally::count(const std::string& label) const {
@@ -182,11 +162,12 @@ LabelTally tallyLabels(const std::vector<std::string>& outcomes, const std::stri
   return t;
 }
 
-LabelTally tallyLines(const std::vector<nlohmann::json>& lines, const std::string& success_label) {
+LabelTally tallySummaries(const std::vector<EpisodeSummary>& summaries,
+                          const std::string& success_label) {
   std::vector<std::string> outcomes;
-  outcomes.reserve(lines.size());
-  for (const nlohmann::json& l : lines)
-    outcomes.push_back(l.value("outcome", std::string(kCrashedLabel)));
+  outcomes.reserve(summaries.size());
+  for (const EpisodeSummary& s : summaries)
+    outcomes.push_back(s.outcome);
   return tallyLabels(outcomes, success_label);
 }
 
@@ -198,6 +179,23 @@ nlohmann::json tallyJson(const LabelTally& tally) {
   const std::optional<double> ex = tally.rateExcluding("slip");
   j["success_rate_excluding_slip"] = ex ? nlohmann::json(*ex) : nlohmann::json(nullptr);
   return j;
+}
+
+std::vector<std::string> labelsSuccessFirst(const LabelTally& tally,
+                                            const std::string& success_label) {
+  std::vector<std::string> labels = {success_label};
+  for (const auto& [label, count] : tally.labels)
+    if (label != success_label)
+      labels.push_back(label);
+  return labels;
+}
+
+std::string failureCounts(const LabelTally& tally, const std::string& success_label) {
+  std::string s;
+  for (const auto& [label, count] : tally.labels)
+    if (label != success_label)
+      s += (s.empty() ? "" : ", ") + label + " " + std::to_string(count);
+  return s.empty() ? "-" : s;
 }
 
 Perturbation drawPerturbation(const PerturbationConfig& config, std::uint64_t seed, int trial) {

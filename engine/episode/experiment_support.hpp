@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/episode/episode.hpp"
+#include "engine/episode/episode_summary.hpp"
 #include "engine/episode/scenario.hpp"
 #include "engine/io/sweep_summary.hpp"
 
@@ -37,7 +38,7 @@ struct ScenarioOverrides {
 Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& overrides = {});
 
 /// One episode of an experiment: a name (also its output folder), the parameters it tests
-/// (copied into its result line) and the scenario. `prepare`, when set, runs in the child just
+/// (copied into its summary) and the scenario. `prepare`, when set, runs in the child just
 /// before the episode (for work that needs the built scene, e.g. a knot path from its geometry).
 struct EpisodeJob {
   std::string name;
@@ -58,15 +59,11 @@ inline constexpr const char* kCrashedLabel = "crashed";
 /// Outcome label of a job whose scenario could not be built (placement, reach, mesh).
 inline constexpr const char* kSetupFailureLabel = "setup_failure";
 
-/// A compact result line: name, params, outcome, detail, metrics, elbow transition points,
-/// wall time. Used by the children and by tests.
-nlohmann::json episodeLine(const EpisodeJob& job, const EpisodeResult& result, double s_he,
-                           double s_es);
-
-/// Runs every job in child processes (at most `workers` at once) and returns one result line
-/// per job, in job order. Never throws for a failing episode: a crash gives outcome "crashed", a
-/// scenario that cannot be built gives "setup_failure" with the reason in "detail".
-std::vector<nlohmann::json> runEpisodes(const std::vector<EpisodeJob>& jobs,
+/// Runs every job in child processes (at most `workers` at once) and returns one summary per
+/// job, in job order. Never throws for a failing episode: a crash gives outcome kCrashedLabel, a
+/// scenario that cannot be built kSetupFailureLabel with the reason in `detail` (neither has a
+/// run). The children send their summaries as toJson lines.
+std::vector<EpisodeSummary> runEpisodes(const std::vector<EpisodeJob>& jobs,
                                         const EpisodeRunConfig& config);
 
 /// Outcome counts of a group of trials.
@@ -83,10 +80,27 @@ struct LabelTally {
 
 LabelTally tallyLabels(const std::vector<std::string>& outcomes,
                        const std::string& success_label = "success");
-/// Tally of the "outcome" fields of result lines.
-LabelTally tallyLines(const std::vector<nlohmann::json>& lines,
-                      const std::string& success_label = "success");
+/// Tally of the outcomes of episode summaries.
+LabelTally tallySummaries(const std::vector<EpisodeSummary>& summaries,
+                          const std::string& success_label = "success");
+/// Tally of the summaries whose index `keep(i)` accepts: an experiment keeps a typed key per job
+/// (in job order) and selects the summaries by it.
+template <class Keep>
+LabelTally tallyIf(const std::vector<EpisodeSummary>& summaries, Keep keep,
+                   const std::string& success_label = "success") {
+  std::vector<std::string> outcomes;
+  for (std::size_t i = 0; i < summaries.size(); ++i)
+    if (keep(i))
+      outcomes.push_back(summaries[i].outcome);
+  return tallyLabels(outcomes, success_label);
+}
 nlohmann::json tallyJson(const LabelTally& tally);
+/// The labels of `tally`, `success_label` first, then the others in sorted order (the stack
+/// order of the outcome figures).
+std::vector<std::string> labelsSuccessFirst(const LabelTally& tally,
+                                            const std::string& success_label = "success");
+/// "slip 2, timeout 1": the counts of every label but `success_label`; "-" when there is none.
+std::string failureCounts(const LabelTally& tally, const std::string& success_label = "success");
 
 /// Seeded perturbations of a trial (uniform in +- the given half ranges).
 struct PerturbationConfig {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -40,12 +41,16 @@ TEST(ExperimentSupport, TallyOfOnlySlipsHasNoRateExcludingSlips) {
   EXPECT_EQ(j["labels"]["slip"], 2);
 }
 
-TEST(ExperimentSupport, TallyLinesTreatsMissingOutcomeAsCrashed) {
-  const std::vector<nlohmann::json> lines = {{{"outcome", "success"}}, {{"name", "x"}}};
-  const LabelTally t = tallyLines(lines);
-  EXPECT_EQ(t.n, 2u);
+TEST(ExperimentSupport, TallySummariesCountsTheirOutcomes) {
+  std::vector<EpisodeSummary> summaries(3);
+  summaries[0].outcome = "success";
+  summaries[1].outcome = kCrashedLabel;
+  summaries[2].outcome = "slip";
+  const LabelTally t = tallySummaries(summaries);
+  EXPECT_EQ(t.n, 3u);
   EXPECT_EQ(t.successes, 1u);
   EXPECT_EQ(t.count(kCrashedLabel), 1u);
+  EXPECT_EQ(t.count("slip"), 1u);
 }
 
 TEST(ExperimentSupport, PerturbationIsAPureFunctionOfSeedAndTrial) {
@@ -153,8 +158,9 @@ TEST(ExperimentSupport, OverridesReplaceThePolicyBeforeValidation) {
 
 TEST(ExperimentSupport, RunEpisodesReportsSetupFailuresInJobOrder) {
   // Scenarios that cannot be built (an unreadable garment file, a bad policy) come back as
-  // setup_failure lines, in job order, without running any physics.
-  std::vector<EpisodeJob> jobs(2);
+  // setup_failure summaries, in job order, without running any physics; a child that dies
+  // comes back as crashed.
+  std::vector<EpisodeJob> jobs(3);
   jobs[0].name = "bad_garment";
   jobs[0].scenario.scene.garment_file = "no_such_mesh.obj";
   jobs[0].scenario.policy.type = PolicyType::knot_path;
@@ -163,17 +169,25 @@ TEST(ExperimentSupport, RunEpisodesReportsSetupFailuresInJobOrder) {
   jobs[1].params = {{"k", 1}};
   jobs[1].scenario.policy.file = "no_such_policy.json";
   jobs[1].prepare = [](Scenario& s) { s.scene.garment_file = "also_missing.obj"; };
+  jobs[2].name = "dies";
+  jobs[2].params = {{"k", 2}};
+  jobs[2].prepare = [](Scenario&) { std::abort(); };
   EpisodeRunConfig rc;
   rc.workers = 2;
   rc.progress = false;
-  const std::vector<nlohmann::json> lines = runEpisodes(jobs, rc);
-  ASSERT_EQ(lines.size(), 2u);
-  EXPECT_EQ(lines[0]["name"], "bad_garment");
-  EXPECT_EQ(lines[0]["outcome"], kSetupFailureLabel);
-  EXPECT_EQ(lines[1]["name"], "bad_policy");
-  EXPECT_EQ(lines[1]["outcome"], kSetupFailureLabel);
-  EXPECT_EQ(lines[1]["params"]["k"], 1);
-  EXPECT_FALSE(lines[1]["detail"].get<std::string>().empty());
+  const std::vector<EpisodeSummary> summaries = runEpisodes(jobs, rc);
+  ASSERT_EQ(summaries.size(), 3u);
+  EXPECT_EQ(summaries[0].name, "bad_garment");
+  EXPECT_EQ(summaries[0].outcome, kSetupFailureLabel);
+  EXPECT_FALSE(summaries[0].run.has_value());
+  EXPECT_EQ(summaries[1].name, "bad_policy");
+  EXPECT_EQ(summaries[1].outcome, kSetupFailureLabel);
+  EXPECT_EQ(summaries[1].params, nlohmann::json({{"k", 1}}));
+  EXPECT_FALSE(summaries[1].detail.empty());
+  EXPECT_EQ(summaries[2].name, "dies");
+  EXPECT_EQ(summaries[2].outcome, kCrashedLabel);
+  EXPECT_EQ(summaries[2].params, nlohmann::json({{"k", 2}}));
+  EXPECT_FALSE(summaries[2].run.has_value());
 }
 
 }  // namespace
