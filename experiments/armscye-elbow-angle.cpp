@@ -541,6 +541,7 @@ int run(const ElbowAngleConfig& c) {
   base.controller.stretch_enabled = false;
   const std::vector<Trial> trials = makeTrials(psis, c.trials());
   std::vector<EpisodeJob> jobs;
+  jobs.reserve(trials.size());
   for (const Trial& t : trials)
     jobs.push_back(makeJob(c, base, t));
   std::printf("armscye-elbow-angle: %zu demonstrations, %zu episodes\n", demos.size(), jobs.size());
