@@ -60,18 +60,23 @@ void addOptions(CLI::App& app, DressConfig& c) {
   app.add_flag("--quiet", c.quiet, "no progress lines");
 }
 
-// The scenario and its episode; every problem building them is bad input.
+// The scenario and its episode: a file that does not validate is bad input (exit 2); a valid
+// scenario whose scene cannot be built (robot placement, mesh loading, grasp) is a set-up
+// failure (exit 3), so a sweep tells the two apart.
 std::unique_ptr<Episode> buildEpisode(const std::string& path, Scenario& scenario) {
+  std::unique_ptr<DressingPolicy> policy;
   try {
     scenario = loadScenario(path);
-    return std::make_unique<Episode>(scenario, makePolicy(scenario));
-  } catch (const ScenarioError& e) {
-    throw InputError(e.what());
-  } catch (const std::runtime_error& e) {
-    // placement (robot IK), mesh loading and grasp problems are scenario problems too
+    policy = makePolicy(scenario);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
     throw InputError(path + ": " + e.what());
-  } catch (const std::invalid_argument& e) {
-    throw InputError(path + ": " + e.what());
+  }
+  try {
+    return std::make_unique<Episode>(scenario, std::move(policy));
+  } catch (const std::exception& e) {
+    throw SetupError(path + ": " + e.what());
   }
 }
 

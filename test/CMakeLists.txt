@@ -40,6 +40,11 @@ if(ARMSCYE_BUILD_ENGINE)
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(experiments.determinism PROPERTIES LABELS "experiments;no_sanitize"
                        TIMEOUT 600)
+  # Exit 2 for a scenario that does not validate, 3 for one whose scene cannot be built.
+  add_test(NAME experiments.exit_status
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/exit_status_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(experiments.exit_status PROPERTIES LABELS "experiments;no_sanitize")
   # The paper's four experiments in quick mode: each must produce its outputs (<= 3 min).
   add_test(NAME experiments.reproduce_quick
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reproduce_quick_test.sh

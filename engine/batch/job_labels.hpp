@@ -16,6 +16,8 @@
 #include <array>
 #include <string_view>
 
+#include "engine/io/errors.hpp"
+
 namespace armscye::job_label {
 
 /// The child crashed or was killed (a signal not sent by the wall-time limit, or an exit status
@@ -43,9 +45,9 @@ constexpr bool isRunnerLabel(std::string_view label) {
   return false;
 }
 
-/// Exit status of a program that rejected its input (runCli maps InputError to it).
-inline constexpr int kExitBadInput = 2;
-/// Exit status of an episode program whose scenario is valid but cannot be built.
-inline constexpr int kExitSetupFailure = 3;
+/// The exit statuses the labels above are read from (engine/io/errors.hpp; runCli maps
+/// InputError and SetupError to them).
+using armscye::kExitBadInput;
+using armscye::kExitSetupFailure;
 
 }  // namespace armscye::job_label

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/batch/job_labels.hpp"
 #include "engine/episode/episode.hpp"
 #include "engine/episode/episode_summary.hpp"
 #include "engine/episode/scenario.hpp"
@@ -55,9 +56,9 @@ struct EpisodeRunConfig {
 };
 
 /// Outcome label of a job whose child crashed or was killed.
-inline constexpr const char* kCrashedLabel = "crashed";
+inline constexpr const char* kCrashedLabel = job_label::kCrashed;
 /// Outcome label of a job whose scenario could not be built (placement, reach, mesh).
-inline constexpr const char* kSetupFailureLabel = "setup_failure";
+inline constexpr const char* kSetupFailureLabel = job_label::kSetupFailure;
 
 /// Runs every job in child processes (at most `workers` at once) and returns one summary per
 /// job, in job order. Never throws for a failing episode: a crash gives outcome kCrashedLabel, a

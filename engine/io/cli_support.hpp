@@ -37,7 +37,10 @@ int runCli(CLI::App& app, int argc, char** argv, Body&& body) {
     return std::forward<Body>(body)();
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
-    return 2;
+    return kExitBadInput;
+  } catch (const SetupError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
+    return kExitSetupFailure;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: failed: %s\n", app.get_name().c_str(), e.what());
     return 1;
