@@ -3,18 +3,13 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "engine/episode/episode_summary.hpp"
 #include "engine/io/csv_table.hpp"
 
 namespace armscye {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-std::string hex(std::uint64_t v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 }  // namespace
 
@@ -28,26 +23,9 @@ nlohmann::json episodeResultsJson(const Scenario& sc, const EpisodeResult& r) {
     events.push_back({{"t_s", e.t}, {"type", e.type}, {"detail", e.detail}, {"value", e.value}});
   j["events"] = events;
   const EpisodeMetrics& m = r.metrics;
-  j["metrics"] = {
-      {"progress_final", m.progress_final},
-      {"progress_min_final", m.progress_min_final},
-      {"progress_max", m.progress_max},
-      {"winding_final", m.winding_final},
-      {"psi_initial_deg", m.psi_initial_deg},
-      {"psi_final_deg", m.psi_final_deg},
-      {"psi_at_elbow_passage_deg", m.psi_at_elbow_passage_deg},
-      {"estimator_error_max_m", m.estimator_error_max_m},
-      {"estimator_error_avg_m", m.estimator_error_avg_m},
-      {"peak_pull_N", m.peak_pull_N},
-      {"peak_force_on_arm_N", m.peak_force_on_arm_N},
-      {"min_clearance_m", m.min_clearance_m},
-      {"path_length_m", m.path_length_m},
-      {"policy_progress_final", m.policy_progress_final},
-      {"sim_time_s", m.sim_time_s},
-      {"cloth_steps", m.cloth_steps},
-  };
+  j["metrics"] = episodeMetricsJson(m);
   j["wall_time_s"] = m.wall_time_s;
-  j["state_hash"] = hex(r.state_hash);
+  j["state_hash"] = stateHashText(r.state_hash);
   const DressingSceneConfig& c = sc.scene;
   j["scenario"] = {
       {"source", sc.source},

@@ -34,11 +34,15 @@ constexpr std::array<MetricField, 15> kMetricFields = {{
     {"sim_time_s", &EpisodeMetrics::sim_time_s},
 }};
 
-std::string hex(std::uint64_t v) {
+}  // namespace
+
+std::string stateHashText(std::uint64_t v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
   return buf;
 }
+
+namespace {
 
 [[noreturn]] void badKey(const std::string& key, const std::string& expected) {
   throw InputError("episode summary: " + key + ": expected " + expected);
@@ -147,7 +151,7 @@ nlohmann::json toJson(const EpisodeSummary& summary) {
   const EpisodeRunSummary& run = *summary.run;
   j["metrics"] = episodeMetricsJson(run.metrics);
   j["wall_time_s"] = run.metrics.wall_time_s;
-  j["state_hash"] = hex(run.state_hash);
+  j["state_hash"] = stateHashText(run.state_hash);
   j["s_elbow_begin"] = run.s_elbow_begin;
   j["s_elbow_end"] = run.s_elbow_end;
   j["events"] = run.events;

@@ -44,6 +44,9 @@ EpisodeSummary summarizeEpisode(const std::string& name, const nlohmann::json& p
 /// The "metrics" object of results.json and of the result line (wall_time_s is not in it).
 nlohmann::json episodeMetricsJson(const EpisodeMetrics& metrics);
 
+/// A state hash as results files write it: 16 lower-case hex digits.
+std::string stateHashText(std::uint64_t hash);
+
 /// The result line: name, params, outcome, detail and, for an episode that ran, metrics,
 /// wall_time_s, state_hash (16 hex digits), s_elbow_begin, s_elbow_end, events (types).
 nlohmann::json toJson(const EpisodeSummary& summary);
