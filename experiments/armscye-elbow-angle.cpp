@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -105,17 +106,18 @@ struct ForcedPath {
 ForcedPath forcedPath(const Scenario& scenario, int side, double turn_rad) {
   DressingSceneConfig c = scenario.scene;
   c.with_cloth = false;  // geometry only: placement and the grasp point's direction
-  const DressingScene scene(c);
+  const std::shared_ptr<const SceneModel> model = buildSceneModel(c);
   const Eigen::Isometry3d& W_T_B = c.W_T_B_D;
-  const ArmPosture P = scene.initialPostureD();
-  const Eigen::Vector3d x0 = W_T_B.inverse() * scene.model().W_p_grasp0;
+  const ArmPosture P = initialPostureIn(*model, W_T_B);
+  const Eigen::Vector3d x0 = W_T_B.inverse() * model->W_p_grasp0;
   const DressingCoordinateParams& params = scenario.policy.knot_params;
   const DressingFrame f = makeDressingFrame(P, params.v_hint, params.curve);
   ForcedPath out;
   out.psi_deg = f.psi / kDeg;
-  out.s_he = f.length > 0 ? f.d1 / f.length : 0.5;
-  out.s_es = f.length > 0 ? (f.d1 + f.r * f.arc_angle) / f.length : 0.5;
-  const double s_mid = 0.5 * (out.s_he + out.s_es);
+  const ElbowArcProgress arc = elbowArcProgress(f);
+  out.s_he = arc.s_begin;
+  out.s_es = arc.s_end;
+  const double s_mid = arc.middle();
   const DressingCoordinate start = toDressingCoordinate(f, x0);
   // Which turn puts the gripper on the inner side at the middle of the arc?
   Eigen::Vector3d tangent;

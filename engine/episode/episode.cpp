@@ -78,8 +78,10 @@ void Episode::event(const std::string& type, const std::string& detail, double v
 bool Episode::step() {
   if (done())
     return false;
-  const double dt = scenario_.scene.dt;
+  return control() && actuate() && judgeTick();
+}
 
+bool Episode::control() {
   // sense (with measurement noise on the hand, if configured) -> the scheme
   RobotState state_I = scene_->stateI();
   if (scenario_.hand_position_noise > 0.0) {
@@ -91,8 +93,10 @@ bool Episode::step() {
   const bool ground_truth = scenario_.posture_source == PostureSource::ground_truth;
   if (ground_truth)
     measured = scene_->groundTruthIn(scenario_.scene.W_T_B_D);
-  last_cmd_ = scheme_->update(state_I, scene_->stateD(), scene_->time(), dt,
+  last_cmd_ = scheme_->update(state_I, scene_->stateD(), scene_->time(), scenario_.scene.dt,
                               ground_truth ? &measured : nullptr);
+
+  // what the scheme did: start, halt, convergence
   if (last_cmd_.started_now) {
     judgeStart(judge_, scene_->time());
     event("dressing_start", "policy " + scheme_->policy().name() + " starts");
@@ -114,15 +118,20 @@ bool Episode::step() {
     event("policy_converged", "the policy reached its goal, s = " + fixedText(last_cmd_.target.s),
           last_cmd_.target.s);
   }
+  return true;
+}
 
-  // actuate -> advance
+bool Episode::actuate() {
   const SceneTickReport r = scene_->step({last_cmd_.tau_I, last_cmd_.tau_D});
   result_.metrics.cloth_steps += r.cloth_steps;
   if (scene_->failed()) {
     finish(Outcome::physics_failure, scene_->failureReason());
     return false;
   }
+  return true;
+}
 
+bool Episode::judgeTick() {
   // observe: grasp releases, and a sample when one is due
   JudgeObservation ob;
   ob.t = scene_->time();

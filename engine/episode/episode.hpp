@@ -59,6 +59,10 @@ class Episode {
   double sElbowEnd() const { return arc0_.s_end; }
 
  private:
+  // The tick's parts; each returns false once the episode has a label.
+  bool control();    ///< sense -> DressingScheme::update; a veto or bad target ends it
+  bool actuate();    ///< the scene steps with the scheme's torques
+  bool judgeTick();  ///< grasp, sample when due, judge()
   void record();
   void event(const std::string& type, const std::string& detail, double value = 0.0);
   void finish(Outcome outcome, const std::string& detail);

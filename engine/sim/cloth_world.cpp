@@ -36,7 +36,9 @@ double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return (p - (a + t * ab)).norm();
 }
 
-enum ProxyId { kShoulder = 0, kUpperArm, kElbow, kForearm, kHand, kProxyCount };
+// The arm proxies in the order of the proxies array.
+enum class ProxyId { shoulder, upper_arm, elbow, forearm, hand };
+constexpr int kProxyCount = 5;
 
 }  // namespace
 
@@ -423,7 +425,8 @@ void ClothWorld::setArmPosture(const ArmPosture& W_posture) {
     if (tg.radius <= 0.0) {
       continue;
     }
-    const bool capsule = (id == kUpperArm || id == kForearm);
+    const bool capsule =
+        (id == static_cast<int>(ProxyId::upper_arm) || id == static_cast<int>(ProxyId::forearm));
     const double length = capsule ? (tg.c - tg.a).norm() : 0.0;
     // (Re)build the shape on first use or when a segment length changes by > 1 mm.
     const bool rebuild = !p.body || std::abs(length - p.length) > 1e-3;
