@@ -84,7 +84,7 @@ SweepAxis parseAxis(const YamlSection& parent, const YAML::Node& n, const std::s
     // Checked as a double first: a huge span would overflow the integer cast.
     const double span = std::floor((stop - start) / step + 1e-9);
     if (!(span < 100000.0))
-      r.fail(r.node(), r.full(""), "more than 100000 values");
+      r.fail(r.node(), s.full("range"), "more than 100000 values");
     const auto count = static_cast<std::int64_t>(span) + 1;
     for (std::int64_t i = 0; i < count; ++i)
       axis.values.push_back(formatNumber(start + static_cast<double>(i) * step, 12));
