@@ -30,7 +30,7 @@ std::string stretchFile() {
   start.p_h = start.p_e + 0.264 * Eigen::Vector3d(-0.17, 0.98, 0.0).normalized();
   const SyntheticStretch s = synthesizeStretch(start, SyntheticStretchConfig{});
   PostureSequence seq{s.t, s.postures};
-  const std::string path = (tmpDir() / "stretch.csv").string();
+  std::string path = (tmpDir() / "stretch.csv").string();
   writePostureCsv(path, seq);
   return path;
 }

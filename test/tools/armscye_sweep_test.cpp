@@ -37,7 +37,7 @@ fs::path makeSweep(const std::string& name, const std::string& axes_yaml,
   // Tests run the whole sweep unless they say otherwise, even inside a Slurm array job.
   ::unsetenv("SLURM_ARRAY_TASK_ID");
   ::unsetenv("SLURM_ARRAY_TASK_COUNT");
-  const fs::path d = test::toolTmpDir("sweep") / name;
+  fs::path d = test::toolTmpDir("sweep") / name;
   fs::remove_all(d);
   fs::create_directories(d);
   std::ofstream(d / "base.yaml") << "seed: 0\nfake:\n  log_file: " << (d / "runs.log").string()

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -43,9 +44,7 @@ YAML::Node dotted(const YAML::Node& root, const std::string& key) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string scenario, out;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -118,4 +117,18 @@ int main(int argc, char** argv) {
   }
   std::filesystem::rename(dir / "results.json.tmp", dir / "results.json");
   return 0;
+}
+
+}  // namespace
+
+// An exception nothing expected still ends the process with SIGABRT, as std::terminate would.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fake_episode: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "fake_episode: unknown exception\n");
+  }
+  std::abort();
 }

@@ -32,7 +32,7 @@ inline ToolRun runTool(const std::string& args) {
 }
 
 inline std::filesystem::path toolTmpDir(const std::string& name) {
-  const auto d = std::filesystem::path(ARMSCYE_BINARY_DIR) / "test-tmp" / name;
+  auto d = std::filesystem::path(ARMSCYE_BINARY_DIR) / "test-tmp" / name;
   std::filesystem::create_directories(d);
   return d;
 }

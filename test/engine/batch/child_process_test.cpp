@@ -26,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "child_process" / name;
+  fs::path d = fs::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "child_process" / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

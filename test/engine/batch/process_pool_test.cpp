@@ -78,8 +78,10 @@ TEST(ProcessPool, AHangIsKilledAtTheWallLimit) {
   const auto r = runJobsInChildren(
       3,
       [](int i) -> std::string {
-        while (i == 1)
-          std::this_thread::sleep_for(std::chrono::seconds(1));
+        if (i == 1) {
+          for (;;)  // job 1 hangs until the pool kills it
+            std::this_thread::sleep_for(std::chrono::seconds(1));
+        }
         return "done";
       },
       c);

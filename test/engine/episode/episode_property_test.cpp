@@ -23,7 +23,7 @@ Scenario randomScenario(std::mt19937_64& rng, int i) {
       "delta_theta_deg: [0, 20, 0]}\n",
       "random.yaml", ".");
   DressingSceneConfig& c = s.scene;
-  c.seed = static_cast<std::uint64_t>(i + 1);
+  c.seed = static_cast<std::uint64_t>(i) + 1;
   c.elbow_angle = (70.0 + 105.0 * u(rng)) * kDeg;
   c.arm_body.l_upper = 0.24 + 0.08 * u(rng);
   c.arm_body.l_fore = 0.24 + 0.08 * u(rng);

@@ -11,7 +11,7 @@ namespace {
 std::string writeTemp(const std::string& name, const std::string& content) {
   const auto dir = std::filesystem::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "csv";
   std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
+  std::string path = (dir / name).string();
   std::ofstream(path) << content;
   return path;
 }

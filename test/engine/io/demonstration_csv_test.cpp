@@ -14,7 +14,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path tmpDir() {
-  const fs::path d = fs::path(ARMSCYE_BINARY_DIR) / "io_demonstration_csv_test";
+  fs::path d = fs::path(ARMSCYE_BINARY_DIR) / "io_demonstration_csv_test";
   fs::create_directories(d);
   return d;
 }
@@ -25,7 +25,7 @@ const std::string kHeader =
 const std::string kPosture = ",0,0,0,0.25,0,0,0.25,0.26,0\n";
 
 std::string file(const std::string& name, const std::string& body) {
-  const std::string p = (tmpDir() / name).string();
+  std::string p = (tmpDir() / name).string();
   std::ofstream(p) << kHeader << body;
   return p;
 }

@@ -14,13 +14,13 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path tmpDir() {
-  const fs::path d = fs::path(ARMSCYE_BINARY_DIR) / "io_model_json_test";
+  fs::path d = fs::path(ARMSCYE_BINARY_DIR) / "io_model_json_test";
   fs::create_directories(d);
   return d;
 }
 
 std::string writeText(const std::string& name, const std::string& text) {
-  const std::string p = (tmpDir() / name).string();
+  std::string p = (tmpDir() / name).string();
   std::ofstream(p) << text;
   return p;
 }

@@ -11,12 +11,12 @@ namespace {
 std::string writeTemp(const std::string& name, const std::string& content) {
   const auto dir = std::filesystem::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "posture";
   std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
+  std::string path = (dir / name).string();
   std::ofstream(path) << content;
   return path;
 }
 
-const char* kHeader =
+constexpr const char* kHeader =
     "t,shoulder_x,shoulder_y,shoulder_z,elbow_x,elbow_y,elbow_z,hand_x,hand_y,hand_z\n";
 
 TEST(PostureCsv, RoundTrip) {

@@ -37,6 +37,7 @@ json result(const std::string& a, const std::string& b, const std::string& label
 
 TEST(SweepSummary, TablesPerAxisAndPair) {
   std::vector<json> rs;
+  rs.reserve(7);
   for (int i = 0; i < 3; ++i)
     rs.push_back(result("1", "x", "success"));
   rs.push_back(result("1", "y", "slip"));

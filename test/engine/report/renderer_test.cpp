@@ -153,7 +153,7 @@ TEST(Renderer, NearObjectOccludesFarOneInAnyDrawOrder) {
       scene.boxes = order == 0 ? std::vector<SceneBox>{near_box, far_box}
                                : std::vector<SceneBox>{far_box, near_box};
       const cv::Mat image = renderScene(scene, cam, smallConfig());
-      const cv::Vec3b centre = image.at<cv::Vec3b>(120, 160);
+      const cv::Vec3b& centre = image.at<cv::Vec3b>(120, 160);
       EXPECT_GT(centre[2], 100) << "order " << order;  // red (near) wins
       EXPECT_LT(centre[0], 30) << "order " << order;
     }
@@ -198,8 +198,8 @@ TEST(Renderer, HiddenPolylineIsOccludedAndOnTopOneIsNot) {
                              0.01,
                              0});
   const cv::Mat image = renderScene(scene, frontOrtho(), smallConfig());
-  const cv::Vec3b hidden = image.at<cv::Vec3b>(120, 160);
-  const cv::Vec3b shown = image.at<cv::Vec3b>(120 - 15, 160);
+  const cv::Vec3b& hidden = image.at<cv::Vec3b>(120, 160);
+  const cv::Vec3b& shown = image.at<cv::Vec3b>(120 - 15, 160);
   EXPECT_LT(hidden[1], 230);  // not the line's pure green
   EXPECT_NE(hidden, cv::Vec3b(0, 255, 0));
   EXPECT_EQ(shown, cv::Vec3b(255, 0, 0));  // BGR blue

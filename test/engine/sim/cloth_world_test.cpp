@@ -224,6 +224,7 @@ TEST(OrderLinksByColour, SleeveLinksArePermutedAndNeighboursRarelyShareANode) {
   const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
   const std::vector<std::pair<int, int>> edges = uniqueEdges(mesh.triangles);
   std::vector<ClothLink> links;
+  links.reserve(edges.size());
   for (const auto& [a, b] : edges) {
     links.push_back({a, b, false});
   }
@@ -240,6 +241,7 @@ TEST(OrderLinksByColour, SleeveLinksArePermutedAndNeighboursRarelyShareANode) {
   const std::vector<ClothLink> out = orderLinksByColour(links, n);
   ASSERT_EQ(out.size(), links.size());
   std::vector<std::pair<int, int>> back;
+  back.reserve(out.size());
   for (const ClothLink& l : out) {
     back.emplace_back(l.a, l.b);
   }

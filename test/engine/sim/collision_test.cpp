@@ -37,6 +37,7 @@ Eigen::Isometry3d at(const Eigen::Vector3d& p) {
 // Waypoints along x at fixed (y, z), crossing over or through the forearm at x = 0.25.
 std::vector<Eigen::Isometry3d> lineAcross(double y, double z, int n) {
   std::vector<Eigen::Isometry3d> poses;
+  poses.reserve(n);
   for (int i = 0; i < n; ++i) {
     poses.push_back(at({0.10 + 0.30 * i / (n - 1), y, z}));
   }
@@ -158,6 +159,7 @@ TEST(Collision, MinimumClearanceFindsTheClosestWaypoint) {
   const ArmRadii radii;
   const auto tool = pointGripper();
   std::vector<Eigen::Isometry3d> poses;
+  poses.reserve(21 + 10);
   for (int i = 0; i < 21; ++i)
     poses.push_back(at({0.25, 0.13, 0.30 - 0.01 * i}));  // descend
   for (int i = 0; i < 10; ++i)
@@ -194,6 +196,7 @@ TEST(Collision, ConservativeAgainstDenseSampling) {
       if (t_end <= 0.0)
         continue;
       std::vector<Eigen::Isometry3d> dense;
+      dense.reserve(100);
       for (int s = 0; s < 100; ++s) {
         dense.push_back(interpolatePose(poses[i], poses[i + 1], t_end * s / 100.0));
       }

@@ -13,7 +13,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratchDir() {
-  const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test-output" / "garment_mesh";
+  fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test-output" / "garment_mesh";
   fs::create_directories(dir);
   return dir;
 }

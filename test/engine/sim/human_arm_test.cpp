@@ -62,7 +62,7 @@ struct Fixture {
   ArmAngles q0;
 };
 
-Fixture makeFixture(HumanArmConfig config = {}) {
+Fixture makeFixture(const HumanArmConfig& config = {}) {
   const ArmPosture p = initialPosture();
   const ArmModel kin = makeArmModel(p);
   const ArmAngles q0 = inverseKinematics(kin, p);
