@@ -149,16 +149,16 @@ TEST(CartesianImpedance, TermsMatchDenseOracle) {
       const Vector6d e = poseError(s, target);
       const Vector7d tau_task = J.transpose() * (-c.stiffness * e - c.damping * J * dq);
       const double l2 = c.singular_damping * c.singular_damping;
-      Eigen::Matrix<double, 6, 7> JtPinv;
+      Eigen::Matrix<double, 6, 7> J_T_pinv;
       if (projector == NullspaceProjector::dynamically_consistent) {
-        const Matrix7d Minv = M.inverse();
-        JtPinv = (J * Minv * J.transpose() + l2 * Matrix6d::Identity()).inverse() * J * Minv;
+        const Matrix7d M_inv = M.inverse();
+        J_T_pinv = (J * M_inv * J.transpose() + l2 * Matrix6d::Identity()).inverse() * J * M_inv;
       } else {
-        JtPinv = (J * J.transpose() + l2 * Matrix6d::Identity()).inverse() * J;
+        J_T_pinv = (J * J.transpose() + l2 * Matrix6d::Identity()).inverse() * J;
       }
       const Vector7d z = c.nullspace_stiffness * (c.q_d_nullspace - q) -
                          2.0 * std::sqrt(c.nullspace_stiffness) * dq;
-      const Vector7d tau_ns = (Matrix7d::Identity() - J.transpose() * JtPinv) * z;
+      const Vector7d tau_ns = (Matrix7d::Identity() - J.transpose() * J_T_pinv) * z;
       const Vector7d expected = tau_task + tau_ns + vec(s.coriolis);
 
       const ImpedanceTerms t = computeImpedance(c, target, s, 1e-3);
@@ -392,11 +392,11 @@ TEST(CartesianImpedance, UpdateDoesNotAllocate) {
 }
 
 TEST(CartesianImpedance, CriticalDampingIsMatrixSquareRoot) {
-  const Matrix6d Kd = diagonalStiffness(150, 10);
-  const Matrix6d Dd = criticalDamping(Kd);
-  EXPECT_EQ(Dd(0, 0), 2.0 * std::sqrt(150.0));
-  EXPECT_EQ(Dd(5, 5), 2.0 * std::sqrt(10.0));
-  EXPECT_EQ((Dd - Matrix6d(Dd.diagonal().asDiagonal())).cwiseAbs().maxCoeff(), 0.0);
+  const Matrix6d K_diag = diagonalStiffness(150, 10);
+  const Matrix6d D_diag = criticalDamping(K_diag);
+  EXPECT_EQ(D_diag(0, 0), 2.0 * std::sqrt(150.0));
+  EXPECT_EQ(D_diag(5, 5), 2.0 * std::sqrt(10.0));
+  EXPECT_EQ((D_diag - Matrix6d(D_diag.diagonal().asDiagonal())).cwiseAbs().maxCoeff(), 0.0);
 
   // Rank one: k d d^T -> 2 sqrt(k) d d^T.
   Vector6d d = Vector6d::Zero();

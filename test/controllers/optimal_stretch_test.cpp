@@ -54,9 +54,9 @@ TEST(OptimalStretch, GammaMapsXAxisOntoDirection) {
     // Gamma'^T K Gamma' with its global-to-local Gamma' = Gamma^T is the same matrix.
     const Eigen::Matrix3d K_local = Eigen::Vector3d(250.0, 0.0, 0.0).asDiagonal();
     const Eigen::Matrix3d K = G * K_local * G.transpose();
-    const Eigen::Matrix3d Gp = G.transpose();
+    const Eigen::Matrix3d G_prime = G.transpose();
     EXPECT_LT((K - stretchStiffness(d, 250.0)).norm(), 1e-12);
-    EXPECT_LT((Gp.transpose() * K_local * Gp - 250.0 * d * d.transpose()).norm(), 1e-12);
+    EXPECT_LT((G_prime.transpose() * K_local * G_prime - 250.0 * d * d.transpose()).norm(), 1e-12);
   }
 }
 
@@ -66,16 +66,16 @@ TEST(OptimalStretch, GainsAreDirectional) {
   const Eigen::Vector3d d = r.unit();
   const StretchGains g = stretchGains(c, d);
   const Eigen::Vector3d n = perpendicular(d, r);
-  const Eigen::Matrix3d Kt = g.stiffness.topLeftCorner<3, 3>();
-  const Eigen::Matrix3d Dt = g.damping.topLeftCorner<3, 3>();
-  EXPECT_LT((Kt * n).norm(), 1e-12);
-  EXPECT_LT((Kt * d - c.k_x * d).norm(), 1e-12);
-  EXPECT_LT((Dt * d - 2.0 * std::sqrt(c.k_x) * d).norm(), 1e-12);   // critical along d
-  EXPECT_LT((Dt * n - c.damping_perpendicular * n).norm(), 1e-12);  // light across
-  const Eigen::Matrix3d Kr = g.stiffness.bottomRightCorner<3, 3>();
-  EXPECT_TRUE(Kr.isApprox(c.rotational_stiffness * Eigen::Matrix3d::Identity()));
-  const Eigen::Matrix3d Krt = g.stiffness.topRightCorner<3, 3>();
-  EXPECT_EQ(Krt.norm(), 0.0);
+  const Eigen::Matrix3d K_t = g.stiffness.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d D_t = g.damping.topLeftCorner<3, 3>();
+  EXPECT_LT((K_t * n).norm(), 1e-12);
+  EXPECT_LT((K_t * d - c.k_x * d).norm(), 1e-12);
+  EXPECT_LT((D_t * d - 2.0 * std::sqrt(c.k_x) * d).norm(), 1e-12);   // critical along d
+  EXPECT_LT((D_t * n - c.damping_perpendicular * n).norm(), 1e-12);  // light across
+  const Eigen::Matrix3d K_r = g.stiffness.bottomRightCorner<3, 3>();
+  EXPECT_TRUE(K_r.isApprox(c.rotational_stiffness * Eigen::Matrix3d::Identity()));
+  const Eigen::Matrix3d K_rt = g.stiffness.topRightCorner<3, 3>();
+  EXPECT_EQ(K_rt.norm(), 0.0);
   CartesianImpedanceConfig ic;
   ic.stiffness = g.stiffness;
   ic.damping = g.damping;

@@ -84,15 +84,15 @@ TEST(ChildProcess, NormalExitReportsStatusAndTime) {
 }
 
 TEST(ChildProcess, ExitStatusesGiveTheRunnersLabels) {
-  const auto exitWith = [](int code) {
+  const auto exit_with = [](int code) {
     return waitChild(startCommand({"/bin/sh", "-c", "exit " + std::to_string(code)}));
   };
-  const ChildEnd two = exitWith(job_label::kExitBadInput);
+  const ChildEnd two = exit_with(job_label::kExitBadInput);
   EXPECT_EQ(two.exit_code, 2);
   EXPECT_EQ(two.signal, 0);
   EXPECT_EQ(failureLabel(two), job_label::kBadScenario);
-  EXPECT_EQ(failureLabel(exitWith(job_label::kExitSetupFailure)), job_label::kSetupFailure);
-  EXPECT_EQ(failureLabel(exitWith(1)), job_label::kCrashed);
+  EXPECT_EQ(failureLabel(exit_with(job_label::kExitSetupFailure)), job_label::kSetupFailure);
+  EXPECT_EQ(failureLabel(exit_with(1)), job_label::kCrashed);
   EXPECT_EQ(failureLabel(waitChild(startChild([] { return 2; }))), job_label::kBadScenario);
   EXPECT_TRUE(job_label::isRunnerLabel(failureLabel(two)));
   EXPECT_FALSE(job_label::isRunnerLabel("success"));

@@ -126,8 +126,8 @@ TEST(ModelJson, BadPolicyFilesNameTheKey) {
   writePolicyJson(p, trainDressingCoordinatePolicy(testing::syntheticDemos(30), c).model);
   std::ifstream in(p);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto expectError = [&](const std::string& from, const std::string& to,
-                         const std::string& needle) {
+  auto expect_error = [&](const std::string& from, const std::string& to,
+                          const std::string& needle) {
     std::string s = text;
     const auto pos = s.find(from);
     ASSERT_NE(pos, std::string::npos) << from;
@@ -139,9 +139,9 @@ TEST(ModelJson, BadPolicyFilesNameTheKey) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  expectError("\"delta_theta\"\n", "\"delta_x\"\n", "delta_theta");
-  expectError("\"l_max\"", "\"l_maximum\"", "parameters.l_max");
-  expectError("\"dressing-coordinate-policy\"", "\"other-policy\"", "type");
+  expect_error("\"delta_theta\"\n", "\"delta_x\"\n", "delta_theta");
+  expect_error("\"l_max\"", "\"l_maximum\"", "parameters.l_max");
+  expect_error("\"dressing-coordinate-policy\"", "\"other-policy\"", "type");
 }
 
 }  // namespace

@@ -128,8 +128,8 @@ TEST(HumanArm, GravityTorqueIsGradientOfPotential) {
       ArmAngles qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;
-      const double dV = (potentialEnergy(fx.model, qp) - potentialEnergy(fx.model, qm)) / (2 * h);
-      EXPECT_NEAR(G[i], dV, 1e-6) << "joint " << i;
+      const double d_V = (potentialEnergy(fx.model, qp) - potentialEnergy(fx.model, qm)) / (2 * h);
+      EXPECT_NEAR(G[i], d_V, 1e-6) << "joint " << i;
     }
   }
   // and it is not trivially zero: the raised arm pulls the shoulder down

@@ -125,11 +125,11 @@ TEST(PandaModel, JacobianMatchesFiniteDifferencesOfFk) {
       Vector7d qp = q, qm = q;
       qp(i) += h;
       qm(i) -= h;
-      const Eigen::Isometry3d Tp = tcpPose(model(), data, qp);
-      const Eigen::Isometry3d Tm = tcpPose(model(), data, qm);
-      const Eigen::Vector3d v = (Tp.translation() - Tm.translation()) / (2 * h);
+      const Eigen::Isometry3d T_p = tcpPose(model(), data, qp);
+      const Eigen::Isometry3d T_m = tcpPose(model(), data, qm);
+      const Eigen::Vector3d v = (T_p.translation() - T_m.translation()) / (2 * h);
       // Angular velocity in the base frame: log(R(q+h) R(q-h)^T) / 2h.
-      const Eigen::Vector3d w = logRotation(Tp.linear() * Tm.linear().transpose()) / (2 * h);
+      const Eigen::Vector3d w = logRotation(T_p.linear() * T_m.linear().transpose()) / (2 * h);
       EXPECT_LT((J.col(i).head<3>() - v).norm(), 1e-7) << "joint " << i;
       EXPECT_LT((J.col(i).tail<3>() - w).norm(), 1e-7) << "joint " << i;
     }
@@ -198,7 +198,7 @@ TEST(PandaModel, MassMatrixIsSymmetricPositiveDefiniteAndMatchesRne) {
 }
 
 TEST(PandaModel, CoriolisMatchesChristoffelFromMassMatrix) {
-  // C(q, dq) dq = Mdot dq - 1/2 d/dq (dq^T M dq), both terms by central differences of M.
+  // C(q, dq) dq = M_dot dq - 1/2 d/dq (dq^T M dq), both terms by central differences of M.
   PandaData data(model());
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -209,7 +209,7 @@ TEST(PandaModel, CoriolisMatchesChristoffelFromMassMatrix) {
       dq(i) = u(rng);
     }
     const Vector7d C = coriolisTorques(model(), data, q, dq);
-    const Matrix7d Mdot =
+    const Matrix7d M_dot =
         (massMatrix(model(), data, q + h * dq) - massMatrix(model(), data, q - h * dq)) / (2 * h);
     Vector7d grad;
     for (int i = 0; i < kPandaDof; ++i) {
@@ -220,7 +220,7 @@ TEST(PandaModel, CoriolisMatchesChristoffelFromMassMatrix) {
                  dq.dot(massMatrix(model(), data, qm) * dq)) /
                 (2 * h);
     }
-    const Vector7d C_fd = Mdot * dq - 0.5 * grad;
+    const Vector7d C_fd = M_dot * dq - 0.5 * grad;
     EXPECT_LT((C - C_fd).cwiseAbs().maxCoeff(), 1e-6) << C.transpose() << "\n" << C_fd.transpose();
   }
 }
