@@ -309,6 +309,7 @@ TEST_F(EpisodeImages, SnapshotIsWrittenAtomicallyAndReadsBack) {
 
 TEST_F(EpisodeImages, FilmstripTilesFramesWithLabels) {
   std::vector<cv::Mat> frames;
+  frames.reserve(3);
   for (int i = 0; i < 3; ++i) {
     frames.emplace_back(48, 64, CV_8UC3, cv::Scalar(40 * i, 80, 200 - 40 * i));
   }
