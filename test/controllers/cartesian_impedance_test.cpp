@@ -336,8 +336,10 @@ TEST(CartesianImpedance, Deterministic) {
     const Torques ta = a.update(s1, 1e-3);
     const Torques tb = b.update(s2, 1e-3);
     const Torques ta2 = a.update(s1, 1e-3);  // same inputs again: same output
+    // NOLINTBEGIN(bugprone-suspicious-memory-comparison): determinism means the same bits
     EXPECT_EQ(std::memcmp(ta.tau_J.data(), tb.tau_J.data(), sizeof(ta.tau_J)), 0);
     EXPECT_EQ(std::memcmp(ta.tau_J.data(), ta2.tau_J.data(), sizeof(ta.tau_J)), 0);
+    // NOLINTEND(bugprone-suspicious-memory-comparison)
   }
 }
 

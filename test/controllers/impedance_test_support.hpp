@@ -30,10 +30,13 @@ inline std::atomic<long> g_allocations{0};
 #else
 #define ARMSCYE_COUNT_MALLOC 1
 extern "C" {
+// glibc's own entry points, under the names glibc exports them by.
+// NOLINTBEGIN(bugprone-reserved-identifier,readability-identifier-naming)
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
+// NOLINTEND(bugprone-reserved-identifier,readability-identifier-naming)
 void* malloc(std::size_t n) noexcept {
   ++g_allocations;
   return __libc_malloc(n);

@@ -245,6 +245,7 @@ TEST(OptimalStretch, Deterministic) {
     b.setPosture(ps2, ph2);
     const Torques ta = a.update(s1, 1e-3);
     const Torques tb = b.update(s2, 1e-3);
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): determinism means the same bits
     EXPECT_EQ(std::memcmp(ta.tau_J.data(), tb.tau_J.data(), sizeof(ta.tau_J)), 0);
   }
 }

@@ -359,11 +359,13 @@ TEST(HumanArm, DeterministicAndCopiesAreIndependent) {
   HumanArmState b = a;  // copy mid-run
   run(fx.model, a, in, 0.3);
   run(fx.model, b, in, 0.3);
+  // NOLINTBEGIN(bugprone-suspicious-memory-comparison): determinism means the same bits
   EXPECT_EQ(std::memcmp(a.q.data(), b.q.data(), sizeof(double) * 4), 0);
   EXPECT_EQ(std::memcmp(a.dq.data(), b.dq.data(), sizeof(double) * 4), 0);
   HumanArmState c = makeHumanArmState(fx.model);
   run(fx.model, c, in, 0.5);
   EXPECT_EQ(std::memcmp(a.q.data(), c.q.data(), sizeof(double) * 4), 0);
+  // NOLINTEND(bugprone-suspicious-memory-comparison)
 }
 
 TEST(HumanArm, RejectsBadConfiguration) {

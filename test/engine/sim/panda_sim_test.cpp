@@ -299,6 +299,7 @@ TEST(PandaSim, SameCommandsGiveBitIdenticalStates) {
   };
   const RobotState a = run();
   const RobotState b = run();
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): determinism means the same bits
   EXPECT_EQ(std::memcmp(&a, &b, sizeof(RobotState)), 0);
   EXPECT_NE(a.q, PandaSim(model()).readState().q);  // it did move
 }
