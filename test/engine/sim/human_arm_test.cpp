@@ -62,7 +62,7 @@ struct Fixture {
   ArmAngles q0;
 };
 
-Fixture makeFixture(HumanArmConfig config = {}) {
+Fixture makeFixture(const HumanArmConfig& config = {}) {
   const ArmPosture p = initialPosture();
   const ArmModel kin = makeArmModel(p);
   const ArmAngles q0 = inverseKinematics(kin, p);
@@ -128,8 +128,8 @@ TEST(HumanArm, GravityTorqueIsGradientOfPotential) {
       ArmAngles qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;
-      const double dV = (potentialEnergy(fx.model, qp) - potentialEnergy(fx.model, qm)) / (2 * h);
-      EXPECT_NEAR(G[i], dV, 1e-6) << "joint " << i;
+      const double d_V = (potentialEnergy(fx.model, qp) - potentialEnergy(fx.model, qm)) / (2 * h);
+      EXPECT_NEAR(G[i], d_V, 1e-6) << "joint " << i;
     }
   }
   // and it is not trivially zero: the raised arm pulls the shoulder down
@@ -359,11 +359,13 @@ TEST(HumanArm, DeterministicAndCopiesAreIndependent) {
   HumanArmState b = a;  // copy mid-run
   run(fx.model, a, in, 0.3);
   run(fx.model, b, in, 0.3);
+  // NOLINTBEGIN(bugprone-suspicious-memory-comparison): determinism means the same bits
   EXPECT_EQ(std::memcmp(a.q.data(), b.q.data(), sizeof(double) * 4), 0);
   EXPECT_EQ(std::memcmp(a.dq.data(), b.dq.data(), sizeof(double) * 4), 0);
   HumanArmState c = makeHumanArmState(fx.model);
   run(fx.model, c, in, 0.5);
   EXPECT_EQ(std::memcmp(a.q.data(), c.q.data(), sizeof(double) * 4), 0);
+  // NOLINTEND(bugprone-suspicious-memory-comparison)
 }
 
 TEST(HumanArm, RejectsBadConfiguration) {
