@@ -60,7 +60,7 @@ case "$mode" in
       ctest --test-dir build-fuzz --output-on-failure -j "$jobs" --timeout 900 \
       -R "^(controllers|engine\.io)\." -LE no_sanitize
     echo "== clang-tidy"
-    bash tools/tidy.sh
+    bash tools/tidy.sh --code  # the tests too with plain tools/tidy.sh (+10 min)
     echo "== installed package consumed by a separate project"
     rm -rf build/install build/consumer
     cmake --install build --prefix build/install >/dev/null

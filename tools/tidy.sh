@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # clang-tidy (checks in .clang-tidy) over the project's code; exits non-zero on any finding.
-#   tools/tidy.sh              the project's code: controllers/, engine/, experiments/,
-#                              tools/cli/ (not the tests), committed files only
-#   tools/tidy.sh --all        every committed .cpp of the project (several minutes on 2 cores)
+#   tools/tidy.sh              the project's code and its tests: controllers/, engine/,
+#                              experiments/, tools/cli/, test/ (committed files; about 20 min
+#                              on 2 cores)
+#   tools/tidy.sh --code       the project's code without the tests (what CI runs: the tests
+#                              would add about 10 min to CI's 30-minute budget)
 #   tools/tidy.sh FILE...      just these files
 # Uses build-tidy/compile_commands.json (configured here; nothing is compiled).
 set -euo pipefail
@@ -11,14 +13,15 @@ jobs=$(nproc)
 ((jobs > 2)) || jobs=2
 cmake -S . -B build-tidy -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
   -DARMSCYE_BUILD_BENCHMARKS=OFF >/dev/null
-if [ "${1:-}" = --all ]; then
-  mapfile -t files < <(git ls-files -- '*.cpp' | grep -v '^test/consumer/')
+# Files not committed yet are never in the lists. (Benchmarks and fuzz targets are not in
+# build-tidy's compile database: they are built only with their options on.)
+code=('controllers/*.cpp' 'engine/*/*.cpp' 'experiments/*.cpp' 'tools/cli/*.cpp')
+if [ "${1:-}" = --code ]; then
+  mapfile -t files < <(git ls-files -- "${code[@]}")
 elif (($#)); then
   files=("$@")
 else
-  # Files not committed yet are never in the list.
-  mapfile -t files < <(git ls-files -- 'controllers/*.cpp' 'engine/*/*.cpp' 'experiments/*.cpp' \
-    'tools/cli/*.cpp')
+  mapfile -t files < <(git ls-files -- "${code[@]}" 'test/*.cpp' | grep -v '^test/consumer/')
 fi
 ((${#files[@]})) || exit 0
 # run-clang-tidy takes regular expressions; anchor each file so only these are checked.
