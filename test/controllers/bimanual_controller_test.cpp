@@ -19,33 +19,15 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A plausible Panda state: random full-rank Jacobian, SPD mass matrix, EE at `p`.
-// A random valid state (full-rank Jacobian, SPD mass) with its end effector at p.
-RobotState makeState(test::Random& rng, const Eigen::Vector3d& p) {
-  RobotState s = test::randomState(rng);
-  s.tau_J_d.fill(0.0);
-  s.O_T_EE = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x(), p.y(), p.z(), 1};
-  return s;
-}
-
-ArmPosture initialPosture() {
-  ArmPosture p;
-  p.p_s = {0.6, 0.4, 0.5};
-  p.p_e = p.p_s + Eigen::Vector3d(0.0, -0.253, 0.0);
-  const double bend = kPi - 100.0 * kPi / 180.0;
-  p.p_h = p.p_e + 0.264 * Eigen::Vector3d(-std::sin(bend), -std::cos(bend), 0.0);
-  return p;
-}
-
 TEST(BimanualController, TickAllocatesNothingAndFollowsTheHand) {
   test::Random rng(3);
   BimanualConfig cfg;
   cfg.calibration.D_T_I =
       Eigen::Translation3d(1.2, 0.0, 0.0) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ());
-  const ArmPosture start = initialPosture();
+  const ArmPosture start = test::mannequinPosture();
   const Eigen::Vector3d hand_I = cfg.calibration.D_T_I.inverse() * start.p_h;
-  RobotState I = makeState(rng, hand_I);
-  RobotState D = makeState(rng, start.p_h + Eigen::Vector3d(0.0, 0.0, 0.1));
+  RobotState I = test::restingStateAt(rng, hand_I);
+  RobotState D = test::restingStateAt(rng, start.p_h + Eigen::Vector3d(0.0, 0.0, 0.1));
   BimanualController ctrl(cfg, start, I);
   ctrl.setDressingTarget(toCartesianTarget(D));
 

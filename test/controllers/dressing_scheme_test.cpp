@@ -15,22 +15,6 @@
 namespace armscye {
 namespace {
 
-RobotState makeState(test::Random& rng, const Eigen::Vector3d& p) {
-  RobotState s = test::randomState(rng);
-  s.tau_J_d.fill(0.0);
-  s.O_T_EE = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x(), p.y(), p.z(), 1};
-  return s;
-}
-
-ArmPosture initialPosture() {
-  ArmPosture p;
-  p.p_s = {0.6, 0.4, 0.5};
-  p.p_e = p.p_s + Eigen::Vector3d(0.0, -0.253, 0.0);
-  const double bend = test::kPi - 100.0 * test::kPi / 180.0;
-  p.p_h = p.p_e + 0.264 * Eigen::Vector3d(-std::sin(bend), -std::cos(bend), 0.0);
-  return p;
-}
-
 // Moves the target 1 mm per step along +x from the gripper's start; records what it saw.
 struct ScriptedLog {
   int resets = 0;
@@ -80,7 +64,7 @@ struct CountingMonitor final : PolicyMonitor {
 struct Rig {
   test::Random rng{5};
   DressingSchemeConfig config;
-  ArmPosture start = initialPosture();
+  ArmPosture start = test::mannequinPosture();
   RobotState I, D;
   ScriptedLog log;
   std::unique_ptr<DressingScheme> scheme;
@@ -88,8 +72,8 @@ struct Rig {
     config.start_delay_s = start_delay_s;
     config.bimanual.calibration.D_T_I = Eigen::Translation3d(1.2, 0.0, 0.0) *
                                         Eigen::AngleAxisd(test::kPi, Eigen::Vector3d::UnitZ());
-    I = makeState(rng, config.bimanual.calibration.D_T_I.inverse() * start.p_h);
-    D = makeState(rng, start.p_h + Eigen::Vector3d(0.0, 0.0, 0.1));
+    I = test::restingStateAt(rng, config.bimanual.calibration.D_T_I.inverse() * start.p_h);
+    D = test::restingStateAt(rng, start.p_h + Eigen::Vector3d(0.0, 0.0, 0.1));
     scheme = std::make_unique<DressingScheme>(config, start, I, D,
                                               std::make_unique<ScriptedPolicy>(&log));
   }

@@ -7,10 +7,12 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 #include <random>
 
+#include "controllers/arm_model.hpp"
 #include "controllers/cartesian_impedance.hpp"
 #include "controllers/robot_state.hpp"
 
@@ -194,6 +196,26 @@ inline RobotState randomState(Random& r) {
   packMass(A * A.transpose() + 0.2 * Matrix7d::Identity(), s);
   packPose(r.rotation().toRotationMatrix(), r.vector3(0.6), s);
   return s;
+}
+
+// A random valid state (full-rank Jacobian, SPD mass) at rest in its commanded torque, its end
+// effector at p with the base frame's orientation.
+inline RobotState restingStateAt(Random& r, const Eigen::Vector3d& p) {
+  RobotState s = randomState(r);
+  s.tau_J_d.fill(0.0);
+  s.O_T_EE = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, p.x(), p.y(), p.z(), 1};
+  return s;
+}
+
+// The mannequin's arm (Table III: 25.3 cm upper arm, 26.4 cm forearm) at a 100 deg elbow,
+// in a horizontal plane.
+inline ArmPosture mannequinPosture() {
+  ArmPosture p;
+  p.p_s = {0.6, 0.4, 0.5};
+  p.p_e = p.p_s + Eigen::Vector3d(0.0, -0.253, 0.0);
+  const double bend = kPi - 100.0 * kPi / 180.0;
+  p.p_h = p.p_e + 0.264 * Eigen::Vector3d(-std::sin(bend), -std::cos(bend), 0.0);
+  return p;
 }
 
 }  // namespace armscye::test
