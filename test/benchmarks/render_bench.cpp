@@ -10,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "engine/episode/episode_render.hpp"
 #include "engine/report/renderer.hpp"
 #include "engine/sim/garment_mesh.hpp"
 #include "engine/sim/panda_model.hpp"
