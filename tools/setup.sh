@@ -3,6 +3,7 @@
 #   tools/setup.sh main   install what is missing, build, run the main job (default scenario)
 #   tools/setup.sh test   install what is missing, build, run the whole test suite
 #   tools/setup.sh build  install what is missing and build
+#   tools/setup.sh tidy   install what is missing, clang-tidy over the code and the tests
 # Idempotent: packages already installed are not touched, build folders are reused.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -59,8 +60,6 @@ case "$mode" in
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --test-dir build-fuzz --output-on-failure -j "$jobs" --timeout 900 \
       -R "^(controllers|engine\.io)\." -LE no_sanitize
-    echo "== clang-tidy"
-    bash tools/tidy.sh --code  # the tests too with plain tools/tidy.sh (+10 min)
     echo "== installed package consumed by a separate project"
     rm -rf build/install build/consumer
     cmake --install build --prefix build/install >/dev/null
@@ -69,8 +68,13 @@ case "$mode" in
     ./build/consumer/armscye-consumer
     echo "== all checks passed"
     ;;
+  tidy)
+    # clang-tidy over the code and the tests (about 20 min on 2 cores): run before a change
+    # lands; it does not fit CI's 30 minutes beside the builds, the suite and the fuzzers.
+    bash tools/tidy.sh
+    ;;
   *)
-    echo "usage: tools/setup.sh main|test|build" >&2
+    echo "usage: tools/setup.sh main|test|build|tidy" >&2
     exit 2
     ;;
 esac
