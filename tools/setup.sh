@@ -44,7 +44,8 @@ case "$mode" in
     ./build/experiments/armscye-dress --scenario assets/scenarios/default.yaml --out out/main
     ;;
   test)
-    # CI (2 cores, <= 25 min): benchmarks are left to `tools/setup.sh build`.
+    # CI (2 cores, <= 30 min): benchmarks are left to `tools/setup.sh build`, clang-tidy to
+    # `tools/setup.sh tidy`.
     build build -DARMSCYE_BUILD_BENCHMARKS=OFF
     echo "== format check"
     bash tools/format.sh --check
