@@ -16,10 +16,6 @@ double wallSeconds() {
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-// The progress curve's v points up in the world: the shipped policies use v_hint = +z of D's
-// base, and robot bases are only yawed.
-const Eigen::Vector3d kUpW = Eigen::Vector3d::UnitZ();
-
 }  // namespace
 
 std::string outcomeName(Outcome outcome) {
@@ -58,7 +54,7 @@ Episode::Episode(const Scenario& scenario, std::unique_ptr<DressingPolicy> polic
   rng_.seed(scenario_.scene.seed * 0x9E3779B97F4A7C15ULL + 17);
   if (scene_->cloth())
     grasped0_ = static_cast<int>(scene_->cloth()->graspedNodes().size());
-  arc0_ = elbowArcProgress(makeDressingFrame(scene_->model().W_posture0, kUpW));
+  arc0_ = elbowArcProgress(worldDressingFrame(scene_->model().W_posture0));
   last_cmd_.estimate = scene_->initialPostureD();
   last_cmd_.psi_estimate = elbowAngle(last_cmd_.estimate);
   last_cmd_.target.x_target = toCartesianTarget(scene_->stateD()).position;

@@ -9,11 +9,11 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-// The progress curve's v points up in the world: the shipped policies use v_hint = +z of D's
-// base, and robot bases are only yawed.
-const Eigen::Vector3d kUpW = Eigen::Vector3d::UnitZ();
-
 }  // namespace
+
+DressingFrame worldDressingFrame(const ArmPosture& W_posture) {
+  return makeDressingFrame(W_posture, Eigen::Vector3d::UnitZ());
+}
 
 double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
                      const Eigen::Vector3d& axis) {
@@ -83,7 +83,7 @@ const EpisodeSample& EpisodeRecorder::record(const DressingScene& scene,
   t_last_ = s.t;
   s.s_policy = control.s_policy;
   const ArmPosture& P = scene.groundTruth();
-  frame_ = makeDressingFrame(P, kUpW);
+  frame_ = worldDressingFrame(P);
   if (const ClothWorld* cloth = scene.cloth()) {
     const RingProgress rp = ringProgress(frame_, cloth->nodePositions(), cloth->armscyeRing());
     s.s_ring = rp.s_centroid;

@@ -31,6 +31,10 @@ struct RingProgress {
 RingProgress ringProgress(const DressingFrame& frame, const std::vector<Eigen::Vector3d>& nodes,
                           const std::vector<int>& ring);
 
+/// The progress curve the episode measures against: the posture's, with v up in the world (the
+/// shipped policies use v_hint = +z of D's base, and robot bases are only yawed).
+DressingFrame worldDressingFrame(const ArmPosture& W_posture);
+
 /// Winding number of a closed polyline about the line through `origin` along unit `axis`.
 double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
                      const Eigen::Vector3d& axis);

@@ -16,6 +16,7 @@
 #include "engine/batch/process_pool.hpp"
 #include "engine/episode/episode_report.hpp"
 #include "engine/io/csv_table.hpp"
+#include "engine/io/number_text.hpp"
 
 namespace armscye {
 
@@ -267,11 +268,7 @@ std::string markdownTable(const std::vector<std::string>& header,
 }
 
 std::string fixed(double v, int decimals) {
-  if (!std::isfinite(v))
-    return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
+  return std::isfinite(v) ? fixedText(v, decimals) : "-";
 }
 
 std::string percent(double fraction, int decimals) {
