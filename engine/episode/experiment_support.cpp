@@ -420,7 +420,7 @@ void applyEpisodeSizeOptions(const EpisodeSizeOptions& e, bool quick, Scenario& 
   if (e.nodes > 0)
     scenario.scene.target_nodes = e.nodes;
   else if (quick)
-    scenario.scene.target_nodes = 600;
+    scenario.scene.target_nodes = 750;
   if (e.duration_s > 0.0)
     scenario.limits.duration_s = e.duration_s;
   else if (quick)

@@ -229,7 +229,7 @@ void validateExperimentOptions(const ExperimentOptions& o);
 
 /// Sleeve size and time limit of the episode experiments (--nodes, --duration).
 struct EpisodeSizeOptions {
-  int nodes = 0;                   ///< sleeve nodes; 0 = the scenario's (quick: 600)
+  int nodes = 0;                   ///< sleeve nodes; 0 = the scenario's (quick: 750)
   double duration_s = 0.0;         ///< episode time limit [s]; 0 = the scenario's
   double quick_duration_s = 12.0;  ///< --quick caps the scenario's limit at this [s]
 };
@@ -253,7 +253,7 @@ void addExperimentOptions(App& app, ExperimentOptions& o) {
 /// Registers --nodes and, with `with_duration`, --duration.
 template <class App>
 void addEpisodeSizeOptions(App& app, EpisodeSizeOptions& e, bool with_duration = true) {
-  app.add_option("--nodes", e.nodes, "sleeve nodes; 0 = the scenario's (quick: 600)");
+  app.add_option("--nodes", e.nodes, "sleeve nodes; 0 = the scenario's (quick: 750)");
   if (with_duration)
     app.add_option("--duration", e.duration_s,
                    "episode time limit [s]; 0 = the scenario's (quick: " +

@@ -16,7 +16,7 @@
 //                 base_yaw_deg: 180}
 //   dressing: {base_m: [x, y, z], base_yaw_deg: 90, translational_stiffness: ..,
 //              rotational_stiffness: ..}
-//   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1000,
+//   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1250,
 //             armscye_point_m: [0, 0, 0]}   # untagged meshes: the loop nearest this point
 //   material: {stretch, bend, damping, mu_static, mu_kinetic, mass_kg, margin_m}  # overrides
 //   torso: {enabled: true, stature_m: 0}   # trunk and girdle proxies; 0: from the upper arm

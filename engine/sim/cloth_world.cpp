@@ -337,7 +337,8 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
     throw std::invalid_argument("ClothWorld: garment '" + mesh.name + "' has no triangles");
   }
   try {
-    armscye_ = mesh.armscye();
+    held_ = mesh.heldEdge();
+    armscye_ = mesh.seamRing();
   } catch (const std::logic_error& e) {
     throw std::invalid_argument(std::string("ClothWorld: ") + e.what());
   }
@@ -703,7 +704,7 @@ void ClothWorld::setGripperPose(const Eigen::Isometry3d& W_T_grip) {
 int ClothWorld::grasp(double radius) {
   release();
   const Eigen::Vector3d W_p_grip = W_T_grip_.translation();
-  for (int v : armscye_) {
+  for (int v : held_) {
     const Eigen::Vector3d& W_p = W_p_nodes_[static_cast<std::size_t>(v)];
     if ((W_p - W_p_grip).norm() <= radius) {
       grasped_.push_back(v);

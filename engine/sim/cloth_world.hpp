@@ -191,8 +191,8 @@ class ClothWorld {
 
   /// Gripper pose at the end of the next step (its velocity is the difference to the last one).
   void setGripperPose(const Eigen::Isometry3d& W_T_grip);
-  /// Grasps the armscye-ring nodes within `radius` [m] of the gripper origin, replacing any
-  /// earlier grasp; returns their number (0: nothing in reach).
+  /// Grasps the held edge's nodes (GarmentMesh::heldEdge) within `radius` [m] of the gripper
+  /// origin, replacing any earlier grasp; returns their number (0: nothing in reach).
   int grasp(double radius);
   /// Lets every node go.
   void release();
@@ -202,8 +202,10 @@ class ClothWorld {
 
   /// Node positions [m], world, after the last step (index = GarmentMesh vertex index).
   const std::vector<Eigen::Vector3d>& nodePositions() const { return W_p_nodes_; }
-  /// Ordered armscye ring (vertex indices).
+  /// Ordered armscye seam (vertex indices): the opening whose progress and coverage are judged.
   const std::vector<int>& armscyeRing() const { return armscye_; }
+  /// Ordered held edge (vertex indices): the shirt body's outer edge, where the gripper holds.
+  const std::vector<int>& heldEdge() const { return held_; }
   /// Nodes held by the gripper.
   const std::vector<int>& graspedNodes() const { return grasped_; }
   const std::vector<SlipEvent>& slipEvents() const { return slips_; }
@@ -231,6 +233,7 @@ class ClothWorld {
   GraspConfig grasp_cfg_;
   std::unique_ptr<Bullet> bt_;
   std::vector<int> armscye_;
+  std::vector<int> held_;
   std::vector<int> grasped_;
   std::vector<Eigen::Vector3d> G_p_grasped_;  // grasped node offsets, gripper frame [m]
   std::vector<Eigen::Vector3d> W_p_nodes_;

@@ -216,15 +216,15 @@ std::shared_ptr<const SceneModel> buildSceneModel(const DressingSceneConfig& con
       options.grasp_point = c.armscye_point;  // used only when no loop is tagged
       mesh = loadGarmentMesh(c.garment_file, options);
     }
-    // Top of the armscye ring (garment +z), where D grasps
-    const Eigen::Vector3d G_c = loopCentroid(mesh, mesh.armscye());
-    const double r = loopMeanRadius(mesh, mesh.armscye());
+    // Top of the held edge (garment +z), where D grasps
+    const Eigen::Vector3d G_c = loopCentroid(mesh, mesh.heldEdge());
+    const double r = loopMeanRadius(mesh, mesh.heldEdge());
     model->W_p_grasp0 = model->W_T_garment * (G_c + r * Eigen::Vector3d::UnitZ());
   } else {
     // No cloth: D still starts where the armscye grasp would be
     const SleeveParams params = sleeveParams(c.garment);
     model->W_p_grasp0 =
-        model->W_T_garment.translation() + (params.r_armscye + params.flange_width) * z;
+        model->W_T_garment.translation() + (params.r_armscye + params.body_width) * z;
   }
 
   // Robots: IK to the hand and to the grasp point, TCPs pointing down

@@ -150,7 +150,7 @@ struct DressingSceneConfig {
   /// Fallback armscye locator for untagged meshes (STL, plain PLY) [m], garment frame.
   Eigen::Vector3d armscye_point{0.0, 0.0, 0.0};
   GarmentPreset garment = GarmentPreset::long_rigid_sleeve;
-  int target_nodes = 1000;  ///< node count of a generated garment
+  int target_nodes = 1250;  ///< node count of a generated garment (sleeve and shirt body)
   GarmentMaterial material = materialPreset(GarmentPreset::long_rigid_sleeve);
   ClothWorldConfig cloth{};  ///< cloth.dt: its own rate (default 1/400 s)
   ArmProxyRadii proxy_radii{};

@@ -90,13 +90,90 @@ double pointLoopDistance(const GarmentMesh& mesh, const std::vector<int>& loop,
   return best;
 }
 
+// The border between the tagged body and the untagged sleeve: the edges whose two triangles
+// carry different tags, walked into one ordered loop from its smallest vertex. No such edge, or
+// a border with ends (the tag covers only a stretch of the edge): no body, the held edge is the
+// seam. Two closed borders, or one that branches, are an error.
+std::vector<int> seamLoop(const GarmentMesh& mesh, const std::string& source) {
+  std::vector<std::array<int, 3>> uses;  // (min, max, tag) per triangle edge
+  uses.reserve(mesh.triangles.size() * 3);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const auto& t = mesh.triangles[i];
+    for (int e = 0; e < 3; ++e) {
+      const int a = t[static_cast<std::size_t>(e)];
+      const int b = t[static_cast<std::size_t>((e + 1) % 3)];
+      uses.push_back({std::min(a, b), std::max(a, b), mesh.armscye_tagged[i] != 0 ? 1 : 0});
+    }
+  }
+  std::sort(uses.begin(), uses.end());
+  std::vector<std::vector<int>> nb(mesh.vertices.size());
+  std::size_t n_edges = 0;
+  for (std::size_t i = 0; i + 1 < uses.size(); ++i) {
+    if (uses[i][0] == uses[i + 1][0] && uses[i][1] == uses[i + 1][1] &&
+        uses[i][2] != uses[i + 1][2]) {
+      nb[static_cast<std::size_t>(uses[i][0])].push_back(uses[i][1]);
+      nb[static_cast<std::size_t>(uses[i][1])].push_back(uses[i][0]);
+      ++n_edges;
+    }
+  }
+  if (n_edges == 0) {
+    return mesh.heldEdge();
+  }
+  // A border that ends (a tag on part of the edge only, marking where to hold) is no body.
+  for (const auto& n : nb) {
+    if (n.size() == 1) {
+      return mesh.heldEdge();
+    }
+  }
+  int start = -1;
+  for (std::size_t v = 0; v < nb.size(); ++v) {
+    if (nb[v].empty()) {
+      continue;
+    }
+    if (nb[v].size() != 2) {
+      throw std::runtime_error(source +
+                               ": the armscye body's border with the sleeve (the seam) "
+                               "must be one closed loop, but vertex " +
+                               std::to_string(v) + " has " + std::to_string(nb[v].size()) +
+                               " seam edges");
+    }
+    if (start < 0) {
+      start = static_cast<int>(v);
+    }
+  }
+  std::vector<int> loop;
+  int prev = -1;
+  int cur = start;
+  do {
+    loop.push_back(cur);
+    const auto& n = nb[static_cast<std::size_t>(cur)];
+    const int next = n[0] != prev ? n[0] : n[1];
+    prev = cur;
+    cur = next;
+  } while (cur != start && loop.size() <= n_edges);
+  if (loop.size() != n_edges) {
+    throw std::runtime_error(source +
+                             ": the armscye body's border with the sleeve (the seam) "
+                             "must be one closed loop, found " +
+                             std::to_string(n_edges) + " seam edges in more than one loop");
+  }
+  return loop;
+}
+
 }  // namespace
 
-const std::vector<int>& GarmentMesh::armscye() const {
-  if (armscye_loop < 0 || armscye_loop >= static_cast<int>(boundary_loops.size())) {
-    throw std::logic_error("GarmentMesh '" + name + "': armscye loop not set");
+const std::vector<int>& GarmentMesh::heldEdge() const {
+  if (held_loop < 0 || held_loop >= static_cast<int>(boundary_loops.size())) {
+    throw std::logic_error("GarmentMesh '" + name + "': held edge not set");
   }
-  return boundary_loops[static_cast<std::size_t>(armscye_loop)];
+  return boundary_loops[static_cast<std::size_t>(held_loop)];
+}
+
+const std::vector<int>& GarmentMesh::seamRing() const {
+  if (seam.empty()) {
+    throw std::logic_error("GarmentMesh '" + name + "': armscye seam not set");
+  }
+  return seam;
 }
 
 std::string garmentPresetName(GarmentPreset preset) {
@@ -131,7 +208,7 @@ SleeveParams sleeveParams(GarmentPreset preset) {
       p.length = 0.27;
       p.r_armscye = 0.095;
       p.r_cuff = 0.075;
-      p.target_nodes = 800;
+      p.target_nodes = 1150;  // the long sleeve's spacing
       break;
     case GarmentPreset::long_rigid_sleeve:
       break;  // the defaults
@@ -145,16 +222,16 @@ SleeveParams sleeveParams(GarmentPreset preset) {
 GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(params.length) || !positive(params.r_armscye) || !positive(params.r_cuff) ||
-      !positive(params.flange_width)) {
+      !positive(params.body_width)) {
     throw std::invalid_argument("makeSleeve '" + name +
-                                "': length, radii and flange width must be finite and > 0");
+                                "': length, radii and body width must be finite and > 0");
   }
   if (params.target_nodes < 50) {
     throw std::invalid_argument("makeSleeve '" + name + "': target_nodes must be >= 50");
   }
   const double pi = std::numbers::pi;
   const double r_mean = 0.5 * (params.r_armscye + params.r_cuff);
-  const double r_out = params.r_armscye + params.flange_width;
+  const double r_out = params.r_armscye + params.body_width;
   const double area = params.length * 2.0 * pi * r_mean +
                       pi * (r_out * r_out - params.r_armscye * params.r_armscye);
 
@@ -162,16 +239,18 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
   double h = std::sqrt(area / params.target_nodes);
   int n_around = 0;
   int n_along = 0;
-  int n_flange = 0;
+  int n_body = 0;
   for (int iter = 0; iter < 8; ++iter) {
     n_around = std::max(8, static_cast<int>(std::lround(2.0 * pi * r_mean / h)));
     n_along = std::max(2, static_cast<int>(std::lround(params.length / h)));
-    n_flange = std::max(1, static_cast<int>(std::lround(params.flange_width / h)));
-    const double nodes = static_cast<double>(n_around) * (n_along + 1 + n_flange);
+    n_body = std::max(1, static_cast<int>(std::lround(params.body_width / h)));
+    const double nodes = static_cast<double>(n_around) * (n_along + 1 + n_body);
     h *= std::sqrt(nodes / params.target_nodes);
   }
 
-  // Tube rings j = 0 (seam) .. n_along (cuff), then flange rings m = 1 .. n_flange at x = 0.
+  // Tube rings j = 0 (seam) .. n_along (cuff), then body rings m = 1 .. n_body at x = 0. The
+  // body's rings share the tube's n_around, so its triangles stretch radially by up to
+  // r_out / r_armscye in the tangential direction; that keeps the seam a plain ring of the tube.
   std::vector<Eigen::Vector3d> verts;
   const auto ring_point = [&](double x, double r, int k) {
     const double th = 2.0 * pi * k / n_around;
@@ -184,14 +263,14 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
       verts.push_back(ring_point(params.length * t, r, k));
     }
   }
-  for (int m = 1; m <= n_flange; ++m) {
-    const double r = params.r_armscye + params.flange_width * m / n_flange;
+  for (int m = 1; m <= n_body; ++m) {
+    const double r = params.r_armscye + params.body_width * m / n_body;
     for (int k = 0; k < n_around; ++k) {
       verts.push_back(ring_point(0.0, r, k));
     }
   }
   const auto tube_idx = [&](int j, int k) { return j * n_around + (k % n_around); };
-  const auto flange_idx = [&](int m, int k) {
+  const auto body_idx = [&](int m, int k) {
     return m == 0 ? tube_idx(0, k) : (n_along + m) * n_around + (k % n_around);
   };
 
@@ -216,11 +295,11 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
                (j + k) % 2 == 0, false, 0);
     }
   }
-  for (int m = 0; m < n_flange; ++m) {
+  for (int m = 0; m < n_body; ++m) {
     for (int k = 0; k < n_around; ++k) {
       // Flipped so the shared seam edges are traversed in opposite directions.
-      add_quad(flange_idx(m, k), flange_idx(m, k + 1), flange_idx(m + 1, k + 1),
-               flange_idx(m + 1, k), (m + k) % 2 == 0, true, 1);
+      add_quad(body_idx(m, k), body_idx(m, k + 1), body_idx(m + 1, k + 1), body_idx(m + 1, k),
+               (m + k) % 2 == 0, true, 1);
     }
   }
   GarmentMesh mesh = buildGarmentMesh(verts, tris, tags, MeshLoadOptions{}, name);
@@ -423,7 +502,8 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
                              "' and no grasp point is configured to choose among " +
                              std::to_string(mesh.boundary_loops.size()) + " boundary loops");
   }
-  mesh.armscye_loop = best;
+  mesh.held_loop = best;
+  mesh.seam = seamLoop(mesh, source);
   return mesh;
 }
 

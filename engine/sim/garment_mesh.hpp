@@ -1,12 +1,18 @@
-// Garment meshes: a welded triangle surface with its boundary loops and the armscye ring.
+// Garment meshes: a welded triangle surface with its boundary loops, the edge the dressing
+// gripper holds and the armscye seam.
 //
 // A sleeve is a tapered tube in the *garment frame*: its axis is +x, the armscye seam is the ring
-// at x = 0 and the cuff the ring at x = length. Around the seam a short flat annulus of shirt body
-// (the flange, in the plane x = 0) widens the opening, so the mesh has two boundary loops: the
-// flange's outer edge (the armscye loop, where the dressing gripper holds the shirt) and the cuff.
-// Files written by exportGarmentMesh() keep the flange as a separate mesh with the material name
-// "armscye", so the loader finds the ring by name; a file without the name (PLY, STL) falls back to
-// the boundary loop nearest a configured grasp point.
+// at x = 0 and the cuff the ring at x = length. Around the seam a flat annulus of shirt body (in
+// the plane x = 0, body_width wide) stands for the bodice round the armhole: the yoke above it,
+// the front and back panels beside it. So the mesh has two boundary loops, the body's outer edge
+// (the *held edge*, where the dressing gripper holds the shirt) and the cuff, and one interior
+// loop, the *seam*, where sleeve meets body. The seam is the armscye the coverage measures; the
+// body beyond it is what comes to rest on the shoulder and against the trunk.
+// Files written by exportGarmentMesh() keep the body as a separate mesh with the material name
+// "armscye", so the loader finds the held edge (the boundary loop on that mesh) and the seam (the
+// border between that mesh and the sleeve) by name. A file without the name (PLY, STL) falls back
+// to the boundary loop nearest a configured grasp point, and that loop is also its seam (a sleeve
+// without body).
 #pragma once
 
 #include <array>
@@ -24,23 +30,30 @@ namespace armscye {
 struct GarmentMesh {
   std::vector<Eigen::Vector3d> vertices;         ///< node positions [m], garment frame
   std::vector<std::array<int, 3>> triangles;     ///< vertex indices, consistently wound
-  std::vector<std::uint8_t> armscye_tagged;      ///< per triangle: 1 = armscye region (flange)
+  std::vector<std::uint8_t> armscye_tagged;      ///< per triangle: 1 = shirt body round the seam
   std::vector<std::vector<int>> boundary_loops;  ///< ordered vertex loops of the open edges
-  int armscye_loop = -1;                         ///< index into boundary_loops
-  std::string name;                              ///< preset or file name, for messages
+  int held_loop = -1;                            ///< index into boundary_loops: the held edge
+  std::vector<int> seam;  ///< ordered armscye seam; the held edge itself when there is no body
+  std::string name;       ///< preset or file name, for messages
 
-  /// The armscye ring as ordered vertex indices (throws std::logic_error when unset).
-  const std::vector<int>& armscye() const;
+  /// The edge the dressing gripper holds, as ordered vertex indices (throws std::logic_error
+  /// when unset).
+  const std::vector<int>& heldEdge() const;
+  /// The armscye seam, as ordered vertex indices (throws std::logic_error when unset).
+  const std::vector<int>& seamRing() const;
 };
 
 /// Geometry of a parametric sleeve. Defaults: the long rigid sleeve for the mannequin of
 /// Table III (forearm 0.264 m + upper arm 0.253 m; the sleeve ends a little above the wrist).
 struct SleeveParams {
-  double length = 0.58;        ///< armscye seam to cuff along the axis [m]
-  double r_armscye = 0.09;     ///< tube radius at the seam [m]; passes hand and elbow
-  double r_cuff = 0.055;       ///< tube radius at the cuff [m]
-  double flange_width = 0.03;  ///< radial width of the shirt-body annulus [m]
-  int target_nodes = 1500;     ///< approximate node count; edges are near-equilateral
+  double length = 0.58;     ///< armscye seam to cuff along the axis [m]
+  double r_armscye = 0.09;  ///< tube radius at the seam [m]; passes hand and elbow
+  double r_cuff = 0.055;    ///< tube radius at the cuff [m]
+  /// Radial width of the shirt body beyond the seam [m]: 0.10 m, about an adult's shoulder
+  /// seam from the armhole to the neckline (the yoke the seam hangs from), so the body reaches
+  /// over the shoulder and onto the trunk once the seam is at the shoulder.
+  double body_width = 0.10;
+  int target_nodes = 1850;  ///< approximate node count (sleeve and body); near-equilateral edges
 };
 
 /// The paper's three garments.
@@ -54,7 +67,7 @@ GarmentPreset garmentPresetFromName(const std::string& name);
 /// from a slightly narrower cuff).
 SleeveParams sleeveParams(GarmentPreset preset);
 
-/// Builds the sleeve tube and its flange. Throws std::invalid_argument on non-positive or
+/// Builds the sleeve tube and its shirt body. Throws std::invalid_argument on non-positive or
 /// non-finite sizes, or fewer than 50 target nodes.
 GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name = "sleeve");
 
@@ -70,13 +83,16 @@ struct MeshLoadOptions {
 /// Loads any format assimp reads, welds it and finds its loops. Errors (std::runtime_error)
 /// name the file: missing or unreadable file (with assimp's message), no triangles, an edge
 /// used by more than two triangles, a vertex where boundaries touch, fewer than two boundary
-/// loops (closed surface or plain patch), no armscye tag and no grasp point.
+/// loops (closed surface or plain patch), no armscye tag and no grasp point, a tagged body
+/// whose border with the sleeve branches or forms more than one closed loop (a tag on only a
+/// stretch of the edge, whose border has ends, marks where to hold: no body).
 GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& options = {});
 
 /// Welds triangles given as raw vertex soup (merging vertices within `weld_tolerance`), drops
 /// degenerate and duplicate triangles and unused vertices, checks manifoldness and finds the
-/// boundary loops. `source` names the data in error messages. The armscye loop is found from
-/// the tags (mesh.armscye_tagged, one per input triangle) or the grasp point.
+/// boundary loops. `source` names the data in error messages. The held edge is found from the
+/// tags (mesh.armscye_tagged, one per input triangle) or the grasp point; the seam is the
+/// border between tagged and untagged triangles (the held edge when no triangle is tagged).
 GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
                              const std::vector<std::array<int, 3>>& triangles,
                              const std::vector<std::uint8_t>& armscye_tagged,
@@ -96,7 +112,7 @@ std::vector<std::vector<int>> boundaryLoops(int vertex_count,
                                             const std::string& source);
 
 /// Writes the mesh with assimp's exporter; the format follows the file extension (obj, ply,
-/// stl, glb, gltf, dae, ...). The flange triangles form a second mesh named and textured
+/// stl, glb, gltf, dae, ...). The shirt body's triangles form a second mesh named and textured
 /// "armscye". Throws std::runtime_error with assimp's message on failure.
 void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path);
 

@@ -29,7 +29,7 @@ const std::vector<int>& cuffLoop(const GarmentMesh& mesh) {
   const std::vector<int>* best = nullptr;
   double best_x = -1e300;
   for (std::size_t i = 0; i < mesh.boundary_loops.size(); ++i) {
-    if (static_cast<int>(i) == mesh.armscye_loop || mesh.boundary_loops[i].empty()) {
+    if (static_cast<int>(i) == mesh.held_loop || mesh.boundary_loops[i].empty()) {
       continue;
     }
     const double x = meanOf(mesh.vertices, mesh.boundary_loops[i]).x();
@@ -94,7 +94,7 @@ MaterialResponse measureMaterialResponse(const GarmentMesh& mesh, const GarmentM
       !positive(config.forearm_m)) {
     throw std::invalid_argument("MaterialResponseConfig: every time, speed and length must be > 0");
   }
-  const std::vector<int>& ring = mesh.armscye();
+  const std::vector<int>& ring = mesh.heldEdge();
   const std::vector<int>& cuff = cuffLoop(mesh);
   const auto steps = [&](double seconds) {
     return std::max(1, static_cast<int>(std::lround(seconds / cloth.dt)));

@@ -40,7 +40,7 @@ Scene makeScene(int nodes, double dt, int piterations, double bend) {
   arm.p_e = Eigen::Vector3d(0.253, 0.0, 0.0);
   arm.p_h = Eigen::Vector3d(0.517, 0.0, 0.0);
   s.world->setArmPosture(arm);
-  s.W_T_grip.translation() = Eigen::Vector3d(0.5, 0.0, params.r_armscye + params.flange_width);
+  s.W_T_grip.translation() = Eigen::Vector3d(0.5, 0.0, params.r_armscye + params.body_width);
   s.world->setGripperPose(s.W_T_grip);
   s.world->grasp(0.05);
   return s;

@@ -41,7 +41,7 @@ RenderScene defaultLikeScene() {
   for (const auto& v : sleeve.vertices)
     nodes.push_back(R * v + arm.p_h + 0.02 * Vector3d::UnitZ());
   armscye::addCloth(scene, nodes, sleeve.triangles, sleeve.armscye_tagged);
-  armscye::addRing(scene, nodes, sleeve.armscye());
+  armscye::addRing(scene, nodes, sleeve.seamRing());
 
   static const armscye::PandaModel model;
   armscye::PandaData data(model);

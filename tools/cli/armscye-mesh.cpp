@@ -1,6 +1,6 @@
 // armscye-mesh: writes a parametric garment (one of the three presets) with assimp's exporter.
 //   armscye-mesh --preset long_rigid_sleeve --out long_rigid_sleeve.obj [--nodes 1500]
-// The format follows the extension (obj, ply, stl, glb, gltf, dae, ...). The flange around the
+// The format follows the extension (obj, ply, stl, glb, gltf, dae, ...). The shirt body round the
 // armscye is written as a separate mesh with the material "armscye" where the format keeps names.
 #include <exception>
 #include <iostream>
@@ -35,9 +35,10 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     const armscye::GarmentMesh mesh = armscye::makeSleeve(params, preset);
     armscye::exportGarmentMesh(mesh, out);
     std::cout << out << ": " << mesh.vertices.size() << " nodes, " << mesh.triangles.size()
-              << " triangles, " << mesh.boundary_loops.size() << " boundary loops, armscye ring "
-              << mesh.armscye().size() << " nodes, mean radius "
-              << armscye::loopMeanRadius(mesh, mesh.armscye()) << " m\n";
+              << " triangles, " << mesh.boundary_loops.size() << " boundary loops, armscye seam "
+              << mesh.seamRing().size() << " nodes, mean radius "
+              << armscye::loopMeanRadius(mesh, mesh.seamRing()) << " m, held edge "
+              << armscye::loopMeanRadius(mesh, mesh.heldEdge()) << " m\n";
   } catch (const std::exception& e) {
     std::cerr << "armscye-mesh: " << e.what() << "\n";
     return 1;

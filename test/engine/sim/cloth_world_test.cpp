@@ -182,7 +182,7 @@ HangResult hang(double grip_force, double mu, double seconds) {
   ClothWorld world(mesh, materialPreset(preset), hangingPlacement(), ClothWorldConfig{},
                    ArmProxyRadii{}, g);
   // Gripper at the ring on the +y side, holding the whole ring quarter around it.
-  const double r_out = params.r_armscye + params.flange_width;
+  const double r_out = params.r_armscye + params.body_width;
   Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
   W_T_grip.translation() = Eigen::Vector3d(0.0, r_out, 0.0);
   world.setGripperPose(W_T_grip);
@@ -399,7 +399,8 @@ GarmentMesh clothPatch() {
   mesh.triangles = t;
   mesh.armscye_tagged.assign(t.size(), 0);
   mesh.boundary_loops = boundaryLoops(static_cast<int>(v.size()), t, "patch");
-  mesh.armscye_loop = 0;
+  mesh.held_loop = 0;
+  mesh.seam = mesh.boundary_loops[0];
   return mesh;
 }
 
@@ -567,7 +568,7 @@ TEST(ClothFriction, HeldSleeveOnAStillArmStaysPut) {
   world.setArmPosture(arm);
   Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
   W_T_grip.translation() =
-      W_T_garment * Eigen::Vector3d(0.0, 0.0, params.r_armscye + params.flange_width);
+      W_T_garment * Eigen::Vector3d(0.0, 0.0, params.r_armscye + params.body_width);
   world.setGripperPose(W_T_grip);
   ASSERT_GT(world.grasp(0.09), 3);
   const auto ringCentroid = [&] {
@@ -603,12 +604,13 @@ namespace armscye {
 namespace {
 
 // The torso stops the shirt: the arm held out sideways (-y), the trunk's lateral face 4.7 cm
-// medial of the shoulder joint, the gripper dragging the ring's top from the elbow to 8 cm
-// medial of the joint, above the girdle. Without the torso the ring follows it into where the
-// trunk would be; with it, the ring's lower side rests on the trunk's face.
+// medial of the shoulder joint, the gripper dragging the top of the shirt body from the elbow to
+// 12 cm medial of the joint (near the neck), above the girdle. Without the torso the seam follows
+// it into where the trunk would be; with it, the body lies on the girdle and the trunk's face and
+// the seam's lower side stops at the trunk.
 TEST(ClothWorld, TorsoStopsTheArmscyeAtTheShoulder) {
   SleeveParams params = sleeveParams(GarmentPreset::long_rigid_sleeve);
-  params.target_nodes = 1000;
+  params.target_nodes = 1250;
   const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
   ArmPosture arm;
   arm.p_s = Eigen::Vector3d(0.0, 0.0, 1.0);
@@ -622,7 +624,8 @@ TEST(ClothWorld, TorsoStopsTheArmscyeAtTheShoulder) {
   torso.W_p_girdle_b = arm.p_s + Eigen::Vector3d(0.0, 0.135, 0.0);
   torso.girdle_radius = 0.055;
   struct Run {
-    double ring_y_max = 0.0;  // most medial ring node below the shoulders' height [m]
+    double ring_y_max = 0.0;  // most medial seam node below the shoulders' height [m]
+    double seam_y = 0.0;      // the seam's centroid, medial of the shoulder joint [m]
     double torso_depth = 0.0;
   };
   const auto run = [&](bool with_torso) {
@@ -636,13 +639,13 @@ TEST(ClothWorld, TorsoStopsTheArmscyeAtTheShoulder) {
     if (with_torso) {
       world.setTorso(torso);
     }
-    const double r_top = params.r_armscye + params.flange_width;
+    const double r_top = params.r_armscye + params.body_width;
     Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
     W_T_grip.translation() = W_T_garment * Eigen::Vector3d(0.0, 0.0, r_top);
     world.setGripperPose(W_T_grip);
     EXPECT_GT(world.grasp(0.09), 3);
     const Eigen::Vector3d start = W_T_grip.translation();
-    const Eigen::Vector3d goal = arm.p_s + Eigen::Vector3d(0.0, 0.08, r_top);
+    const Eigen::Vector3d goal = arm.p_s + Eigen::Vector3d(0.0, 0.12, r_top);
     const double dt = world.config().dt;
     const int steps = static_cast<int>(std::lround(3.0 / dt));  // 2 s drag, 1 s rest
     Run out;
@@ -659,18 +662,23 @@ TEST(ClothWorld, TorsoStopsTheArmscyeAtTheShoulder) {
       if (x.z() < arm.p_s.z()) {
         out.ring_y_max = std::max(out.ring_y_max, x.y());
       }
+      out.seam_y += x.y() / static_cast<double>(world.armscyeRing().size());
     }
     return out;
   };
   const Run free = run(false);
   const Run body = run(true);
   std::printf(
-      "torso: most medial ring node below the shoulder at y %.1f mm without the torso, %.1f mm "
-      "with it "
-      "(trunk face at 47 mm); deepest node in the torso %.1f mm\n",
-      free.ring_y_max * 1e3, body.ring_y_max * 1e3, body.torso_depth * 1e3);
-  EXPECT_GT(free.ring_y_max, 0.06);
+      "torso: most medial seam node below the shoulder at y %.1f mm without the torso, %.1f mm "
+      "with it (trunk face at 47 mm); seam centroid %.1f / %.1f mm medial of the shoulder joint; "
+      "deepest node in the torso %.1f mm\n",
+      free.ring_y_max * 1e3, body.ring_y_max * 1e3, free.seam_y * 1e3, body.seam_y * 1e3,
+      body.torso_depth * 1e3);
+  EXPECT_GT(free.ring_y_max, 0.08);
   EXPECT_LT(body.ring_y_max, 0.047 + 0.01);
+  // The seam as a whole: dragged past the trunk's face without it, resting at it with it.
+  EXPECT_GT(free.seam_y, 0.08);
+  EXPECT_LT(body.seam_y, 0.047 + 0.01);
   EXPECT_LT(body.torso_depth, 0.005);
 }
 

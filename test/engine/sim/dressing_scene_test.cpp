@@ -87,22 +87,22 @@ TEST(DressingScene, UntaggedMeshFindsTheArmscyeNearestItsPoint) {
   std::filesystem::create_directories(dir);
   const std::string stl = (dir / "sleeve.stl").string();
   exportGarmentMesh(sleeve, stl);
-  const Eigen::Vector3d ring_c = loopCentroid(sleeve, sleeve.armscye());
+  const Eigen::Vector3d ring_c = loopCentroid(sleeve, sleeve.heldEdge());
 
   DressingSceneConfig c;
   c.garment_file = stl;
   c.material = materialPreset(GarmentPreset::short_rigid_sleeve);
   const DressingScene scene(c);
   const GarmentMesh& m = scene.model().garment;
-  EXPECT_LT((loopCentroid(m, m.armscye()) - ring_c).norm(), 1e-4);
-  EXPECT_NEAR(loopMeanRadius(m, m.armscye()), loopMeanRadius(sleeve, sleeve.armscye()), 1e-4);
+  EXPECT_LT((loopCentroid(m, m.heldEdge()) - ring_c).norm(), 1e-4);
+  EXPECT_NEAR(loopMeanRadius(m, m.heldEdge()), loopMeanRadius(sleeve, sleeve.heldEdge()), 1e-4);
   EXPECT_GT(scene.cloth()->graspedNodes().size(), 0u);
 
   // The point decides: at the cuff end (x = length) the cuff loop is taken instead.
   MeshLoadOptions at_cuff;
   at_cuff.grasp_point = Eigen::Vector3d(params.length, 0.0, 0.0);
   const GarmentMesh mc = loadGarmentMesh(stl, at_cuff);
-  EXPECT_GT((loopCentroid(mc, mc.armscye()) - ring_c).norm(), 0.5 * params.length);
+  EXPECT_GT((loopCentroid(mc, mc.heldEdge()) - ring_c).norm(), 0.5 * params.length);
   std::filesystem::remove_all(dir);
 }
 

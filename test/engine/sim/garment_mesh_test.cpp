@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -58,11 +59,23 @@ TEST(GarmentMesh, PresetsHaveArmscyeAndCuff) {
     SCOPED_TRACE(garmentPresetName(preset));
     ASSERT_EQ(mesh.boundary_loops.size(), 2u);
     EXPECT_NEAR(static_cast<double>(mesh.vertices.size()), p.target_nodes, 0.15 * p.target_nodes);
-    // Armscye: the flange's outer edge at x = 0; cuff: the other loop at x = length.
-    const auto& ring = mesh.armscye();
-    EXPECT_NEAR(loopMeanRadius(mesh, ring), p.r_armscye + p.flange_width, 1e-3);
-    EXPECT_NEAR(loopCentroid(mesh, ring).x(), 0.0, 1e-9);
-    const auto& cuff = mesh.boundary_loops[1 - static_cast<std::size_t>(mesh.armscye_loop)];
+    // Held edge: the body's outer edge at x = 0; seam: the tube's end ring inside it, where
+    // body and sleeve meet; cuff: the other boundary loop at x = length.
+    const auto& held = mesh.heldEdge();
+    EXPECT_NEAR(loopMeanRadius(mesh, held), p.r_armscye + p.body_width, 1e-3);
+    EXPECT_NEAR(loopCentroid(mesh, held).x(), 0.0, 1e-9);
+    const auto& seam = mesh.seamRing();
+    EXPECT_NEAR(loopMeanRadius(mesh, seam), p.r_armscye, 1e-3);
+    EXPECT_NEAR(loopCentroid(mesh, seam).x(), 0.0, 1e-9);
+    EXPECT_EQ(seam.size(), held.size());  // the body's rings share the tube's nodes around
+    // The seam is an ordered loop: neighbours are one edge (about 2 pi r / n) apart.
+    for (std::size_t i = 0; i < seam.size(); ++i) {
+      const double d = (mesh.vertices[static_cast<std::size_t>(seam[i])] -
+                        mesh.vertices[static_cast<std::size_t>(seam[(i + 1) % seam.size()])])
+                           .norm();
+      EXPECT_NEAR(d, 2.0 * std::numbers::pi * p.r_armscye / static_cast<double>(seam.size()), 1e-3);
+    }
+    const auto& cuff = mesh.boundary_loops[1 - static_cast<std::size_t>(mesh.held_loop)];
     EXPECT_NEAR(loopMeanRadius(mesh, cuff), p.r_cuff, 1e-3);
     EXPECT_NEAR(loopCentroid(mesh, cuff).x(), p.length, 1e-9);
   }
@@ -94,7 +107,7 @@ TEST(GarmentMesh, RejectsBadParams) {
 TEST(GarmentMesh, RoundTripThroughAssimpFormats) {
   const SleeveParams p = sleeveParams(GarmentPreset::short_rigid_sleeve);
   const GarmentMesh mesh = makeSleeve(p, "short_rigid_sleeve");
-  const double r_ring = loopMeanRadius(mesh, mesh.armscye());
+  const double r_ring = loopMeanRadius(mesh, mesh.heldEdge());
   for (const std::string ext : {"obj", "glb", "ply", "stl"}) {
     SCOPED_TRACE(ext);
     const std::string path = (scratchDir() / ("roundtrip." + ext)).string();
@@ -106,8 +119,12 @@ TEST(GarmentMesh, RoundTripThroughAssimpFormats) {
     EXPECT_EQ(back.vertices.size(), mesh.vertices.size());
     EXPECT_EQ(back.triangles.size(), mesh.triangles.size());
     ASSERT_EQ(back.boundary_loops.size(), 2u);
-    EXPECT_NEAR(loopMeanRadius(back, back.armscye()), r_ring, 1e-3);
-    EXPECT_NEAR(loopCentroid(back, back.armscye()).x(), 0.0, 1e-4);
+    EXPECT_NEAR(loopMeanRadius(back, back.heldEdge()), r_ring, 1e-3);
+    EXPECT_NEAR(loopCentroid(back, back.heldEdge()).x(), 0.0, 1e-4);
+    // Formats with names keep the body and so the seam; without names the held edge is all
+    // the loader knows, and it stands for the seam.
+    const double r_seam = (ext == "obj" || ext == "glb") ? p.r_armscye : r_ring;
+    EXPECT_NEAR(loopMeanRadius(back, back.seamRing()), r_seam, 1e-3);
   }
 }
 
@@ -123,13 +140,32 @@ TEST(GarmentMesh, TagFoundWithoutGraspPoint) {
     MeshLoadOptions opt;
     opt.grasp_point = Eigen::Vector3d(p.length, 0.0, p.r_cuff);
     const GarmentMesh back = loadGarmentMesh(path, opt);
-    EXPECT_NEAR(loopMeanRadius(back, back.armscye()), p.r_armscye + p.flange_width, 1e-3);
-    EXPECT_NEAR(loopMeanRadius(back, back.armscye()), loopMeanRadius(mesh, mesh.armscye()), 1e-4);
+    EXPECT_NEAR(loopMeanRadius(back, back.heldEdge()), p.r_armscye + p.body_width, 1e-3);
+    EXPECT_NEAR(loopMeanRadius(back, back.heldEdge()), loopMeanRadius(mesh, mesh.heldEdge()), 1e-4);
+    EXPECT_EQ(back.seamRing().size(), mesh.seamRing().size());
+    EXPECT_NEAR(loopMeanRadius(back, back.seamRing()), p.r_armscye, 1e-3);
   }
   // A format without names and no grasp point: a clear error.
   const std::string ply = (scratchDir() / "untagged.ply").string();
   exportGarmentMesh(mesh, ply);
   expectError([&] { loadGarmentMesh(ply); }, {"untagged.ply", "armscye", "grasp point"});
+}
+
+TEST(GarmentMesh, SeamMustBeOneClosedLoop) {
+  // Two separate tagged patches on the tube have two borders with the sleeve, so no single
+  // seam: the loader says so instead of picking one.
+  const GarmentMesh mesh = makeSleeve(sleeveParams(GarmentPreset::short_rigid_sleeve), "tube");
+  std::vector<std::uint8_t> tags(mesh.triangles.size(), 0);
+  tags[tags.size() / 3] = 1;
+  tags[2 * tags.size() / 3] = 1;
+  MeshLoadOptions opt;
+  opt.grasp_point = Eigen::Vector3d::Zero();  // the held edge by position
+  expectError([&] { buildGarmentMesh(mesh.vertices, mesh.triangles, tags, opt, "patchy"); },
+              {"patchy", "seam", "closed loop"});
+  // One patch has one closed border: accepted, and that border is the seam.
+  tags[2 * tags.size() / 3] = 0;
+  EXPECT_EQ(buildGarmentMesh(mesh.vertices, mesh.triangles, tags, opt, "one").seamRing().size(),
+            3u);
 }
 
 TEST(GarmentMesh, ShippedAssetsLoad) {
@@ -140,7 +176,8 @@ TEST(GarmentMesh, ShippedAssetsLoad) {
       SCOPED_TRACE(path);
       const GarmentMesh mesh = loadGarmentMesh(path);
       const SleeveParams p = sleeveParams(preset);
-      EXPECT_NEAR(loopMeanRadius(mesh, mesh.armscye()), p.r_armscye + p.flange_width, 1e-3);
+      EXPECT_NEAR(loopMeanRadius(mesh, mesh.heldEdge()), p.r_armscye + p.body_width, 1e-3);
+      EXPECT_NEAR(loopMeanRadius(mesh, mesh.seamRing()), p.r_armscye, 1e-3);
       EXPECT_LT(fs::file_size(path), 1u << 20);
     }
   }

@@ -108,8 +108,8 @@ TEST(MaterialResponse, BadInputIsRejected) {
   EXPECT_THROW(measureMaterialResponse(mesh, GarmentMaterial{}, ClothWorldConfig{}, bad),
                std::invalid_argument);
   GarmentMesh no_cuff = mesh;
-  no_cuff.boundary_loops = {mesh.armscye()};
-  no_cuff.armscye_loop = 0;
+  no_cuff.boundary_loops = {mesh.heldEdge()};
+  no_cuff.held_loop = 0;
   EXPECT_THROW(measureMaterialResponse(no_cuff, GarmentMaterial{}, ClothWorldConfig{}),
                std::invalid_argument);
   CalibrationConfig cc;
