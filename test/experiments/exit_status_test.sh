@@ -26,6 +26,6 @@ expect 2 "limits.duration_s: expected a number" "$policy
 limits: {duration_s: long}"
 # a grasp radius of 1 mm holds no node of the armscye ring: valid, but nothing to grasp
 expect 3 "no armscye node within grasp_radius" "$policy
-garment: {nodes: 400}
+garment: {nodes: 450}
 grasp: {radius_m: 0.001}"
 echo "exit_status_test: passed"

@@ -544,12 +544,14 @@ TEST(ClothFriction, SledDragOverNormalLoadIsTheKineticCoefficient) {
   EXPECT_LT((F_momentum - F_body).norm(), 0.02 * F_body.norm() + 1e-4);
 }
 
-// The sleeve on a bent, still arm (psi 100 deg), held at the top of its armscye by a still
-// gripper: after it has settled for 1 s it stays put (it crept 7.5 cm in 7 s without stiction).
+// The sleeve on a bent, still arm (psi 100 deg), held at the top of its shirt body by a still
+// gripper: after it has settled for 2 s it stays put (it crept 7.5 cm in 7 s without stiction).
+// With the shirt body the drape takes longer than without (12 mm in its second second, then
+// 1.2 mm, then under 0.1 mm per second): creep would keep going, settling dies out.
 TEST(ClothFriction, HeldSleeveOnAStillArmStaysPut) {
   const GarmentPreset preset = GarmentPreset::long_soft_sleeve;
   SleeveParams params = sleeveParams(preset);
-  params.target_nodes = 1000;
+  params.target_nodes = 1250;
   const GarmentMesh mesh = makeSleeve(params, "long_soft_sleeve");
   ArmPosture arm;
   arm.p_s = Eigen::Vector3d(0.0, 0.0, 1.0);
@@ -579,22 +581,52 @@ TEST(ClothFriction, HeldSleeveOnAStillArmStaysPut) {
     return Eigen::Vector3d(c / static_cast<double>(world.armscyeRing().size()));
   };
   const int second = static_cast<int>(std::lround(1.0 / world.config().dt));
-  for (int i = 0; i < second; ++i) {
+  for (int i = 0; i < 2 * second; ++i) {
     ASSERT_TRUE(world.step().ok) << world.failureReason();
   }
+  // The sleeve's nodes (those of untagged triangles, seam included) and the body's (the rest).
+  std::vector<std::uint8_t> on_sleeve(mesh.vertices.size(), 0);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    if (mesh.armscye_tagged[i] == 0) {
+      for (int v : mesh.triangles[i]) {
+        on_sleeve[static_cast<std::size_t>(v)] = 1;
+      }
+    }
+  }
+  const auto partCentroid = [&](std::uint8_t part) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::size_t v = 0; v < on_sleeve.size(); ++v) {
+      if (on_sleeve[v] == part) {
+        c += world.nodePositions()[v];
+        ++n;
+      }
+    }
+    return Eigen::Vector3d(c / std::max(1, n));
+  };
   const Eigen::Vector3d ring0 = ringCentroid();
-  const Eigen::Vector3d cloth0 = centroid(world.nodePositions());
+  const Eigen::Vector3d sleeve0 = partCentroid(1);
+  const Eigen::Vector3d body0 = partCentroid(0);
+  std::vector<double> sleeve_drift_per_s;
+  Eigen::Vector3d sleeve_prev = sleeve0;
   for (int i = 0; i < 5 * second; ++i) {
     ASSERT_TRUE(world.step().ok) << world.failureReason();
+    if ((i + 1) % second == 0) {
+      sleeve_drift_per_s.push_back((partCentroid(1) - sleeve_prev).norm());
+      sleeve_prev = partCentroid(1);
+    }
   }
   const double ring_drift = (ringCentroid() - ring0).norm();
-  const double cloth_drift = (centroid(world.nodePositions()) - cloth0).norm();
+  const double sleeve_drift = (partCentroid(1) - sleeve0).norm();
+  const double body_drift = (partCentroid(0) - body0).norm();
   std::printf(
-      "held sleeve, 1 s to 6 s: ring centroid drifted %.1f mm, cloth centroid %.1f mm, "
-      "penetration %.1f mm\n",
-      ring_drift * 1e3, cloth_drift * 1e3, world.maxArmPenetration() * 1e3);
+      "held sleeve, 2 s to 7 s: seam centroid drifted %.1f mm, sleeve centroid %.1f mm (%.1f, "
+      "%.1f, %.1f, %.1f, %.1f mm per second), shirt body %.1f mm, penetration %.1f mm\n",
+      ring_drift * 1e3, sleeve_drift * 1e3, sleeve_drift_per_s[0] * 1e3,
+      sleeve_drift_per_s[1] * 1e3, sleeve_drift_per_s[2] * 1e3, sleeve_drift_per_s[3] * 1e3,
+      sleeve_drift_per_s[4] * 1e3, body_drift * 1e3, world.maxArmPenetration() * 1e3);
   EXPECT_LT(ring_drift, 0.01);
-  EXPECT_LT(cloth_drift, 0.01);
+  EXPECT_LT(sleeve_drift, 0.01);
 }
 
 }  // namespace
