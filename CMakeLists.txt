@@ -16,6 +16,7 @@ option(ARMSCYE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(ARMSCYE_BUILD_ENGINE "Build the Bullet/assimp/FCL/OpenCV engine, its tools and experiments" ON)
 option(ARMSCYE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ARMSCYE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(ARMSCYE_BUILD_PYTHON "Build the armscye Python module (pybind11; where Python 3 is found)" ON)
 option(ARMSCYE_BUILD_FUZZERS "Build the libFuzzer targets of the loaders (clang; see tools/fuzz.sh)" OFF)
 
 include(GNUInstallDirs)

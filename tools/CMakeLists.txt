@@ -18,3 +18,10 @@ if(TARGET armscye::report)
   target_link_libraries(armscye-sweep PRIVATE armscye::report)
   target_compile_definitions(armscye-sweep PRIVATE ARMSCYE_WITH_REPORT=1)
 endif()
+
+# The Python package (tools/python): on where Python 3 and pybind11 are found; not in
+# sanitizer or fuzzer builds (an instrumented module cannot load into a plain interpreter).
+if(ARMSCYE_BUILD_PYTHON AND ARMSCYE_BUILD_ENGINE AND NOT ARMSCYE_SANITIZE
+   AND NOT ARMSCYE_BUILD_FUZZERS)
+  add_subdirectory(python)
+endif()

@@ -17,6 +17,7 @@ declare -A allowed=(
   [engine/sim]="controllers engine/io engine/batch engine/sim"
   [engine/episode]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
   [tools/cli]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
+  [tools/python]="controllers engine/io engine/batch engine/report engine/sim engine/episode tools/python"
   [experiments]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
 )
 # Third-party headers a layer must not see (extended regular expressions on the include path).

@@ -13,7 +13,8 @@ jobs=$(nproc)
 packages=(build-essential cmake pkg-config git clang clang-format clang-tidy
   libeigen3-dev libbullet-dev libassimp-dev libfcl-dev libopencv-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev liburdfdom-dev liborocos-kdl-dev
-  libgtest-dev libgmock-dev libbenchmark-dev slurm-wlm munge libclang-rt-14-dev python3-numpy)
+  libgtest-dev libgmock-dev libbenchmark-dev slurm-wlm munge libclang-rt-14-dev python3-numpy
+  python3-dev pybind11-dev python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

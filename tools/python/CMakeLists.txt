@@ -1,0 +1,41 @@
+# The Python package `armscye`: a pybind11 module (_armscye) over the controllers and the twin,
+# and the pure-Python part (armscye/__init__.py, armscye/env.py). Built where Python 3 (with its
+# development files) and pybind11 are found; the package is assembled in
+# ${PROJECT_BINARY_DIR}/python/armscye (PYTHONPATH=build/python) and installed under
+# ARMSCYE_PYTHON_INSTALL_DIR.
+#
+# The interpreter: Debian's /usr/bin/python3 (the one with python3-numpy) unless the caller names
+# another with -DPython3_EXECUTABLE=...; a python3 first in PATH (pyenv, a virtualenv) may lack
+# numpy or pair with other headers.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the armscye module")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  message(STATUS "armscye: Python module off (Python3 development files or pybind11 not found)")
+  return()
+endif()
+
+pybind11_add_module(armscye_python module.cpp bind_controllers.cpp bind_models.cpp
+                    bind_episode.cpp env_core.cpp)
+set_target_properties(armscye_python PROPERTIES OUTPUT_NAME _armscye
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armscye)
+target_link_libraries(armscye_python PRIVATE armscye::engine armscye::io armscye::controllers)
+armscye_target_defaults(armscye_python)
+
+# The pure-Python files beside the module, so build/python is an importable package.
+file(GLOB ARMSCYE_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/armscye/*.py)
+foreach(src IN LISTS ARMSCYE_PY_SOURCES)
+  get_filename_component(name ${src} NAME)
+  configure_file(${src} ${PROJECT_BINARY_DIR}/python/armscye/${name} COPYONLY)
+endforeach()
+
+# Tests (test/CMakeLists.txt) run this interpreter with PYTHONPATH=build/python.
+set(ARMSCYE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "")
+
+set(ARMSCYE_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "Where `cmake --install` puts the armscye package, relative to the prefix (Debian's layout)")
+install(TARGETS armscye_python LIBRARY DESTINATION ${ARMSCYE_PYTHON_INSTALL_DIR}/armscye)
+install(FILES ${ARMSCYE_PY_SOURCES} DESTINATION ${ARMSCYE_PYTHON_INSTALL_DIR}/armscye)

@@ -1,0 +1,104 @@
+"""armscye: a physics digital twin of bimanual robot-assisted dressing, from Python.
+
+The C++ library is the single source of truth; this package is its pybind11 module
+(``_armscye``) plus two pure-Python helpers:
+
+* :func:`scenario` loads a scenario from a YAML file or from a dict of the same keys;
+* :class:`DressingEnv` (``armscye.env``) is a reset/step environment in Gymnasium's shape.
+
+A study in a few lines::
+
+    import armscye
+    for psi in (100, 140):
+        sc = armscye.scenario({**armscye.default_scenario_dict(),
+                               "posture": {"elbow_angle_deg": psi}})
+        r = armscye.Episode(sc).run()
+        print(psi, r.label, r.metrics["peak_force_on_arm_N"])
+"""
+
+import json as _json
+import math as _math
+import os as _os
+
+from ._armscye import *  # noqa: F401,F403  (the compiled API)
+from ._armscye import InputError, SetupError, SOURCE_DIR, load_scenario, parse_scenario  # noqa: F401
+
+# The source tree's assets folder (scenarios, policies, demonstrations), as the C++ programs
+# find it.
+_SOURCE_ASSETS = _os.path.join(SOURCE_DIR, "assets")  # noqa: F405
+
+
+def _assets_dir():
+    """The assets folder: $ARMSCYE_ASSETS, else the one the module was built from."""
+    return _os.environ.get("ARMSCYE_ASSETS", _SOURCE_ASSETS)
+
+
+def _yaml_scalar(key, value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        if isinstance(value, float) and not _math.isfinite(value):
+            raise InputError(f"<dict>: {key}: expected a finite number, got {value!r}")
+        return repr(value)
+    if isinstance(value, str):
+        return _json.dumps(value)  # a JSON string is a YAML double-quoted scalar
+    if hasattr(value, "tolist"):  # numpy scalars and arrays
+        return _yaml_value(key, value.tolist())
+    raise InputError(f"<dict>: {key}: expected a number, a string or a list, got "
+                     f"{type(value).__name__}")
+
+
+def _yaml_value(key, value):
+    if isinstance(value, dict):
+        items = ", ".join(f"{k}: {_yaml_value(f'{key}.{k}', v)}" for k, v in value.items())
+        return "{" + items + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_yaml_value(key, v) for v in value) + "]"
+    return _yaml_scalar(key, value)
+
+
+def scenario_yaml(keys):
+    """YAML text of a scenario dict: one top-level key per line, so the strict reader's
+    messages ("<dict>:LINE:COLUMN: key: ...") point at the key that is wrong."""
+    if not isinstance(keys, dict):
+        raise InputError(f"<dict>: expected a dict of scenario keys, got {type(keys).__name__}")
+    lines = []
+    for k, v in keys.items():
+        if not isinstance(k, str):
+            raise InputError(f"<dict>: keys must be strings, got {k!r}")
+        lines.append(f"{k}: {_yaml_value(k, v)}")
+    return "\n".join(lines) + "\n"
+
+
+def scenario(source, base_dir=None):
+    """A Scenario from a YAML file path or a dict of the file's keys.
+
+    Relative paths in a dict (``policy.file``, ``garment.file``) resolve against ``base_dir``,
+    by default the shipped ``assets/scenarios`` folder, so ``../policies/...`` works as in the
+    shipped files. Bad keys or values raise :class:`InputError` (a ``ValueError``) naming them.
+    """
+    if isinstance(source, (str, _os.PathLike)):
+        return load_scenario(_os.fspath(source))
+    if base_dir is None:
+        base_dir = _os.path.join(_assets_dir(), "scenarios")
+    return parse_scenario(scenario_yaml(source), "<dict>", _os.fspath(base_dir))
+
+
+def default_scenario_dict():
+    """The keys of the shipped default scenario (assets/scenarios/default.yaml) as a dict."""
+    return {
+        "format_version": 1,
+        "seed": 1,
+        "arm": {"preset": "mannequin"},
+        "posture": {"elbow_angle_deg": 100, "upper_arm_yaw_deg": -30, "upper_arm_pitch_deg": 0},
+        "human": {"mode": "compliant", "support_fraction": 0.8},
+        "interactive": {"stretch": True, "k_x": 200},
+        "garment": {"preset": "long_rigid_sleeve", "nodes": 1000},
+        "grasp": {"mu": 0.3, "grip_force_N": 70},
+        "estimator": {"source": "estimated", "q_weights": "paper"},
+        "policy": {"type": "dressing-coordinate", "file": "../policies/dressing_coordinate.json"},
+        "limits": {"duration_s": 20, "start_delay_s": 0.3, "settle_max_s": 6.0},
+    }
+
+
+from .env import DressingEnv  # noqa: E402,F401
