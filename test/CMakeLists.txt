@@ -99,3 +99,26 @@ if(ARMSCYE_BUILD_BENCHMARKS)
     armscye_target_defaults(${name})
   endforeach()
 endif()
+
+# The Python package (tools/python): one pytest run per test/tools/python/*_test.py, named
+# tools.python.<stem>, against the built package (build/python) and armscye-dress. Skipped
+# (not registered) where the module is off or the interpreter has no pytest/numpy.
+if(TARGET armscye_python)
+  execute_process(COMMAND ${ARMSCYE_PYTHON_EXECUTABLE} -c "import pytest, numpy"
+                  RESULT_VARIABLE armscye_pytest_missing OUTPUT_QUIET ERROR_QUIET)
+  if(armscye_pytest_missing)
+    message(STATUS "armscye: Python tests off (${ARMSCYE_PYTHON_EXECUTABLE} lacks pytest or numpy)")
+  else()
+    file(GLOB py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/*_test.py)
+    foreach(src IN LISTS py_tests)
+      get_filename_component(stem ${src} NAME_WE)
+      string(REGEX REPLACE "_test$" "" name ${stem})
+      add_test(NAME tools.python.${name}
+               COMMAND ${ARMSCYE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${src}
+               WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+      set_tests_properties(tools.python.${name} PROPERTIES LABELS "python;no_sanitize"
+        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ARMSCYE_DRESS=$<TARGET_FILE:armscye-dress>;PYTHONDONTWRITEBYTECODE=1"
+        TIMEOUT 300)
+    endforeach()
+  endif()
+endif()

@@ -159,11 +159,11 @@ void bindDressingCoordinate(py::module_& m) {
 void bindRobotState(py::module_& m) {
   py::class_<RobotState>(m, "RobotState", "libfranka-shaped state; matrices column-major")
       .def(py::init<>())
-#define ARMSCYE_STATE_FIELD(name, n)                                                     \
-  def_property(                                                                          \
-      #name, [](const RobotState& s) { return toNumpy(s.name); },                        \
-      [](RobotState& s, const py::array_t<double, py::array::forcecast>& a) {            \
-        s.name = fromNumpy<n>(a, #name);                                                 \
+#define ARMSCYE_STATE_FIELD(name, n)                                          \
+  def_property(                                                               \
+      #name, [](const RobotState& s) { return toNumpy(s.name); },             \
+      [](RobotState& s, const py::array_t<double, py::array::forcecast>& a) { \
+        s.name = fromNumpy<n>(a, #name);                                      \
       })
       .ARMSCYE_STATE_FIELD(q, 7)
       .ARMSCYE_STATE_FIELD(dq, 7)
@@ -174,11 +174,10 @@ void bindRobotState(py::module_& m) {
       .ARMSCYE_STATE_FIELD(coriolis, 7)
       .ARMSCYE_STATE_FIELD(gravity, 7)
 #undef ARMSCYE_STATE_FIELD
-      .def_property_readonly("position",
-                             [](const RobotState& s) {
-                               return Vector3d(s.O_T_EE[12], s.O_T_EE[13], s.O_T_EE[14]);
-                             },
-                             "end-effector position in the base frame [m]");
+      .def_property_readonly(
+          "position",
+          [](const RobotState& s) { return Vector3d(s.O_T_EE[12], s.O_T_EE[13], s.O_T_EE[14]); },
+          "end-effector position in the base frame [m]");
 }
 
 void bindImpedance(py::module_& m) {
@@ -194,8 +193,8 @@ void bindImpedance(py::module_& m) {
       .def_readwrite("torque_limits", &CartesianImpedanceConfig::torque_limits);
   m.def("diagonal_stiffness", &diagonalStiffness, py::arg("k_trans"), py::arg("k_rot"));
   m.def("critical_damping", &criticalDamping, py::arg("stiffness"));
-  m.def("validate_impedance_config",
-        py::overload_cast<const CartesianImpedanceConfig&>(&validate), py::arg("config"));
+  m.def("validate_impedance_config", py::overload_cast<const CartesianImpedanceConfig&>(&validate),
+        py::arg("config"));
 
   // Orientation as a quaternion array [x, y, z, w] (Eigen's coefficient order).
   py::class_<CartesianImpedanceController>(m, "CartesianImpedanceController")
@@ -220,10 +219,9 @@ void bindImpedance(py::module_& m) {
             return toNumpy(c.update(s, dt).tau_J);
           },
           py::arg("state"), py::arg("dt"), "torque command without gravity [Nm] (7,)")
-      .def_property_readonly("target_position",
-                             [](const CartesianImpedanceController& c) {
-                               return Vector3d(c.target().position);
-                             })
+      .def_property_readonly(
+          "target_position",
+          [](const CartesianImpedanceController& c) { return Vector3d(c.target().position); })
       .def_property_readonly("last_wrench", [](const CartesianImpedanceController& c) {
         return Eigen::Matrix<double, 6, 1>(c.lastTerms().wrench);
       });
@@ -244,7 +242,8 @@ void bindStretch(py::module_& m) {
         py::arg("d"));
   py::class_<OptimalStretchController>(m, "OptimalStretchController")
       .def(py::init<const OptimalStretchConfig&>(), py::arg("config") = OptimalStretchConfig{})
-      .def("set_posture", py::overload_cast<const ArmPosture&>(&OptimalStretchController::setPosture),
+      .def("set_posture",
+           py::overload_cast<const ArmPosture&>(&OptimalStretchController::setPosture),
            py::arg("posture"))
       .def("hold_current_orientation", &OptimalStretchController::holdCurrentOrientation,
            py::arg("state"))

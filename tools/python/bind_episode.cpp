@@ -147,8 +147,8 @@ py::array_t<std::uint8_t> renderRgb(const Episode& e, const std::string& view, i
     py::gil_scoped_release release;
     cv::cvtColor(renderEpisode(e, camera, rc), rgb, cv::COLOR_BGR2RGB);
   }
-  py::array_t<std::uint8_t> out({static_cast<py::ssize_t>(rgb.rows),
-                                 static_cast<py::ssize_t>(rgb.cols), py::ssize_t{3}});
+  py::array_t<std::uint8_t> out(
+      {static_cast<py::ssize_t>(rgb.rows), static_cast<py::ssize_t>(rgb.cols), py::ssize_t{3}});
   for (int r = 0; r < rgb.rows; ++r)
     std::memcpy(out.mutable_data(r), rgb.ptr(r), static_cast<std::size_t>(rgb.cols) * 3);
   return out;
@@ -200,19 +200,20 @@ void bindResult(py::module_& m) {
       .def_readonly("state_hash", &EpisodeResult::state_hash)
       .def_property_readonly("state_hash_text",
                              [](const EpisodeResult& r) { return stateHashText(r.state_hash); })
-      .def_property_readonly("events",
-                             [](const EpisodeResult& r) {
-                               py::list l;
-                               for (const EpisodeEvent& e : r.events)
-                                 l.append(py::dict(py::arg("t") = e.t, py::arg("type") = e.type,
-                                                   py::arg("detail") = e.detail,
-                                                   py::arg("value") = e.value));
-                               return l;
-                             })
+      .def_property_readonly(
+          "events",
+          [](const EpisodeResult& r) {
+            py::list l;
+            for (const EpisodeEvent& e : r.events)
+              l.append(py::dict(py::arg("t_s") = e.t, py::arg("type") = e.type,
+                                py::arg("detail") = e.detail, py::arg("value") = e.value));
+            return l;
+          })
       .def_property_readonly(
           "metrics", [](const EpisodeResult& r) { return toPython(episodeMetricsJson(r.metrics)); })
-      .def("timeseries", [](const EpisodeResult& r) { return timeSeries(r.samples); },
-           "dict of numpy columns, one row per sample (timeseries.csv)")
+      .def(
+          "timeseries", [](const EpisodeResult& r) { return timeSeries(r.samples); },
+          "dict of numpy columns, one row per sample (timeseries.csv)")
       .def_property_readonly("planned", [](const EpisodeResult& r) {
         RowMatrix p(static_cast<Eigen::Index>(r.W_planned.size()), 3);
         for (std::size_t i = 0; i < r.W_planned.size(); ++i)
@@ -241,18 +242,18 @@ void bindEpisodeClass(py::module_& m) {
           "advances up to `ticks` control ticks; False once the episode has a label")
       .def_property_readonly("done", [](const PyEpisode& e) { return e.episode->done(); })
       .def_property_readonly("time", [](const PyEpisode& e) { return e.episode->scene().time(); })
-      .def_property_readonly("label", [](const PyEpisode& e) {
-        return outcomeName(e.episode->result().outcome);
-      })
+      .def_property_readonly(
+          "label", [](const PyEpisode& e) { return outcomeName(e.episode->result().outcome); })
       .def_property_readonly(
           "result", [](const PyEpisode& e) -> const EpisodeResult& { return e.episode->result(); },
           py::return_value_policy::reference_internal)
       .def_property_readonly("scenario", [](const PyEpisode& e) { return e.scenario; })
-      .def("results_json",
-           [](const PyEpisode& e) {
-             return toPython(episodeResultsJson(e.scenario, e.episode->result()));
-           },
-           "the results.json document as Python objects")
+      .def(
+          "results_json",
+          [](const PyEpisode& e) {
+            return toPython(episodeResultsJson(e.scenario, e.episode->result()));
+          },
+          "the results.json document as Python objects")
       .def(
           "write_outputs",
           [](const PyEpisode& e, const std::string& dir) {
@@ -260,13 +261,15 @@ void bindEpisodeClass(py::module_& m) {
                                 e.episode->geometry().samples() ? &e.episode->geometry() : nullptr);
           },
           py::arg("dir"), "results.json, timeseries.csv (and geometry_*.npy when recorded)")
-      .def("cloth_nodes", [](const PyEpisode& e) { return clothNodes(*e.episode); },
-           "N x 3 cloth node positions now, world [m]")
-      .def("ground_truth",
-           [](const PyEpisode& e) { return e.episode->scene().groundTruth(); },
-           "the arm's true posture now, world [m]")
-      .def("estimate", [](const PyEpisode& e) { return e.episode->estimateWorld(); },
-           "the estimated posture now, world [m]")
+      .def(
+          "cloth_nodes", [](const PyEpisode& e) { return clothNodes(*e.episode); },
+          "N x 3 cloth node positions now, world [m]")
+      .def(
+          "ground_truth", [](const PyEpisode& e) { return e.episode->scene().groundTruth(); },
+          "the arm's true posture now, world [m]")
+      .def(
+          "estimate", [](const PyEpisode& e) { return e.episode->estimateWorld(); },
+          "the estimated posture now, world [m]")
       .def("elbow_angle", [](const PyEpisode& e) { return e.episode->scene().elbowAngle(); })
       .def("state_I", [](const PyEpisode& e) { return e.episode->scene().stateI(); })
       .def("state_D", [](const PyEpisode& e) { return e.episode->scene().stateD(); })
@@ -312,8 +315,8 @@ void bindEnvCore(py::module_& m) {
       .def("observation_names", &EnvCore::observationNames)
       .def("action_bound", &EnvCore::actionBound)
       .def_property_readonly("ticks_per_step", &EnvCore::ticksPerStep)
-      .def_property_readonly("label",
-                             [](const EnvCore& c) { return outcomeName(c.episode().result().outcome); })
+      .def_property_readonly(
+          "label", [](const EnvCore& c) { return outcomeName(c.episode().result().outcome); })
       .def_property_readonly("done", [](const EnvCore& c) { return c.episode().done(); })
       .def_property_readonly("time", [](const EnvCore& c) { return c.episode().scene().time(); })
       .def_property_readonly(

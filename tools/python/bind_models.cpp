@@ -20,8 +20,8 @@ namespace {
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct GmrBatch {
-  RowMatrix mean;             ///< N x D_out
-  py::array_t<double> cov;    ///< N x D_out x D_out
+  RowMatrix mean;           ///< N x D_out
+  py::array_t<double> cov;  ///< N x D_out x D_out
 };
 
 // GMR of every row of x: the precomputed model and one workspace, the allocation-free query of
@@ -111,8 +111,8 @@ void bindGmm(py::module_& m) {
       .def_readonly("best_index", &BicSelection::best_index)
       .def_readonly("best", &BicSelection::best);
 
-  m.def("fit_gmm", &fitGmm, py::arg("data"), py::arg("config") = GmmFitConfig{},
-        "EM on N x D data", py::call_guard<py::gil_scoped_release>());
+  m.def("fit_gmm", &fitGmm, py::arg("data"), py::arg("config") = GmmFitConfig{}, "EM on N x D data",
+        py::call_guard<py::gil_scoped_release>());
   m.def("select_by_bic", &selectByBic, py::arg("data"), py::arg("k_min"), py::arg("k_max"),
         py::arg("config") = GmmFitConfig{}, py::call_guard<py::gil_scoped_release>());
   m.def("log_density", &logDensity, py::arg("gmm"), py::arg("data"), "log p(x_n) per row (N,)");
@@ -138,8 +138,8 @@ void bindGmm(py::module_& m) {
          int repeats) {
         const GmrModel<> model = checkedGmr(gmm, input_dims, {}, x.cols());
         RowMatrix mean(x.rows(), model.outputDim());
-        std::vector<double> cov(static_cast<std::size_t>(x.rows() * model.outputDim() *
-                                                         model.outputDim()));
+        std::vector<double> cov(
+            static_cast<std::size_t>(x.rows() * model.outputDim() * model.outputDim()));
         py::gil_scoped_release release;
         const auto t0 = std::chrono::steady_clock::now();
         for (int r = 0; r < repeats; ++r)
@@ -209,14 +209,16 @@ void bindPolicies(py::module_& m) {
       .def_readwrite("dt", &PolicyInput::dt)
       .def_readwrite("x_gripper", &PolicyInput::x_gripper)
       .def_property(
-          "q_gripper_xyzw", [](const PolicyInput& in) { return Eigen::Vector4d(in.q_gripper.coeffs()); },
+          "q_gripper_xyzw",
+          [](const PolicyInput& in) { return Eigen::Vector4d(in.q_gripper.coeffs()); },
           [](PolicyInput& in, const Eigen::Vector4d& q) {
             in.q_gripper = Eigen::Quaterniond(q(3), q(0), q(1), q(2)).normalized();
           });
   py::class_<PolicyOutput>(m, "PolicyOutput")
       .def_readonly("x_target", &PolicyOutput::x_target)
-      .def_property_readonly("q_target_xyzw",
-                             [](const PolicyOutput& o) { return Eigen::Vector4d(o.q_target.coeffs()); })
+      .def_property_readonly(
+          "q_target_xyzw",
+          [](const PolicyOutput& o) { return Eigen::Vector4d(o.q_target.coeffs()); })
       .def_readonly("s", &PolicyOutput::s)
       .def_readonly("converged", &PolicyOutput::converged);
   py::class_<DressingPolicy>(m, "DressingPolicy", "reset() at the start, then step() per tick")

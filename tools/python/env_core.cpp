@@ -11,7 +11,9 @@
 namespace armscye::python {
 namespace {
 
-Eigen::Vector3d position(const RobotState& s) { return {s.O_T_EE[12], s.O_T_EE[13], s.O_T_EE[14]}; }
+Eigen::Vector3d position(const RobotState& s) {
+  return {s.O_T_EE[12], s.O_T_EE[13], s.O_T_EE[14]};
+}
 
 Eigen::Quaterniond orientation(const RobotState& s) {
   Eigen::Matrix3d R;
@@ -60,7 +62,8 @@ void ExternalTargetPolicy::reset(const PolicyInput& start) {
   // the target starts where the gripper is, in both representations
   command_->x_target = start.x_gripper;
   command_->coordinate = toDressingCoordinate(
-      makeDressingFrame(start.posture_estimate, command_->v_hint, command_->curve), start.x_gripper);
+      makeDressingFrame(start.posture_estimate, command_->v_hint, command_->curve),
+      start.x_gripper);
   q0_ = start.q_gripper;
   t0_ = start.t;
   started_ = true;
@@ -85,7 +88,9 @@ PolicyOutput ExternalTargetPolicy::step(const PolicyInput& in) {
 }
 
 EnvCore::EnvCore(Scenario scenario, const EnvConfig& config)
-    : scenario_(std::move(scenario)), config_(config), command_(std::make_shared<ExternalCommand>()) {
+    : scenario_(std::move(scenario)),
+      config_(config),
+      command_(std::make_shared<ExternalCommand>()) {
   if (!(config_.control_hz > 0.0) || !std::isfinite(config_.control_hz))
     throw std::invalid_argument("control_hz: expected a positive rate, got " +
                                 std::to_string(config_.control_hz));
