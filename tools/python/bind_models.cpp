@@ -1,7 +1,7 @@
 // Learned models in Python: GMM fit (EM with BIC), densities, GMR batched over an N x D_in array
 // in one call, TP-GMM, the model and policy JSON files, and the dressing policies behind their
 // common interface (reset/step). Data arrays are N x D, one sample per row.
-#include <chrono>
+#include <ctime>
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -131,7 +131,8 @@ void bindGmm(py::module_& m) {
       py::arg("output_dims") = std::vector<int>{}, py::arg("covariance") = true,
       "GMR of every row of an N x D_in array: (means N x D_out, covariances N x D_out x D_out),"
       " or the means alone with covariance=False");
-  // The same rows through the same C++ loop, timed in C++ (the benchmark's baseline) [s].
+  // The same rows through the same C++ loop, timed in C++ (the benchmark's baseline): CPU
+  // seconds per repeat.
   m.def(
       "_gmr_loop_seconds",
       [](const Gmm& gmm, const std::vector<int>& input_dims, const Eigen::Ref<const RowMatrix>& x,
@@ -141,11 +142,15 @@ void bindGmm(py::module_& m) {
         std::vector<double> cov(
             static_cast<std::size_t>(x.rows() * model.outputDim() * model.outputDim()));
         py::gil_scoped_release release;
-        const auto t0 = std::chrono::steady_clock::now();
+        // CPU time of this thread, as the benchmark measures the batched call's
+        timespec t0{}, t1{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
         for (int r = 0; r < repeats; ++r)
           gmrRows(model, x, mean, cov.data());
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
-               std::max(1, repeats);
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+        const double s = static_cast<double>(t1.tv_sec - t0.tv_sec) +
+                         1e-9 * static_cast<double>(t1.tv_nsec - t0.tv_nsec);
+        return s / std::max(1, repeats);
       },
       py::arg("gmm"), py::arg("input_dims"), py::arg("inputs"), py::arg("repeats") = 1);
 
