@@ -68,6 +68,11 @@ case "$mode" in
     cmake -S test/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
     cmake --build build/consumer -j "$jobs"
     ./build/consumer/armscye-consumer
+    if [ -d build/install/lib/python3/dist-packages/armscye ]; then
+      echo "== installed Python package imports"
+      PYTHONPATH="$PWD/build/install/lib/python3/dist-packages" /usr/bin/python3 -c \
+        "import armscye; print('armscye', armscye.scenario(armscye.default_scenario_dict()).source)"
+    fi
     echo "== all checks passed"
     ;;
   tidy)

@@ -18,9 +18,12 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
   return()
 endif()
 
-pybind11_add_module(armscye_python module.cpp bind_controllers.cpp bind_models.cpp
+# NO_EXTRAS: no link-time optimisation. Its serial link took 24 s of CPU on every rebuild (1 s
+# without), for glue code whose time is spent in the already optimised libraries.
+pybind11_add_module(armscye_python NO_EXTRAS module.cpp bind_controllers.cpp bind_models.cpp
                     bind_episode.cpp env_core.cpp)
-set_target_properties(armscye_python PROPERTIES OUTPUT_NAME _armscye
+set_target_properties(armscye_python PROPERTIES OUTPUT_NAME _armscye CXX_VISIBILITY_PRESET hidden
+                      VISIBILITY_INLINES_HIDDEN ON
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armscye)
 target_link_libraries(armscye_python PRIVATE armscye::engine armscye::io armscye::controllers)
 armscye_target_defaults(armscye_python)

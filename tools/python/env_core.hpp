@@ -34,7 +34,9 @@ struct EnvConfig {
   double max_step_m = 0.02;
   /// Per-action bound, dressing_coordinate: |ds| [-], |dl| [m], |dtheta| [rad].
   Eigen::Vector3d max_step_coordinate{0.02, 0.01, 0.1};
-  double force_weight = 0.05;      ///< reward penalty per N of cloth-on-arm force per second
+  /// Reward penalty per N s of cloth-on-arm force: 2 N held for 10 s costs 0.4 of the 1.0 that
+  /// a full dressing gains.
+  double force_weight = 0.02;
   double policy_duration_s = 8.0;  ///< dressing time after which the policy reports converged [s]
   bool ground_truth = false;       ///< append the true posture to the observation
   Eigen::Vector3d v_hint = Eigen::Vector3d::UnitZ();  ///< towards the body, D's base frame

@@ -30,7 +30,7 @@ class DressingEnv:
     metadata = {"render_modes": ["rgb_array"]}
 
     def __init__(self, scenario=None, *, control_hz=20.0, action="cartesian", max_step_m=0.02,
-                 max_step_coordinate=(0.02, 0.01, 0.1), force_weight=0.05,
+                 max_step_coordinate=(0.02, 0.01, 0.1), force_weight=0.02,
                  policy_duration_s=8.0, ground_truth=False, max_steps=None,
                  render_size=(640, 360)):
         from . import scenario as _scenario, default_scenario_dict
