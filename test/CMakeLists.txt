@@ -104,6 +104,7 @@ endif()
 # tools.python.<stem>, against the built package (build/python) and armscye-dress. Skipped
 # (not registered) where the module is off or the interpreter has no pytest/numpy.
 if(TARGET armscye_python)
+  armscye_add_tests(tools/python LIBS armscye_python_core)
   execute_process(COMMAND ${ARMSCYE_PYTHON_EXECUTABLE} -c "import pytest, numpy"
                   RESULT_VARIABLE armscye_pytest_missing OUTPUT_QUIET ERROR_QUIET)
   if(armscye_pytest_missing)

@@ -20,12 +20,17 @@ endif()
 
 # NO_EXTRAS: no link-time optimisation. Its serial link took 24 s of CPU on every rebuild (1 s
 # without), for glue code whose time is spent in the already optimised libraries.
+# The environment's core is plain C++ (its GoogleTest test links it without Python).
+add_library(armscye_python_core STATIC env_core.cpp)
+target_link_libraries(armscye_python_core PUBLIC armscye::engine armscye::io armscye::controllers)
+armscye_target_defaults(armscye_python_core)
+
 pybind11_add_module(armscye_python NO_EXTRAS module.cpp bind_controllers.cpp bind_models.cpp
-                    bind_episode.cpp env_core.cpp)
+                    bind_episode.cpp)
 set_target_properties(armscye_python PROPERTIES OUTPUT_NAME _armscye CXX_VISIBILITY_PRESET hidden
                       VISIBILITY_INLINES_HIDDEN ON
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armscye)
-target_link_libraries(armscye_python PRIVATE armscye::engine armscye::io armscye::controllers)
+target_link_libraries(armscye_python PRIVATE armscye_python_core)
 armscye_target_defaults(armscye_python)
 
 # The pure-Python files beside the module, so build/python is an importable package.

@@ -311,6 +311,12 @@ void bindEnvCore(py::module_& m) {
       .def("step", &EnvCore::step, py::arg("action"), py::call_guard<py::gil_scoped_release>())
       .def("run_steps", &EnvCore::runSteps, py::arg("n"), py::arg("action"),
            py::call_guard<py::gil_scoped_release>())
+      .def(
+          "render",
+          [](const EnvCore& c, const std::string& view, int width, int height) {
+            return renderRgb(c.episode(), view, width, height);
+          },
+          py::arg("view") = "arm_plane", py::arg("width") = 640, py::arg("height") = 360)
       .def("observation", &EnvCore::observation)
       .def("observation_names", &EnvCore::observationNames)
       .def("action_bound", &EnvCore::actionBound)

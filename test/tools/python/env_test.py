@@ -29,6 +29,8 @@ def test_spaces_and_reset():
     assert len(env_gt.observation_names) == len(env.observation_names) + 10
     obs_gt, _ = env_gt.reset(seed=1)
     np.testing.assert_array_equal(obs_gt[:len(obs)], obs)
+    env.render_size = (96, 64)
+    assert env.render().shape == (64, 96, 3)
 
 
 def test_action_moves_the_target_and_is_clipped():

@@ -91,8 +91,9 @@ class DressingEnv:
         return rng.uniform(self.action_space["low"], self.action_space["high"])
 
     def render(self):
-        raise NotImplementedError(
-            "DressingEnv.render: run an armscye.Episode for pictures (Episode.render)")
+        """The scene now as an (H, W, 3) uint8 RGB array (render_size = (W, H))."""
+        width, height = self.render_size
+        return self._core.render("arm_plane", int(width), int(height))
 
     def close(self):
         self._core = None
