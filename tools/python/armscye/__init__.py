@@ -93,7 +93,7 @@ def default_scenario_dict():
         "posture": {"elbow_angle_deg": 100, "upper_arm_yaw_deg": -30, "upper_arm_pitch_deg": 0},
         "human": {"mode": "compliant", "support_fraction": 0.8},
         "interactive": {"stretch": True, "k_x": 200},
-        "garment": {"preset": "long_rigid_sleeve", "nodes": 1000},
+        "garment": {"preset": "long_rigid_sleeve", "nodes": 1250},
         "grasp": {"mu": 0.3, "grip_force_N": 70},
         "estimator": {"source": "estimated", "q_weights": "paper"},
         "policy": {"type": "dressing-coordinate", "file": "../policies/dressing_coordinate.json"},
