@@ -184,12 +184,12 @@ DressingTrainingResult trainDressingCoordinatePolicy(const std::vector<Demonstra
   fit.reg_covar_dims = {0.0, config.psi_variance, 0.0};
   DressingTrainingResult r;
   r.model.params = config.params;
-  r.delta_l = selectByBic(columns(2), config.k_min, config.k_max, fit);
-  r.delta_theta = selectByBic(columns(3), config.k_min, config.k_max, fit);
+  r.delta_l = selectByBic(columns(2), config.k_min, config.k_max, fit, config.k_limit);
+  r.delta_theta = selectByBic(columns(3), config.k_min, config.k_max, fit, config.k_limit);
   r.model.delta_l = r.delta_l.best.model;
   r.model.delta_theta = r.delta_theta.best.model;
   if (config.fit_dz) {
-    r.dz = selectByBic(columns(4), config.k_min, config.k_max, fit);
+    r.dz = selectByBic(columns(4), config.k_min, config.k_max, fit, config.k_limit);
     r.model.dz = r.dz.best.model;
   }
   validateDressingCoordinateModel(r.model);

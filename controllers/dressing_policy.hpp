@@ -120,6 +120,8 @@ struct DressingTrainingConfig {
   GmmFitConfig fit;                 ///< k ignored: chosen by BIC in [k_min, k_max]
   int k_min = 1;
   int k_max = 10;
+  /// While BIC still falls at k_max, K goes on up to this (selectByBic); <= k_max: no widening.
+  int k_limit = 0;
   bool fit_dz = true;  ///< learn dz; otherwise the orientation is held
   /// Extra variance on the psi column during EM [rad^2]. Each demonstration has one elbow angle,
   /// so without it a component fitted to one demonstration is a sliver in psi and GMR cannot

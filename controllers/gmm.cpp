@@ -774,13 +774,17 @@ GmmFitResult fitGmm(const Eigen::MatrixXd& data, const GmmFitConfig& config) {
 }
 
 BicSelection selectByBic(const Eigen::MatrixXd& data, int k_min, int k_max,
-                         const GmmFitConfig& config) {
+                         const GmmFitConfig& config, int k_limit) {
   if (k_min < 1 || k_max < k_min) {
     throw std::invalid_argument("BIC selection: need 1 <= k_min <= k_max");
   }
   BicSelection sel;
+  sel.k_max_requested = k_max;
   double best = std::numeric_limits<double>::infinity();
-  for (int k = k_min; k <= k_max; ++k) {
+  // Past k_max only while the last K tried is still the best (BIC falling at the edge).
+  for (int k = k_min; k <= k_max || (k <= k_limit && bicAtUpperEdge(sel.k.size(), sel.best_index));
+       ++k) {
+    sel.widened = sel.widened || k > k_max;
     GmmFitConfig c = config;
     c.k = k;
     GmmFitResult fit = fitGmm(data, c);
@@ -796,6 +800,7 @@ BicSelection selectByBic(const Eigen::MatrixXd& data, int k_min, int k_max,
       sel.best = std::move(fit);
     }
   }
+  sel.at_upper_edge = bicAtUpperEdge(sel.k.size(), sel.best_index);
   return sel;
 }
 

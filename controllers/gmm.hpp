@@ -93,11 +93,25 @@ struct BicSelection {
   std::vector<double> log_likelihood;  ///< total LL of each [nats]
   int best_index = 0;                  ///< index of the lowest BIC
   GmmFitResult best;                   ///< the chosen fit
+  int k_max_requested = 0;             ///< the k_max asked for
+  /// BIC was still falling at k_max, so the search went on past it (up to k_limit).
+  bool widened = false;
+  /// The chosen K is the largest tried (of more than one): BIC was still falling there, so the
+  /// choice is the edge of the search, not a minimum of BIC, and should not be trusted.
+  bool at_upper_edge = false;
 };
 
-/// Fits K = k_min..k_max (config.k ignored) and keeps the lowest BIC.
+/// True when the lowest BIC is the last of more than one K tried (BIC still falling there).
+inline bool bicAtUpperEdge(std::size_t k_count, int best_index) {
+  return k_count > 1 && best_index == static_cast<int>(k_count) - 1;
+}
+
+/// Fits K = k_min..k_max (config.k ignored) and keeps the lowest BIC. When the lowest BIC sits
+/// on the upper edge (K = k_max, BIC still falling) and `k_limit` > k_max, the search goes on one
+/// K at a time until BIC rises or K reaches k_limit (`widened`); `at_upper_edge` says the
+/// final choice is still on the edge.
 BicSelection selectByBic(const Eigen::MatrixXd& data, int k_min, int k_max,
-                         const GmmFitConfig& config = {});
+                         const GmmFitConfig& config = {}, int k_limit = 0);
 
 namespace detail {
 /// EM with block-diagonal covariances: `block_sizes` partitions the D columns into consecutive

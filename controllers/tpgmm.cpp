@@ -107,7 +107,7 @@ int tpGmmParameterCount(int k, int p, int d) {
 }
 
 TpGmmBicSelection selectTpGmmByBic(const std::vector<TpDemonstration>& demos, int k_min, int k_max,
-                                   const GmmFitConfig& config, int time_column) {
+                                   const GmmFitConfig& config, int time_column, int k_limit) {
   if (k_min < 1 || k_max < k_min) {
     throw std::invalid_argument("TP-GMM BIC selection: need 1 <= k_min <= k_max");
   }
@@ -115,8 +115,11 @@ TpGmmBicSelection selectTpGmmByBic(const std::vector<TpDemonstration>& demos, in
   for (const TpDemonstration& demo : demos)
     n += static_cast<int>(demo.data.rows());
   TpGmmBicSelection sel;
+  sel.k_max_requested = k_max;
   double best = std::numeric_limits<double>::infinity();
-  for (int k = k_min; k <= k_max; ++k) {
+  for (int k = k_min; k <= k_max || (k <= k_limit && bicAtUpperEdge(sel.k.size(), sel.best_index));
+       ++k) {
+    sel.widened = sel.widened || k > k_max;
     GmmFitConfig c = config;
     c.k = k;
     TpGmmFitResult fit = fitTpGmm(demos, c, time_column);
@@ -132,6 +135,7 @@ TpGmmBicSelection selectTpGmmByBic(const std::vector<TpDemonstration>& demos, in
       sel.best = std::move(fit);
     }
   }
+  sel.at_upper_edge = bicAtUpperEdge(sel.k.size(), sel.best_index);
   return sel;
 }
 

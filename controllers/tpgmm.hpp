@@ -68,11 +68,16 @@ struct TpGmmBicSelection {
   std::vector<double> log_likelihood;  ///< total, of the stacked data [nats]
   int best_index = 0;
   TpGmmFitResult best;
+  int k_max_requested = 0;     ///< the k_max asked for
+  bool widened = false;        ///< BIC still fell at k_max: the search went past it
+  bool at_upper_edge = false;  ///< the chosen K is the largest tried: not a BIC minimum
 };
 
-/// Fits K = k_min..k_max and keeps the lowest BIC.
+/// Fits K = k_min..k_max and keeps the lowest BIC; past k_max up to `k_limit` while BIC still
+/// falls at the edge, as selectByBic.
 TpGmmBicSelection selectTpGmmByBic(const std::vector<TpDemonstration>& demos, int k_min, int k_max,
-                                   const GmmFitConfig& config, int time_column = 0);
+                                   const GmmFitConfig& config, int time_column = 0,
+                                   int k_limit = 0);
 
 /// World GMM for new frames: per component the product over frames of N(A_j mu + b_j,
 /// A_j Sigma A_j^T); the weights are kept.

@@ -189,7 +189,7 @@ TpGmmTrainingResult trainTpGmmPolicy(const std::vector<Demonstration>& demos,
     duration += d.t.back() - d.t.front();
   }
   TpGmmTrainingResult r;
-  r.selection = selectTpGmmByBic(data, config.k_min, config.k_max, config.fit);
+  r.selection = selectTpGmmByBic(data, config.k_min, config.k_max, config.fit, 0, config.k_limit);
   r.model.model = r.selection.best.model;
   r.model.params.duration = duration / static_cast<double>(demos.size());
   r.model.params.v_hint = config.v_hint;

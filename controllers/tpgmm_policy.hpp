@@ -90,6 +90,8 @@ struct TpGmmTrainingConfig {
   }();
   int k_min = 1;
   int k_max = 10;
+  /// While BIC still falls at k_max, K goes on up to this (selectByBic); <= k_max: no widening.
+  int k_limit = 0;
 };
 
 struct TpGmmTrainingResult {

@@ -11,7 +11,7 @@
 // OUT/search/<name>.json records each posture's search; OUT/search.json collects them all, so
 // a rerun of some postures (e.g. with a larger population) merges in.
 //
-//   armscye-demos --scenario assets/scenarios/demo_search.yaml --out assets/demos
+//   armscye-demos --scenario assets/scenarios/demo_search.yaml --out out/demos
 //                 [--postures 80.48,81.65,...] [--iterations 4] [--population 8] [--elite 3]
 //                 [--seed 1] [--jobs 2]
 #include <algorithm>
@@ -59,7 +59,9 @@ KnotPath knotPath(const std::vector<double>& x) {
 
 struct DemosConfig {
   std::string scenario_path;         ///< base scenario (static arm, no stretch); required
-  std::string out = "assets/demos";  ///< demonstration folder
+  /// Demonstration folder: never the shipped assets/demos by default (copy a search over them
+  /// on purpose).
+  std::string out = "out/demos";
   /// elbow angles of the training postures [deg]
   std::vector<double> postures = {80.48, 81.65, 87.49, 106.07, 131.13, 143.47, 149.3, 160.98};
   int iterations = 4;      ///< cross-entropy iterations

@@ -1,13 +1,16 @@
 // armscye-dress: one closed-loop dressing episode from a scenario file.
 //   armscye-dress --scenario S.yaml --out DIR [--render none|snapshots|video] [--view arm_plane]
-//                 [--geometry-interval S | --no-geometry]
+//                 [--geometry-interval S | --no-geometry] [--seed S] [--set key=value ...]
 // Writes DIR/results.json (label, events, metrics), DIR/timeseries.csv, the geometry
 // DIR/geometry_{t,nodes,skeleton,ring,triangles}.npy (cloth nodes and true/estimated skeleton at
 // every sample, or every S seconds; engine/episode/geometry.md) unless --no-geometry, and, unless
 // --render none, DIR/start.png, DIR/elbow.png (when the ring reached the elbow), DIR/end.png and
 // DIR/filmstrip.png; --render video adds DIR/episode.avi (MJPG, 30 frames per simulated
-// second, 640 x 360 by default). Exit status: 0 when the episode ended with any label, 2 on a bad
-// scenario, 1 on an internal error.
+// second, 640 x 360 by default). --seed replaces the scenario's seed, --set a dotted scenario key
+// (validated like the file's). What an earlier run left in DIR under these names is removed
+// first. Exit status: 0 when the episode ended with any label, 2 on a bad scenario, 3 when a
+// valid scenario's scene cannot be built, 1 on an internal error.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -20,8 +23,10 @@
 #include "engine/episode/episode.hpp"
 #include "engine/episode/episode_render.hpp"
 #include "engine/episode/episode_report.hpp"
+#include "engine/episode/experiment_support.hpp"
 #include "engine/episode/scenario.hpp"
 #include "engine/io/cli_support.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
 
 namespace {
@@ -42,7 +47,14 @@ struct DressConfig {
   /// Geometry export (geometry_*.npy): on by default for one episode; sweeps pass --no-geometry.
   bool geometry = true;
   double geometry_interval_s = 0.0;  ///< between geometry samples [s]; 0 = every sample
+  std::optional<std::uint64_t> seed;  ///< replaces the scenario's seed
+  std::vector<std::string> set;       ///< "dotted.key=value" scenario overrides
 };
+
+// Every name armscye-dress writes into its folder (a used folder is cleared of these first).
+const std::vector<std::string> kDressOutputs = {
+    "results.json", "timeseries.csv", "geometry_*.npy", "start.png",
+    "elbow.png",    "end.png",        "filmstrip.png",  "episode.avi"};
 
 void addOptions(CLI::App& app, DressConfig& c) {
   app.add_option("--scenario", c.scenario_path, "scenario YAML")->required();
@@ -69,16 +81,27 @@ void addOptions(CLI::App& app, DressConfig& c) {
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
   app.add_flag("!--no-geometry", c.geometry, "do not write geometry_*.npy");
+  app.add_option_function<std::uint64_t>(
+      "--seed", [&c](const std::uint64_t& v) { c.seed = v; }, "replaces the scenario's seed");
+  app.add_option("--set", c.set,
+                 "KEY=VALUE: sets a dotted scenario key (posture.elbow_angle_deg=90), validated "
+                 "like the file's keys; repeatable")
+      ->take_all();
 }
 
 // The scenario and its episode: a file that does not validate is bad input (exit 2); a valid
 // scenario whose scene cannot be built (robot placement, mesh loading, grasp) is a set-up
 // failure (exit 3), so a sweep tells the two apart.
-std::unique_ptr<Episode> buildEpisode(const std::string& path, const GeometryConfig& geometry,
+std::unique_ptr<Episode> buildEpisode(const DressConfig& c, const GeometryConfig& geometry,
                                       Scenario& scenario) {
+  const std::string& path = c.scenario_path;
+  ScenarioOverrides overrides;
+  overrides.seed = c.seed;
+  for (const std::string& kv : c.set)
+    overrides.set.push_back(splitKeyValue(kv, "--set"));
   std::unique_ptr<DressingPolicy> policy;
   try {
-    scenario = loadScenario(path);
+    scenario = loadScenarioWith(path, overrides);
     policy = makePolicy(scenario);
   } catch (const InputError&) {
     throw;
@@ -175,7 +198,8 @@ int run(const DressConfig& c) {
   GeometryConfig geometry;
   geometry.enabled = c.geometry;
   geometry.interval_s = c.geometry_interval_s;
-  const std::unique_ptr<Episode> episode = buildEpisode(c.scenario_path, geometry, scenario);
+  const std::unique_ptr<Episode> episode = buildEpisode(c, geometry, scenario);
+  clearOwnOutputs(c.out, kDressOutputs);
   std::filesystem::create_directories(c.out);
   EpisodePictures pictures(c, *episode);
   double next_print = 1.0;

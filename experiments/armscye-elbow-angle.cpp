@@ -18,6 +18,7 @@
 #include "controllers/dressing_coordinate.hpp"
 #include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/demonstration_csv.hpp"
 #include "engine/report/figures.hpp"
@@ -363,24 +364,22 @@ StrategyCheck analyse(const std::vector<double>& psis, const std::vector<Trial>&
 
 void writeCsvs(const std::filesystem::path& out, const std::vector<TransitionPoint>& tps,
                const StrategyCheck& check) {
-  // writeCsvAtomic wants finite cells: write -999 for "no elbow segment" (flagged by found=0)
-  std::vector<std::vector<double>> t1rows;
+  // Names, not codes: no elbow segment is an empty distance, the strategy is its name.
+  std::vector<std::vector<std::string>> t1rows;
   t1rows.reserve(tps.size());
-  for (const TransitionPoint& tp : tps)
-    t1rows.push_back({tp.psi_deg, tp.found && std::isfinite(tp.distance_m) ? tp.distance_m : -999.0,
-                      tp.found ? 1.0 : 0.0});
-  writeCsvAtomic((out / "table_I.csv").string(), {"psi_deg", "distance_m", "found"}, t1rows);
-  std::vector<std::vector<double>> srows;
+  for (const TransitionPoint& tp : tps) {
+    const bool found = tp.found && std::isfinite(tp.distance_m);
+    t1rows.push_back({csvNumber(tp.psi_deg), found ? csvNumber(tp.distance_m) : "",
+                      found ? "true" : "false"});
+  }
+  writeTextCsvAtomic((out / "table_I.csv").string(), {"psi_deg", "distance_m", "found"}, t1rows);
+  std::vector<std::vector<std::string>> srows;
   srows.reserve(check.cells.size());
   for (const Cell& c : check.cells)
-    srows.push_back({c.psi,
-                     c.strategy == "inner"   ? 1.0
-                     : c.strategy == "outer" ? -1.0
-                                             : 0.0,
-                     static_cast<double>(c.tally.n), static_cast<double>(c.tally.successes),
-                     c.path_len});
-  writeCsvAtomic((out / "strategies.csv").string(),
-                 {"psi_deg", "side", "trials", "successes", "path_length_m"}, srows);
+    srows.push_back({csvNumber(c.psi), c.strategy, std::to_string(c.tally.n),
+                     std::to_string(c.tally.successes), csvNumber(c.path_len)});
+  writeTextCsvAtomic((out / "strategies.csv").string(),
+                     {"psi_deg", "strategy", "trials", "successes", "path_length_m"}, srows);
 }
 
 // Fig. 10: demonstrations on the arm plane, aligned at the elbow.
@@ -592,6 +591,8 @@ std::string physicsMarkdown(const ElbowAngleConfig& c, int nodes, const Strategy
 int run(const ElbowAngleConfig& c) {
   validate(c);
   const double t0 = wallClockSeconds();
+  clearOwnOutputs(c.o.out, {"results.json", "report.md", "table_I.csv", "strategies.csv",
+                            "fig10_paths.png", "strategies.png", "episodes/"});
   std::filesystem::create_directories(c.o.out);
   const std::filesystem::path out(c.o.out);
   // Table I from the demonstrations

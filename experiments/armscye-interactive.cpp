@@ -19,6 +19,7 @@
 
 #include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/report/figures.hpp"
 
@@ -275,24 +276,27 @@ Analysis analyse(const InteractiveConfig& c, double base_psi_deg, const std::vec
 }
 
 void writeCellsCsv(const std::filesystem::path& out, const Analysis& a) {
-  std::vector<std::vector<double>> rows;
+  // Human mode, garment and arm by name, numbers as numbers.
+  const auto num = [](double v) { return csvNumber(v); };
+  std::vector<std::vector<std::string>> rows;
   const std::size_t arms = a.arms.size();
   std::size_t k = 0;
-  for (std::size_t mi = 0; mi < kModes.size(); ++mi) {
-    for (std::size_t gi = 0; gi < kGarments.size(); ++gi) {
+  for (const std::string& mode : kModes) {
+    for (const std::string& garment : kGarments) {
       for (std::size_t ai = 0; ai < arms; ++ai) {
         const Group& g = a.cells[k++];
         const LabelTally& t = g.tally;
         const WilsonInterval w = t.wilson();
-        rows.push_back({static_cast<double>(mi), static_cast<double>(gi), static_cast<double>(ai),
-                        static_cast<double>(t.n), static_cast<double>(t.successes), t.rate(), w.low,
-                        w.high, g.coverage_mean.mean, g.coverage_mean.low, g.coverage_mean.high});
+        rows.push_back({mode, garment, a.arms[ai].names[0], std::to_string(t.n),
+                        std::to_string(t.successes), num(t.rate()), num(w.low), num(w.high),
+                        num(g.coverage_mean.mean), num(g.coverage_mean.low),
+                        num(g.coverage_mean.high)});
       }
     }
   }
-  writeCsvAtomic(
+  writeTextCsvAtomic(
       (out / "cells.csv").string(),
-      {"mode_index", "garment_index", "arm_index", "n", "successes", "success_rate", "wilson95_low",
+      {"human_mode", "garment", "arm", "n", "successes", "success_rate", "wilson95_low",
        "wilson95_high", "coverage_mean", "coverage_t95_low", "coverage_t95_high"},
       rows);
 }
@@ -527,6 +531,8 @@ int run(const InteractiveConfig& c) {
   validateExperimentOptions(c.o);
   const double t0 = wallClockSeconds();
   const std::filesystem::path out(c.o.out);
+  clearOwnOutputs(out.string(),
+                  {"results.json", "report.md", "cells.csv", "fig15_*.png", "episodes/"});
   std::filesystem::create_directories(out);
   Scenario base = loadScenarioWith(c.scenario_path, {"dressing-coordinate", c.policy_path});
   applyEpisodeSizeOptions(c.size, c.o.quick, base);

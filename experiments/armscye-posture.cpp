@@ -7,7 +7,7 @@
 // measured hands with the fitted Q, the paper's Q (19) and identity, and its elbow error is
 // compared with the paper's four cases and the RNN baselines.
 // Outputs in --out: results.json, table_II.csv, case<k>.csv, fig11_case<k>.png,
-// fig11_errors.png, report.md.
+// fig11_errors.png, report.md, stretch<k>.csv (each stretch as a posture CSV).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,7 +23,9 @@
 #include "engine/episode/experiment_support.hpp"
 #include "engine/episode/scheme_setup.hpp"
 #include "engine/io/cli_support.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
+#include "engine/io/posture_csv.hpp"
 #include "engine/report/figures.hpp"
 #include "engine/sim/dressing_scene.hpp"
 
@@ -295,6 +297,18 @@ void writeTrackCsv(const std::string& path, const std::vector<TrackPoint>& track
                  rows);
 }
 
+// A case's stretch as a posture CSV (world frame, every 10 ms): the true shoulder, elbow and
+// hand, the format armscye-estimate reads (assets/stretches/ ships one).
+void writeStretchCsv(const std::string& path, const Case& c) {
+  PostureSequence seq;
+  for (std::size_t i = 0; i < c.rec.size(); i += 10) {
+    const ArmPosture& p = c.rec[i].truth;
+    seq.t.push_back(c.rec[i].t_s);
+    seq.postures.push_back({c.W_T_B * p.p_s, c.W_T_B * p.p_e, c.W_T_B * p.p_h});
+  }
+  writePostureCsv(path, seq);
+}
+
 // Fig. 11: estimated vs true elbow x, y, z (world).
 void writeFig11(const std::string& path, std::size_t k, const Pose& pose,
                 const std::vector<TrackPoint>& track) {
@@ -510,6 +524,8 @@ int run(const PostureConfig& c) {
   const double duration_s = c.duration_s == 0.0 ? (c.o.quick ? 2.0 : 4.0) : c.duration_s;
   const double t0 = wallClockSeconds();
   const std::filesystem::path out(c.o.out);
+  clearOwnOutputs(out.string(), {"results.json", "report.md", "table_II.csv", "case*.csv",
+                                 "stretch*.csv", "fig11_case*.png", "fig11_errors.png"});
   std::filesystem::create_directories(out);
   // the policy is irrelevant here: load the base as a knot path so no policy file is needed
   const Scenario base = loadScenarioWith(c.scenario_path, {"knot-path", std::nullopt});
@@ -523,6 +539,9 @@ int run(const PostureConfig& c) {
     writeFig11((out / ("fig11_" + name + ".png")).string(), ev.ks[i], cases[ev.ks[i]].pose,
                ev.evals[i].track);
   }
+  for (std::size_t k = 0; k < cases.size(); ++k)
+    if (!cases[k].rec.empty())
+      writeStretchCsv((out / ("stretch" + std::to_string(k) + ".csv")).string(), cases[k]);
   writeTableII(out, cases, ev);
   writeErrorsFigure(out, ev.evals, ev.ks);
   nlohmann::json results = resultsJson(c, duration_s, poses, cases, ev);

@@ -18,6 +18,7 @@
 
 #include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
 
 namespace {
@@ -235,6 +236,7 @@ int run(const ReproduceConfig& c) {
       c.bin_dir.empty() ? std::filesystem::read_symlink("/proc/self/exe").parent_path().string()
                         : c.bin_dir;
   const std::filesystem::path out(c.o.out);
+  clearOwnOutputs(out.string(), {"results.json", "report.md"});  // each experiment clears its own
   std::filesystem::create_directories(out);
   const double t0 = wallClockSeconds();
   nlohmann::json results;

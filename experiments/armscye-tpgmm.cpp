@@ -16,6 +16,7 @@
 
 #include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/report/figures.hpp"
 
@@ -219,37 +220,41 @@ Analysis analyse(const TpgmmConfig& c, std::size_t methods, const std::vector<Tr
   return a;
 }
 
-void writeCsvs(const std::filesystem::path& out, const TpgmmConfig& c, const Analysis& a) {
-  std::vector<std::vector<double>> csv;
+void writeCsvs(const std::filesystem::path& out, const TpgmmConfig& c,
+               const std::vector<Method>& methods, const Analysis& a) {
+  // Methods and arms by name (the policy's key, the arm preset), numbers as numbers.
+  const auto num = [](double v) { return csvNumber(v); };
+  std::vector<std::vector<std::string>> csv;
   for (std::size_t mi = 0; mi < a.methods.size(); ++mi) {
     const Group& g = a.methods[mi];
     const WilsonInterval w = g.tally.wilson();
     const std::optional<double> ex = g.tally.rateExcluding("slip");
-    csv.push_back({static_cast<double>(mi), static_cast<double>(g.tally.n),
-                   static_cast<double>(g.tally.successes), g.tally.rate(), w.low, w.high,
-                   ex ? *ex : -1.0, g.coverage_mean.mean, g.coverage_mean.low,
-                   g.coverage_mean.high});
+    csv.push_back({methods[mi].key, std::to_string(g.tally.n), std::to_string(g.tally.successes),
+                   num(g.tally.rate()), num(w.low), num(w.high), ex ? num(*ex) : "",
+                   num(g.coverage_mean.mean), num(g.coverage_mean.low),
+                   num(g.coverage_mean.high)});
   }
-  writeCsvAtomic(
+  writeTextCsvAtomic(
       (out / "methods.csv").string(),
-      {"method_index", "trials", "successes", "success_rate", "wilson95_low", "wilson95_high",
+      {"method", "trials", "successes", "success_rate", "wilson95_low", "wilson95_high",
        "success_rate_excluding_slip", "coverage_mean", "coverage_t95_low", "coverage_t95_high"},
       csv);
-  std::vector<std::vector<double>> cells;
-  const std::size_t arms = c.activeArms().size();
+  std::vector<std::vector<std::string>> cells;
+  const std::vector<std::string> arm_names = c.activeArms();
+  const std::size_t arms = arm_names.size();
   for (std::size_t k = 0; k < a.cells.size(); ++k)
     for (std::size_t mi = 0; mi < a.cells[k].size(); ++mi) {
       const Group& g = a.cells[k][mi];
       const WilsonInterval w = g.tally.wilson();
-      cells.push_back({c.activePsi()[k / arms], static_cast<double>(k % arms),
-                       static_cast<double>(mi), static_cast<double>(g.tally.n),
-                       static_cast<double>(g.tally.successes), g.tally.rate(), w.low, w.high,
-                       g.coverage_mean.mean, g.coverage_mean.low, g.coverage_mean.high});
+      cells.push_back({num(c.activePsi()[k / arms]), arm_names[k % arms], methods[mi].key,
+                       std::to_string(g.tally.n), std::to_string(g.tally.successes),
+                       num(g.tally.rate()), num(w.low), num(w.high), num(g.coverage_mean.mean),
+                       num(g.coverage_mean.low), num(g.coverage_mean.high)});
     }
-  writeCsvAtomic(
+  writeTextCsvAtomic(
       (out / "cells.csv").string(),
-      {"psi_deg", "arm_index", "method_index", "trials", "successes", "success_rate",
-       "wilson95_low", "wilson95_high", "coverage_mean", "coverage_t95_low", "coverage_t95_high"},
+      {"psi_deg", "arm", "method", "trials", "successes", "success_rate", "wilson95_low",
+       "wilson95_high", "coverage_mean", "coverage_t95_low", "coverage_t95_high"},
       cells);
 }
 
@@ -436,6 +441,8 @@ int run(const TpgmmConfig& c) {
   validateExperimentOptions(c.o);
   const double t0 = wallClockSeconds();
   const std::filesystem::path out(c.o.out);
+  clearOwnOutputs(out.string(), {"results.json", "report.md", "methods.csv", "cells.csv",
+                                 "table_IV.png", "episodes/"});
   std::filesystem::create_directories(out);
   const std::vector<Method> methods = loadMethods(c);
   const std::vector<Trial> trials = makeTrials(c, methods.size());
@@ -447,7 +454,7 @@ int run(const TpgmmConfig& c) {
   const std::vector<EpisodeSummary> summaries = runEpisodes(jobs, rc);
 
   const Analysis a = analyse(c, methods.size(), trials, summaries);
-  writeCsvs(out, c, a);
+  writeCsvs(out, c, methods, a);
   writeFigure(out, methods, a, labelsSuccessFirst(tallySummaries(summaries)));
   nlohmann::json results = resultsJson(c, methods, a, summaries);
   const double wall = wallClockSeconds() - t0;

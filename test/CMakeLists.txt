@@ -45,6 +45,11 @@ if(ARMSCYE_BUILD_ENGINE)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/exit_status_test.sh
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(experiments.exit_status PROPERTIES LABELS "experiments;no_sanitize")
+  # Every program's --help, usage errors, lists, exit statuses and options (about 5 s).
+  add_test(NAME tools.cli_convention
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_convention_test.sh
+                   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(tools.cli_convention PROPERTIES LABELS "no_sanitize" TIMEOUT 300)
   # The default episode's geometry_*.npy load with numpy (skipped without numpy).
   add_test(NAME experiments.geometry_numpy
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/geometry_numpy_test.sh

@@ -18,6 +18,7 @@
 #include "engine/batch/child_process.hpp"
 #include "engine/batch/job_labels.hpp"
 #include "engine/io/csv_table.hpp"
+#include "engine/io/sweep_summary.hpp"
 
 namespace armscye {
 namespace {
@@ -87,7 +88,7 @@ json outcome(const SweepJob& job, const Shard& shard, const fs::path& job_dir,
   line["index"] = job.index;
   json params = json::object();
   for (const auto& [k, v] : job.params)
-    params[k] = v;
+    params[k] = typedParamValue(v);  // 60 and true as JSON numbers and booleans
   line["params"] = params;
   line["seed"] = job.seed;
   line["repeat"] = job.repeat;

@@ -79,8 +79,9 @@ ArmPosture Episode::estimateWorld() const {
   return transformPosture(scenario_.scene.W_T_B_D, last_cmd_.estimate);
 }
 
-void Episode::event(const std::string& type, const std::string& detail, double value) {
-  result_.events.push_back({scene_->time(), type, detail, value});
+void Episode::event(const std::string& type, const std::string& detail, double value,
+                    const std::string& unit) {
+  result_.events.push_back({scene_->time(), type, detail, value, unit});
 }
 
 bool Episode::step() {
@@ -125,7 +126,7 @@ bool Episode::control() {
     t_converged_ = scene_->time();
     recorder_.markConverged(t_converged_);
     event("policy_converged", "the policy reached its goal, s = " + fixedText(last_cmd_.target.s),
-          last_cmd_.target.s);
+          last_cmd_.target.s, "1");
   }
   return true;
 }
@@ -153,7 +154,7 @@ bool Episode::judgeTick() {
         event("slip_start",
               "first node slipped: pull " + fixedText(slips.front().pull, 2) + " N > limit " +
                   fixedText(slips.front().limit, 2) + " N",
-              slips.front().pull);
+              slips.front().pull, "N");
       slips_seen_ = slips.size();
     }
     ob.grasped_now = static_cast<int>(cloth->graspedNodes().size());
@@ -173,7 +174,7 @@ bool Episode::judgeTick() {
   Verdict v = judge(scenario_.outcome, scenario_.limits, judge_, ob);
   for (EpisodeEvent& e : v.events) {
     if (e.type == "elbow_passage")
-      result_.metrics.psi_at_elbow_passage_deg = e.value / kDeg;
+      result_.metrics.psi_at_elbow_passage_deg = e.value;  // the event's value is in degrees
     result_.events.push_back(std::move(e));
   }
   if (v.outcome != Outcome::running) {

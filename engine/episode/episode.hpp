@@ -69,7 +69,8 @@ class Episode {
   bool actuate();    ///< the scene steps with the scheme's torques
   bool judgeTick();  ///< grasp, sample when due, judge()
   void record(bool last = false);
-  void event(const std::string& type, const std::string& detail, double value = 0.0);
+  void event(const std::string& type, const std::string& detail, double value = 0.0,
+             const std::string& unit = "");
   void finish(Outcome outcome, const std::string& detail);
 
   Scenario scenario_;

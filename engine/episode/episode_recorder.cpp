@@ -125,6 +125,10 @@ const EpisodeSample& EpisodeRecorder::record(const DressingScene& scene,
   s.pull = scene.lastReport().cloth.pull_filtered;
   s.contact_nodes = scene.lastReport().cloth.contact_nodes;
   s.force_on_arm = control.W_f_arm.norm();
+  s.W_f_arm = control.W_f_arm;
+  s.W_f_pull = scene.lastReport().cloth.W_f_pull;
+  s.W_p_shoulder = P.p_s;
+  s.W_p_hand = P.p_h;
   const Eigen::Isometry3d W_T_EE = scene.robotD().tcpPoseW();
   s.clearance = clearance(P, radii_, gripper_, W_T_EE).distance;
   s.W_p_gripper = W_T_EE.translation();

@@ -5,7 +5,9 @@
 //   winding        the ring's winding number about the upper-arm axis (the signed angle swept
 //                  by the ring's nodes projected on the plane normal to p_e -> p_s, over 2 pi);
 //   estimator      |p_e_hat - p_e|; psi true and estimated;
-//   forces         the grasp's filtered pull, the low-passed cloth-on-arm estimate;
+//   forces         the grasp's filtered pull and its unfiltered vector (what a wrist F/T
+//                  sensor reads), the low-passed cloth-on-arm estimate as a vector;
+//   skeleton       the true shoulder, elbow and hand, the estimated elbow;
 //   clearance      FCL signed distance from the gripper to the true arm;
 //   coverage       where the armscye opening sits on the true arm (upper-arm and whole-arm
 //                  ratios, the seam's gap to the shoulder: sleeve_coverage.hpp), the ring

@@ -20,7 +20,11 @@ nlohmann::json episodeResultsJson(const Scenario& sc, const EpisodeResult& r) {
   j["detail"] = r.detail;
   nlohmann::json events = nlohmann::json::array();
   for (const EpisodeEvent& e : r.events)
-    events.push_back({{"t_s", e.t}, {"type", e.type}, {"detail", e.detail}, {"value", e.value}});
+    events.push_back({{"t_s", e.t},
+                      {"type", e.type},
+                      {"detail", e.detail},
+                      {"value", e.value},
+                      {"unit", e.unit}});
   j["events"] = events;
   const EpisodeMetrics& m = r.metrics;
   j["metrics"] = episodeMetricsJson(m);
@@ -84,7 +88,19 @@ void writeEpisodeOutputs(const std::string& dir, const Scenario& sc, const Episo
                                          "penetration_m",
                                          "ring_x_m",
                                          "ring_y_m",
-                                         "ring_z_m"};
+                                         "ring_z_m",
+                                         "shoulder_x_m",
+                                         "shoulder_y_m",
+                                         "shoulder_z_m",
+                                         "hand_x_m",
+                                         "hand_y_m",
+                                         "hand_z_m",
+                                         "pull_x_N",
+                                         "pull_y_N",
+                                         "pull_z_N",
+                                         "force_on_arm_x_N",
+                                         "force_on_arm_y_N",
+                                         "force_on_arm_z_N"};
   std::vector<std::vector<double>> rows;
   rows.reserve(r.samples.size());
   for (const EpisodeSample& s : r.samples) {
@@ -123,7 +139,19 @@ void writeEpisodeOutputs(const std::string& dir, const Scenario& sc, const Episo
                     s.penetration_m,
                     s.W_c_ring.x(),
                     s.W_c_ring.y(),
-                    s.W_c_ring.z()});
+                    s.W_c_ring.z(),
+                    s.W_p_shoulder.x(),
+                    s.W_p_shoulder.y(),
+                    s.W_p_shoulder.z(),
+                    s.W_p_hand.x(),
+                    s.W_p_hand.y(),
+                    s.W_p_hand.z(),
+                    s.W_f_pull.x(),
+                    s.W_f_pull.y(),
+                    s.W_f_pull.z(),
+                    s.W_f_arm.x(),
+                    s.W_f_arm.y(),
+                    s.W_f_arm.z()});
   }
   writeCsvAtomic((std::filesystem::path(dir) / "timeseries.csv").string(), cols, rows);
   if (geometry)

@@ -27,7 +27,8 @@ struct EpisodeEvent {
   double t = 0.0;      ///< [s]
   std::string type;    ///< dressing_start, elbow_passage, slip, lookahead_veto, ...
   std::string detail;  ///< human-readable
-  double value = 0.0;  ///< the event's number (force, distance, ...), 0 if none
+  double value = 0.0;  ///< the event's number in `unit` (the unit its detail uses), 0 if none
+  std::string unit;    ///< "deg", "N", "mm", "s", "1" (a progress), "" when value is none
 };
 
 struct EpisodeSample {
@@ -58,6 +59,13 @@ struct EpisodeSample {
   Eigen::Vector3d W_p_target = Eigen::Vector3d::Zero();   ///< policy target [m]
   Eigen::Vector3d W_p_elbow_estimate = Eigen::Vector3d::Zero();
   Eigen::Vector3d W_p_elbow = Eigen::Vector3d::Zero();
+  Eigen::Vector3d W_p_shoulder = Eigen::Vector3d::Zero();  ///< true shoulder joint [m]
+  Eigen::Vector3d W_p_hand = Eigen::Vector3d::Zero();      ///< true hand [m]
+  /// The cloth's pull on D's gripper at the sample, unfiltered, as a wrist F/T sensor reports
+  /// it (`pull` is the slip monitor's low-passed magnitude) [N].
+  Eigen::Vector3d W_f_pull = Eigen::Vector3d::Zero();
+  /// The low-passed cloth-on-arm force (`force_on_arm` is its magnitude) [N].
+  Eigen::Vector3d W_f_arm = Eigen::Vector3d::Zero();
 };
 
 /// The coverage at a fixed time after the policy converged (the gripper stops).

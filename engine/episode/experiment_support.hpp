@@ -34,9 +34,21 @@ std::string sourceTreePath(const std::string& relative);
 
 /// What an experiment replaces in its base scenario file before it is validated.
 struct ScenarioOverrides {
+  ScenarioOverrides() = default;
+  ScenarioOverrides(std::optional<std::string> type, std::optional<std::string> file)
+      : policy_type(std::move(type)), policy_file(std::move(file)) {}
   std::optional<std::string> policy_type;  ///< "dressing-coordinate" | "tpgmm" | "knot-path"
   std::optional<std::string> policy_file;  ///< replaces policy.file (knot-path: removed)
+  std::optional<std::uint64_t> seed;       ///< replaces the top-level seed
+  /// Dotted scenario keys and YAML values set last (`--set posture.elbow_angle_deg=90`),
+  /// validated like the file's own keys; a relative value of a key ending in `file` is relative
+  /// to the working folder. Maps on the way are created.
+  std::vector<std::pair<std::string, std::string>> set;
 };
+
+/// Splits "key=value" (a --set argument); throws InputError naming `option` otherwise.
+std::pair<std::string, std::string> splitKeyValue(const std::string& text,
+                                                  const std::string& option);
 
 /// Loads a scenario file with `overrides` applied to its YAML before validation (so a base file
 /// whose policy file is not there yet still loads with another one). Throws InputError with the

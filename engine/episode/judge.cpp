@@ -31,14 +31,15 @@ Verdict judgeSample(const OutcomeConfig& oc, const EpisodeLimits& limits, JudgeS
   if (s.clearance < -oc.collision_depth_m) {
     const std::string depth = fixedText(-s.clearance * 1000.0, 1);
     return label(Outcome::collision, "the gripper hit the arm (" + depth + " mm deep)",
-                 {{t, "collision", "gripper " + depth + " mm inside the arm", s.clearance}});
+                 {{t, "collision", "gripper " + depth + " mm inside the arm",
+                   -s.clearance * 1000.0, "mm"}});
   }
   // elbow passage: the ring centroid crosses the middle of the elbow arc
   if (!st.elbow_passed && s.s_ring >= ob.arc.middle()) {
     st.elbow_passed = true;
     v.events.push_back({t, "elbow_passage",
                         "ring centroid at the elbow, psi = " + fixedText(s.psi / kDeg, 1) + " deg",
-                        s.psi});
+                        s.psi / kDeg, "deg"});
   }
   if (!ob.dressing)
     return v;
@@ -55,7 +56,7 @@ Verdict judgeSample(const OutcomeConfig& oc, const EpisodeLimits& limits, JudgeS
     v.events.push_back({t, "elbow_stall",
                         "no ring progress for " + fixedText(t - st.t_best_s_ring, 1) +
                             " s at the elbow (s = " + fixedText(s.s_ring) + ")",
-                        s.s_ring});
+                        s.s_ring, "1"});
   }
   if (!ob.converged || t < ob.t_converged - 1e-9)
     return v;
@@ -127,7 +128,7 @@ Verdict judge(const OutcomeConfig& outcome, const EpisodeLimits& limits, JudgeSt
     const std::string lost = std::to_string(ob.grasped_initial - ob.grasped_now) + " of " +
                              std::to_string(ob.grasped_initial);
     return label(Outcome::slip, "the cloth slipped from the gripper (" + lost + " nodes released)",
-                 {{ob.t, "slip", lost + " grasped nodes lost", ob.last_slip_pull_N}});
+                 {{ob.t, "slip", lost + " grasped nodes lost", ob.last_slip_pull_N, "N"}});
   }
   Verdict v;
   if (ob.sample) {

@@ -85,7 +85,7 @@ bool LookaheadGuard::approve(const DressingPolicy& policy, const PolicyInput& in
   veto_event_ = {in.t, "lookahead_veto",
                  "FCL: the planned path comes within " + fixedText(cc.margin, 3) +
                      " m of the estimated " + part + " in " + fixedText(check.time, 2) + " s",
-                 check.time};
+                 check.time, "s"};
   veto_outcome_ = Outcome::collision;
   veto_detail_ = "look-ahead vetoed before execution: the path would touch the " + part;
   return false;

@@ -101,14 +101,21 @@ void readPolicy(YamlSection s, const std::string& base_dir, PolicySpec& p) {
     }
     k.finish();
   } else {
+    // Every key is optional: without a file the policy of that type trained on the shipped
+    // demonstrations is used.
     if (p.file.empty())
-      s.fail("file", "policy type " + type + " needs a policy file");
+      p.file = defaultPolicyFile(p.type);
     s.sub("knots").finish();  // allowed but unused; must still be a map
   }
   s.finish();
 }
 
 }  // namespace
+
+std::string defaultPolicyFile(PolicyType type) {
+  const char* name = type == PolicyType::tpgmm ? "tpgmm.json" : "dressing_coordinate.json";
+  return std::string(ARMSCYE_SOURCE_DIR) + "/assets/policies/" + name;
+}
 
 std::string policyTypeName(PolicyType type) {
   switch (type) {

@@ -23,7 +23,7 @@
 //   grasp: {mu: 0.3, grip_force_N: 70, radius_m: 0.09}   # slip limit 2 mu grip_force
 //   cloth: {dt_s: 0.0025, iterations: 10, arm_contact: exact|sparse_sdf, sdf_voxel_m: 0.01}
 //   estimator: {source: estimated|ground_truth, q_weights: paper|identity|fitted|[4 values]}
-//   policy: {type: dressing-coordinate|tpgmm|knot-path, file: policy.json,
+//   policy: {type: dressing-coordinate|tpgmm|knot-path, file: policy.json (default: shipped),
 //            progress_rate: .., s_target: .., knots: {s: [..], delta_l_m: [..],
 //            delta_theta_deg: [..]}}
 //   noise: {calibration_translation_m: 0, calibration_rotation_deg: 0, hand_position_m: 0}
@@ -57,6 +57,8 @@ enum class PostureSource { estimated, ground_truth };
 enum class QWeights { paper, identity, fitted, given };
 
 std::string policyTypeName(PolicyType type);
+/// The shipped policy of a learned type (assets/policies/), used when `policy.file` is not given.
+std::string defaultPolicyFile(PolicyType type);
 std::string postureSourceName(PostureSource source);
 
 struct PolicySpec {

@@ -179,4 +179,35 @@ void writeCsvAtomic(const std::string& path, const std::vector<std::string>& col
   writeFileAtomic(path, s);
 }
 
+std::string csvNumber(double value) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), value);
+  return std::string(buf, res.ptr);
+}
+
+void writeTextCsvAtomic(const std::string& path, const std::vector<std::string>& columns,
+                        const std::vector<std::vector<std::string>>& rows) {
+  const auto cell = [](const std::string& c) {
+    if (c.find_first_of(",\"\n\r") == std::string::npos)
+      return c;
+    std::string q = "\"";
+    for (const char ch : c)
+      q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
+  std::string s;
+  const auto append_row = [&](const std::vector<std::string>& row) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i)
+        s += ',';
+      s += cell(row[i]);
+    }
+    s += '\n';
+  };
+  append_row(columns);
+  for (const auto& row : rows)
+    append_row(row);
+  writeFileAtomic(path, s);
+}
+
 }  // namespace armscye

@@ -32,6 +32,14 @@ CsvTable readCsv(const std::string& path, const std::vector<std::string>& requir
 void writeCsvAtomic(const std::string& path, const std::vector<std::string>& columns,
                     const std::vector<std::vector<double>>& rows);
 
+/// A number as a CSV cell: the shortest text that round-trips the double.
+std::string csvNumber(double value);
+
+/// Writes a table of text cells (names, numbers from csvNumber, empty for "none") the same way;
+/// a cell holding a comma, a quote or a line break is quoted.
+void writeTextCsvAtomic(const std::string& path, const std::vector<std::string>& columns,
+                        const std::vector<std::vector<std::string>>& rows);
+
 /// Writes `content` to `path` through a temporary file (".NAME.tmp" in the same folder) and a
 /// rename, so `path` only ever holds a complete content. Throws std::runtime_error naming the
 /// file when it cannot be written.

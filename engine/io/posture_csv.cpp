@@ -41,7 +41,17 @@ ArmPosture postureFromRow(const CsvTable& table, std::size_t row) {
 PostureSequence readPostureCsv(const std::string& path) {
   std::vector<std::string> required = {"t"};
   required.insert(required.end(), postureColumns().begin(), postureColumns().end());
-  const CsvTable table = readCsv(path, required);
+  CsvTable table = readCsv(path);
+  // The project's own time series name their units (t_s, shoulder_x_m, ...): such a column
+  // stands for the posture column when that one is absent, so an episode's timeseries.csv is a
+  // posture file too.
+  for (const std::string& name : required) {
+    const int unit = table.columnIndex(name + (name == "t" ? "_s" : "_m"));
+    if (table.columnIndex(name) < 0 && unit >= 0)
+      table.columns[static_cast<std::size_t>(unit)] = name;
+  }
+  for (const std::string& name : required)
+    table.requireColumn(name);
   if (table.rows.empty()) {
     throw InputError(path + ": no data rows after the header");
   }

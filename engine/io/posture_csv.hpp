@@ -1,5 +1,6 @@
 // Posture CSV: header t,shoulder_x,shoulder_y,shoulder_z,elbow_x,elbow_y,elbow_z,hand_x,hand_y,
-// hand_z; metres and seconds; any extra columns are ignored.
+// hand_z; metres and seconds; any extra columns are ignored. The same names with their units
+// (t_s, shoulder_x_m, ...: an episode's timeseries.csv) are read as well.
 #pragma once
 
 #include <string>
@@ -22,7 +23,8 @@ struct PostureSequence {
 /// hand not distinct) is an InputError naming the file and line.
 ArmPosture postureFromRow(const CsvTable& table, std::size_t row);
 
-/// Reads a posture file (at least one row; `t` required).
+/// Reads a posture file (at least one row; `t` required). Where a posture column is absent, its
+/// unit-suffixed name (`t_s`, `shoulder_x_m`, ... as in an episode's timeseries.csv) is used.
 PostureSequence readPostureCsv(const std::string& path);
 
 void writePostureCsv(const std::string& path, const PostureSequence& seq);

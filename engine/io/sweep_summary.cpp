@@ -1,6 +1,7 @@
 #include "engine/io/sweep_summary.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -9,13 +10,32 @@
 #include "engine/io/csv_table.hpp"
 
 namespace armscye {
+
+nlohmann::json typedParamValue(const std::string& text) {
+  if (text == "true" || text == "false")
+    return text == "true";
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  long long i = 0;
+  if (const auto r = std::from_chars(first, last, i); r.ec == std::errc() && r.ptr == last)
+    return i;
+  double d = 0.0;
+  if (const auto r = std::from_chars(first, last, d);
+      r.ec == std::errc() && r.ptr == last && std::isfinite(d))
+    return d;
+  return text;
+}
+
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// One text per value, whether the line holds it typed (60, true) or as text ("60"), so a
+// sweep's older string-valued lines and its typed ones fall into the same cells.
 std::string paramText(const json& j) {
-  return j.is_string() ? j.get<std::string>() : j.dump();
+  const json t = j.is_string() ? typedParamValue(j.get<std::string>()) : j;
+  return t.is_string() ? t.get<std::string>() : t.dump();
 }
 
 std::string csvCell(const std::string& s) {
@@ -42,7 +62,9 @@ void add(SummaryCell& cell, const std::string& label, const std::string& success
 
 /// Value order of one axis: the spec's list, then values only the results have.
 std::vector<std::string> valueOrder(const SweepAxis& axis, const std::vector<json>& results) {
-  std::vector<std::string> order = axis.values;
+  std::vector<std::string> order;
+  for (const std::string& v : axis.values)
+    order.push_back(paramText(json(v)));
   std::set<std::string> known(order.begin(), order.end());
   for (const auto& r : results) {
     if (r.contains("params") && r["params"].contains(axis.key)) {
@@ -247,6 +269,78 @@ std::vector<fs::path> writeSummaryCsv(const SweepSummary& s, const fs::path& out
     writeText(written.back(), text);
   }
   return written;
+}
+
+}  // namespace armscye
+
+namespace armscye {
+namespace {
+
+// A CSV cell of a scalar JSON value: numbers in their shortest round-trip form, booleans as
+// true/false, text quoted where needed; anything else (null, lists, maps) is empty.
+std::string jsonCell(const json& v) {
+  if (v.is_boolean())
+    return v.get<bool>() ? "true" : "false";
+  if (v.is_number_integer() || v.is_number_unsigned())
+    return v.dump();
+  if (v.is_number_float()) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v.get<double>());
+    return std::string(buf, r.ptr);
+  }
+  if (v.is_string())
+    return csvCell(v.get<std::string>());
+  return "";
+}
+
+}  // namespace
+
+std::filesystem::path writeJobsCsv(const std::vector<json>& results, const fs::path& path) {
+  // The columns: the union of parameter and scalar metric keys, in sorted order.
+  std::set<std::string> param_keys, metric_keys;
+  for (const json& r : results) {
+    if (r.contains("params") && r["params"].is_object())
+      for (const auto& [k, v] : r["params"].items())
+        param_keys.insert(k);
+    if (r.contains("metrics") && r["metrics"].is_object())
+      for (const auto& [k, v] : r["metrics"].items())
+        if (v.is_primitive() && !v.is_null())
+          metric_keys.insert(k);
+  }
+  const std::vector<std::string> fixed = {"job_id", "seed", "label", "exit_code", "signal",
+                                          "episode_wall_time_s", "process_wall_time_s"};
+  std::string text;
+  for (const std::string& c : fixed) {
+    if (!text.empty())
+      text += ',';
+    text += c;
+  }
+  for (const std::string& k : param_keys)
+    text.append(",").append(csvCell(k));
+  for (const std::string& k : metric_keys)
+    text.append(",").append(csvCell(k));
+  text += "\n";
+  const json none;
+  for (const json& r : results) {
+    std::string row;
+    for (std::size_t i = 0; i < fixed.size(); ++i) {
+      if (i)
+        row += ',';
+      row += jsonCell(r.contains(fixed[i]) ? r[fixed[i]] : none);
+    }
+    for (const std::string& k : param_keys) {
+      const bool has = r.contains("params") && r["params"].contains(k);
+      row.append(",").append(jsonCell(has ? typedParamValue(paramText(r["params"][k])) : none));
+    }
+    for (const std::string& k : metric_keys) {
+      const bool has = r.contains("metrics") && r["metrics"].is_object() && r["metrics"].contains(k);
+      row.append(",").append(jsonCell(has ? r["metrics"][k] : none));
+    }
+    text += row + "\n";
+  }
+  fs::create_directories(path.parent_path());
+  writeText(path, text);
+  return path;
 }
 
 }  // namespace armscye

@@ -69,6 +69,16 @@ std::vector<SweepAxis> sweepAxes(const std::filesystem::path& dir,
 std::vector<std::filesystem::path> writeSummaryCsv(const SweepSummary& summary,
                                                    const std::filesystem::path& out_dir);
 
+/// Writes one row per job (a pandas-ready flat table): job_id, seed, label, exit_code, signal,
+/// episode_wall_time_s, process_wall_time_s, then one column per parameter key and one per
+/// scalar metric (sorted names). Numbers are numbers, booleans true/false, missing cells empty.
+std::filesystem::path writeJobsCsv(const std::vector<nlohmann::json>& results,
+                                   const std::filesystem::path& path);
+
+/// The typed JSON value of a parameter's text, as YAML reads a plain scalar: true/false a
+/// boolean, an integer an integer, a finite number a number, anything else the text itself.
+nlohmann::json typedParamValue(const std::string& text);
+
 /// A key made safe for a file name (characters other than [A-Za-z0-9._-] become '_').
 std::string fileSafeKey(const std::string& key);
 

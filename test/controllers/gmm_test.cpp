@@ -92,6 +92,38 @@ TEST(Gmm, BicPicksTheTrueK) {
   EXPECT_NEAR(sel.bic[2], bic(sel.log_likelihood[2], gmmParameterCount(3, 2), 1500), 1e-9);
 }
 
+// Six well-separated clusters searched only up to K = 3: BIC still falls at the edge. Without a
+// limit the choice is flagged as sitting on the edge; with one the search goes on until BIC rises
+// and finds the six.
+TEST(Gmm, BicOnTheSearchEdgeIsFlaggedAndWidened) {
+  Gmm truth;
+  truth.weights = Eigen::VectorXd::Constant(6, 1.0 / 6.0);
+  truth.means.resize(6, 2);
+  for (int k = 0; k < 6; ++k) {
+    truth.means.row(k) << 8.0 * k, (k % 2) * 8.0;
+    truth.covariances.push_back(Eigen::Matrix2d::Identity() * 0.3);
+  }
+  const Eigen::MatrixXd x = sampleMixture(truth, 1800, 5);
+
+  const BicSelection edge = selectByBic(x, 1, 3);
+  EXPECT_EQ(edge.k.back(), 3);
+  EXPECT_EQ(edge.k[static_cast<std::size_t>(edge.best_index)], 3);
+  EXPECT_TRUE(edge.at_upper_edge);
+  EXPECT_FALSE(edge.widened);
+
+  const BicSelection wide = selectByBic(x, 1, 3, {}, 12);
+  EXPECT_TRUE(wide.widened);
+  EXPECT_FALSE(wide.at_upper_edge);
+  EXPECT_EQ(wide.k_max_requested, 3);
+  EXPECT_EQ(wide.k[static_cast<std::size_t>(wide.best_index)], 6);
+  EXPECT_EQ(wide.k.back(), 7);  // stops at the first K whose BIC is higher
+  // A search whose minimum is inside the range is neither widened nor on the edge.
+  const BicSelection inside = selectByBic(x, 1, 9, {}, 12);
+  EXPECT_FALSE(inside.widened);
+  EXPECT_FALSE(inside.at_upper_edge);
+  EXPECT_EQ(inside.k.size(), 9u);
+}
+
 TEST(Gmm, ParameterCountAndBic) {
   EXPECT_EQ(gmmParameterCount(1, 1), 2);
   EXPECT_EQ(gmmParameterCount(8, 4), 8 * 10 + 8 * 4 + 7);

@@ -88,14 +88,16 @@ TEST(ArmscyeSweep, CrashAndHangAreOutcomesAndTheSweepGoesOn) {
                 "      - {key: fake.hang, values: [false, false, true, false]}\n"
                 "      - {key: fake.label, values: [success, success, success, slip]}\n",
                 "episode_timeout_s: 1\n");
-  const ToolRun r = runTool(sweepCmd(d, "--workers 2"));
+  const ToolRun r = runTool(sweepCmd(d, "--jobs 2"));
   ASSERT_EQ(r.status, 0) << r.output;
   const auto rs = lines(d / "out" / "results.jsonl");
   ASSERT_EQ(rs.size(), 4u) << r.output;
   std::map<std::string, std::string> label_by_crash_hang;
   for (const auto& x : rs) {
     const json& p = x["params"];
-    label_by_crash_hang[p["fake.crash"].get<std::string>() + p["fake.hang"].get<std::string>() +
+    // params are typed: booleans as booleans, text as text
+    label_by_crash_hang[std::string(p["fake.crash"].get<bool>() ? "true" : "false") +
+                        (p["fake.hang"].get<bool>() ? "true" : "false") +
                         p["fake.label"].get<std::string>()] = x["label"];
   }
   EXPECT_EQ(label_by_crash_hang["falsefalsesuccess"], "success");
@@ -111,13 +113,14 @@ TEST(ArmscyeSweep, CrashAndHangAreOutcomesAndTheSweepGoesOn) {
 
 TEST(ArmscyeSweep, ExitStatusesBecomeTheRunnersLabels) {
   const fs::path d = makeSweep("exit_codes", "  - {key: fake.exit_code, values: [0, 1, 2, 3]}\n");
-  const ToolRun r = runTool(sweepCmd(d, "--workers 2"));
+  const ToolRun r = runTool(sweepCmd(d, "--jobs 2"));
   ASSERT_EQ(r.status, 0) << r.output;
   const auto rs = lines(d / "out" / "results.jsonl");
   ASSERT_EQ(rs.size(), 4u) << r.output;
   std::map<int, std::string> label_by_code;
   for (const auto& x : rs) {
-    const int code = std::stoi(x["params"]["fake.exit_code"].get<std::string>());
+    ASSERT_TRUE(x["params"]["fake.exit_code"].is_number_integer()) << x.dump();
+    const int code = x["params"]["fake.exit_code"].get<int>();
     EXPECT_EQ(x["exit_code"], code) << x.dump();
     label_by_code[code] = x["label"];
     EXPECT_FALSE(x.contains("metrics")) << x.dump();
@@ -134,7 +137,7 @@ TEST(ArmscyeSweep, ExitStatusesBecomeTheRunnersLabels) {
 TEST(ArmscyeSweep, ResumeSkipsFinishedJobsAndIgnoresATornLastLine) {
   const fs::path d = makeSweep(
       "resume", "  - {key: posture.elbow_angle_deg, values: [0, 45, 90]}\n", "repeats: 2\n");
-  ASSERT_EQ(runTool(sweepCmd(d, "--workers 2")).status, 0);
+  ASSERT_EQ(runTool(sweepCmd(d, "--jobs 2")).status, 0);
   const fs::path results = d / "out" / "results.jsonl";
   auto rs = lines(results);
   ASSERT_EQ(rs.size(), 6u);
@@ -178,7 +181,7 @@ TEST(ArmscyeSweep, KillNineMidwayThenResumeLosesNothingAndRunsNothingTwice) {
     const std::string spec = (d / "spec.yaml").string(), out = (d / "out").string();
     ::freopen("/dev/null", "w", stderr);
     ::execl(prog.c_str(), prog.c_str(), "run", "--spec", spec.c_str(), "--out", out.c_str(),
-            "--episode", kEpisode.c_str(), "--workers", "2", static_cast<char*>(nullptr));
+            "--episode", kEpisode.c_str(), "--jobs", "2", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   // Wait for a few finished jobs, then kill -9 while others run.
@@ -192,7 +195,7 @@ TEST(ArmscyeSweep, KillNineMidwayThenResumeLosesNothingAndRunsNothingTwice) {
   ASSERT_GE(before.size(), 3u);
   ASSERT_LT(before.size(), 10u) << "the sweep finished before the kill";
 
-  const ToolRun r = runTool(sweepCmd(d, "--workers 2"));
+  const ToolRun r = runTool(sweepCmd(d, "--jobs 2"));
   ASSERT_EQ(r.status, 0) << r.output;
   const auto after = countIds(lines(results));
   EXPECT_EQ(after.size(), 10u);
@@ -208,10 +211,10 @@ TEST(ArmscyeSweep, KillNineMidwayThenResumeLosesNothingAndRunsNothingTwice) {
 TEST(ArmscyeSweep, ShardsMergeIntoTheFullSetOnceEach) {
   const fs::path d = makeSweep(
       "shards", "  - {key: a, values: [1, 2, 3]}\n  - {key: b, values: [x, y]}\n", "repeats: 2\n");
-  ASSERT_EQ(runTool(sweepCmd(d, "--shard 0/2 --workers 2")).status, 0);
+  ASSERT_EQ(runTool(sweepCmd(d, "--shard 0/2 --jobs 2")).status, 0);
   ::setenv("SLURM_ARRAY_TASK_ID", "1", 1);
   ::setenv("SLURM_ARRAY_TASK_COUNT", "2", 1);
-  const ToolRun r1 = runTool(sweepCmd(d, "--workers 2"));
+  const ToolRun r1 = runTool(sweepCmd(d, "--jobs 2"));
   ::unsetenv("SLURM_ARRAY_TASK_ID");
   ::unsetenv("SLURM_ARRAY_TASK_COUNT");
   ASSERT_EQ(r1.status, 0) << r1.output;

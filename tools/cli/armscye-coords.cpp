@@ -28,7 +28,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       ->check(CLI::ExistingFile);
   app.add_option("--out", out, "output CSV")->required();
   app.add_flag("--inverse", inverse, "map s,l,theta to x,y,z");
-  app.add_option("--body", body, "direction towards the body (3 values)")->expected(3);
+  addListOption(app, "--body", body, "direction towards the body (3 values: x,y,z)", 3);
   app.add_option("--arc-radius", curve.arc_radius, "elbow arc radius [m]")->capture_default_str();
   return runCli(app, argc, argv, [&]() -> int {
     const CsvTable ptable = readCsv(posture_path, postureColumns());

@@ -22,7 +22,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       ->check(CLI::ExistingFile);
   app.add_option("--test", test, "posture CSV to run the estimator on")->check(CLI::ExistingFile);
   app.add_option("--out", out, "write the estimated elbow per row (needs --test)");
-  app.add_option("--q", q_diag, "diagonal of Q (4 values), when not trained")->expected(4);
+  addListOption(app, "--q", q_diag, "diagonal of Q (4 values, comma- or space-separated)", 4);
   app.add_flag("--paper-recursion", paper,
                "use dp = p_h(T) - p_h(T-1) as in (10) instead of feedback on the estimate");
   return runCli(app, argc, argv, [&]() -> int {

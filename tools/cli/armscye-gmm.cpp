@@ -120,14 +120,16 @@ int predict(const std::string& model_path, const std::string& inputs, const std:
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
-  CLI::App app{"Fit Gaussian mixture models and query them by regression (GMR)."};
+  CLI::App app{"Fit Gaussian mixture models and query them by regression (GMR).", "armscye-gmm"};
   app.require_subcommand(1);
-  std::string data, columns, out, model, inputs;
+  std::string data, out, model;
+  std::vector<std::string> columns, inputs;
   int k = 0, k_min = 1, k_max = 12, n_init = 1;
   std::uint64_t seed = 0;
   CLI::App* f = app.add_subcommand("fit", "EM fit, K fixed or chosen by BIC; writes model JSON");
   f->add_option("--data", data, "CSV with a header row")->required();
-  f->add_option("--columns", columns, "comma-separated columns to model")->required();
+  addListOption(*f, "--columns", columns, "columns to model (comma- or space-separated)")
+      ->required();
   auto* k_opt = f->add_option("--k", k, "fixed number of components")->check(CLI::PositiveNumber);
   f->add_option("--k-min", k_min, "smallest K tried by BIC")
       ->excludes(k_opt)
@@ -141,21 +143,26 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   f->add_option("--out", out, "model JSON")->required();
   CLI::App* p = app.add_subcommand("predict", "GMR: condition on input columns; writes CSV");
   p->add_option("--model", model, "model JSON")->required();
-  p->add_option("--inputs", inputs, "comma-separated input columns")->required();
+  addListOption(*p, "--inputs", inputs, "input columns (comma- or space-separated)")->required();
   p->add_option("--data", data, "CSV with the input columns")->required();
   p->add_option("--out", out, "output CSV")->required();
-  if (const int rc = armscye::parseCli(app, argc, argv); rc >= 0) {
-    return rc;
-  }
-  try {
-    if (f->parsed())
-      return fit(data, columns, k, k_min, k_max, seed, n_init, out);
-    return predict(model, inputs, data, out);
-  } catch (const InputError& e) {
-    std::cerr << "armscye-gmm: " << e.what() << "\n";
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "armscye-gmm: " << e.what() << "\n";
-    return 2;
-  }
+  // The fit and predict functions read the lists as comma-joined names.
+  const auto join = [](const std::vector<std::string>& names) {
+    std::string text;
+    for (const std::string& n : names) {
+      if (!text.empty())
+        text += ',';
+      text += n;
+    }
+    return text;
+  };
+  return runCli(app, argc, argv, [&]() -> int {
+    try {
+      if (f->parsed())
+        return fit(data, join(columns), k, k_min, k_max, seed, n_init, out);
+      return predict(model, join(inputs), data, out);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
+  });
 }

@@ -15,7 +15,7 @@
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
-  CLI::App app{"Generate a sleeve garment mesh and write it with assimp"};
+  CLI::App app{"Generate a sleeve garment mesh and write it with assimp", "armscye-mesh"};
   std::string preset;
   std::string out;
   int nodes = 0;
@@ -24,11 +24,14 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_option("--out", out, "output file; the extension picks the format")->required();
   app.add_option("--nodes", nodes, "approximate node count (default: the preset's)")
       ->check(CLI::Range(50, 200000));
-  if (const int rc = armscye::parseCli(app, argc, argv); rc >= 0) {
-    return rc;
-  }
-  try {
-    armscye::SleeveParams params = armscye::sleeveParams(armscye::garmentPresetFromName(preset));
+  return armscye::runCli(app, argc, argv, [&]() -> int {
+    armscye::GarmentPreset which{};
+    try {
+      which = armscye::garmentPresetFromName(preset);
+    } catch (const std::exception& e) {
+      throw armscye::InputError(std::string("--preset: ") + e.what());
+    }
+    armscye::SleeveParams params = armscye::sleeveParams(which);
     if (nodes > 0) {
       params.target_nodes = nodes;
     }
@@ -38,9 +41,6 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
               << " triangles, " << mesh.boundary_loops.size() << " boundary loops, armscye ring "
               << mesh.armscye().size() << " nodes, mean radius "
               << armscye::loopMeanRadius(mesh, mesh.armscye()) << " m\n";
-  } catch (const std::exception& e) {
-    std::cerr << "armscye-mesh: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -149,6 +149,7 @@ int summarizeCommand(const std::string& dir, std::string out, const std::string&
   if (out.empty())
     out = (fs::path(dir) / "summary").string();
   auto files = writeSummaryCsv(s, out);
+  files.push_back(writeJobsCsv(results, fs::path(out) / "jobs.csv"));
 #ifdef ARMSCYE_WITH_REPORT
   for (auto& f : writeSweepHeatMaps(s, out))
     files.push_back(f);
@@ -200,7 +201,7 @@ int submitCommand(const std::string& spec_path, const std::string& out, int task
       "# with --cpus-per-task workers. Afterwards: armscye-sweep merge " + dir.string() + "\n";
   script += "exec " + shellQuote(self.string()) + " run --spec " +
             shellQuote(spec.spec_path.string()) + " --out " + shellQuote(dir.string()) +
-            " --episode " + shellQuote(ep.string()) + " --workers " + std::to_string(cpus) + "\n";
+            " --episode " + shellQuote(ep.string()) + " --jobs " + std::to_string(cpus) + "\n";
   const fs::path script_path = dir / "sweep.sbatch";
   writeFileAtomic(script_path.string(), script);
   fs::permissions(script_path, fs::perms::owner_exec, fs::perm_options::add);
@@ -268,7 +269,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App* run = app.add_subcommand("run", "run (or resume) a sweep locally");
   run->add_option("--spec", spec, "sweep spec (YAML)")->required();
   run->add_option("--out", out, "output folder")->required();
-  run->add_option("--workers", workers, "worker processes (default: the machine's cores)")
+  addJobsOption(*run, workers, "worker processes (default: the machine's cores)", "armscye-sweep")
       ->check(CLI::NonNegativeNumber);
   run->add_option("--shard", shard, "run slice I/N of the jobs (default: Slurm array or all)");
   run->add_option("--episode", episode, "episode program (default: armscye-dress)");

@@ -57,6 +57,7 @@ TEST(Judge, SlipWhenTheGraspLosesItsFractionAndBeatsEverythingElse) {
   ASSERT_EQ(v.events.size(), 1u);
   EXPECT_EQ(v.events[0].type, "slip");
   EXPECT_DOUBLE_EQ(v.events[0].value, 4.5);
+  EXPECT_EQ(v.events[0].unit, "N");
   EXPECT_EQ(v.detail, "the cloth slipped from the gripper (5 of 10 nodes released)");
 }
 
@@ -68,6 +69,9 @@ TEST(Judge, CollisionOnlyBeyondTheDepth) {
   const Verdict v = b.at(0.2);
   EXPECT_EQ(v.outcome, Outcome::collision);
   EXPECT_EQ(v.detail, "the gripper hit the arm (6.0 mm deep)");
+  ASSERT_EQ(v.events.size(), 1u);
+  EXPECT_NEAR(v.events[0].value, 6.0, 1e-9);
+  EXPECT_EQ(v.events[0].unit, "mm");
   // only judged on a sample
   Bench c;
   c.sample.clearance = -0.05;
@@ -84,7 +88,10 @@ TEST(Judge, ElbowPassageIsReportedOnceAtTheArcMiddle) {
   const Verdict v = b.at(0.2);
   ASSERT_EQ(v.events.size(), 1u);
   EXPECT_EQ(v.events[0].type, "elbow_passage");
-  EXPECT_DOUBLE_EQ(v.events[0].value, 1.9);
+  // in the unit its text uses: degrees, not the sample's radians
+  EXPECT_NE(v.events[0].detail.find("psi = 108.9 deg"), std::string::npos) << v.events[0].detail;
+  EXPECT_DOUBLE_EQ(v.events[0].value, 1.9 * 180.0 / 3.14159265358979323846);
+  EXPECT_EQ(v.events[0].unit, "deg");
   b.sample.s_ring = 0.55;
   EXPECT_TRUE(b.at(0.3).events.empty());
 }

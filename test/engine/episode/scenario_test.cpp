@@ -131,16 +131,25 @@ TEST(Scenario, WrongTypeAndRange) {
 TEST(Scenario, MissingFilesAndPolicies) {
   std::string e = errorOf("garment: {file: no_such_mesh.obj}\n" + kKnots);
   EXPECT_NE(e.find("garment.file: file not found"), std::string::npos) << e;
-  e = errorOf("policy: {type: dressing-coordinate}\n");
-  EXPECT_NE(e.find("policy.file: policy type dressing-coordinate needs a policy file"),
-            std::string::npos)
-      << e;
   e = errorOf("policy: {type: knot-path}\n");
   EXPECT_NE(e.find("knot-path needs knots"), std::string::npos) << e;
   e = errorOf(
       "policy:\n  type: knot-path\n  knots: {s: [0, 0], delta_l_m: [0, 0], delta_theta_deg: [0, "
       "0]}\n");
   EXPECT_NE(e.find("s must increase"), std::string::npos) << e;
+}
+
+// "Every key is optional": a file with only its format version is the default episode, on the
+// shipped policy of the default type (or of the type it names).
+TEST(Scenario, OnlyTheFormatVersionIsAValidScenario) {
+  const Scenario s = parse("format_version: 1\n");
+  EXPECT_EQ(s.policy.type, PolicyType::dressing_coordinate);
+  EXPECT_EQ(s.policy.file, defaultPolicyFile(PolicyType::dressing_coordinate));
+  EXPECT_TRUE(std::filesystem::exists(s.policy.file)) << s.policy.file;
+  EXPECT_NE(makePolicy(s), nullptr);
+  const Scenario t = parse("format_version: 1\npolicy: {type: tpgmm}\n");
+  EXPECT_EQ(t.policy.file, defaultPolicyFile(PolicyType::tpgmm));
+  EXPECT_NE(makePolicy(t), nullptr);
 }
 
 TEST(Scenario, UnreachableDressingBase) {

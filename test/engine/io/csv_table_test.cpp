@@ -69,5 +69,16 @@ TEST(CsvTable, AtomicWriteRoundTripsDoubles) {
   EXPECT_EQ(t.rows[1][0], 1.0 / 3.0);
 }
 
+TEST(CsvTable, TextCellsNamesNumbersAndEmpty) {
+  const auto dir = std::filesystem::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "csv";
+  const std::string path = (dir / "text.csv").string();
+  writeTextCsvAtomic(path, {"method", "psi_deg", "distance_m"},
+                     {{"tpgmm", csvNumber(0.1 + 0.2), ""}, {"a,b", csvNumber(90.0), "say \"x\""}});
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text,
+            "method,psi_deg,distance_m\ntpgmm,0.30000000000000004,\n\"a,b\",90,\"say \"\"x\"\"\"\n");
+}
+
 }  // namespace
 }  // namespace armscye

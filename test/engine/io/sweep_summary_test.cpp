@@ -87,3 +87,57 @@ TEST(SweepSummary, TablesPerAxisAndPair) {
 
 }  // namespace
 }  // namespace armscye
+
+namespace armscye {
+namespace {
+
+TEST(SweepSummary, ParamsAreTypedAsYamlReadsThem) {
+  EXPECT_TRUE(typedParamValue("60").is_number_integer());
+  EXPECT_EQ(typedParamValue("60").get<int>(), 60);
+  EXPECT_TRUE(typedParamValue("0.25").is_number_float());
+  EXPECT_EQ(typedParamValue("0.25").get<double>(), 0.25);
+  EXPECT_EQ(typedParamValue("true"), json(true));
+  EXPECT_EQ(typedParamValue("false"), json(false));
+  EXPECT_EQ(typedParamValue("long_soft_sleeve"), json("long_soft_sleeve"));
+  EXPECT_EQ(typedParamValue("nan"), json("nan"));  // not a finite number: kept as text
+  EXPECT_EQ(typedParamValue("1e999"), json("1e999"));
+  EXPECT_EQ(typedParamValue(""), json(""));
+  // Typed and text-valued lines of the same value land in the same cell.
+  std::vector<json> rs = {{{"label", "success"}, {"params", {{"a", 60}}}},
+                          {{"label", "slip"}, {"params", {{"a", "60"}}}}};
+  const SweepSummary s = summarizeResults(rs, {{"a", {"60"}, -1}});
+  ASSERT_EQ(s.per_axis[0].cells.size(), 1u);
+  EXPECT_EQ(s.per_axis[0].cells[0].n, 2u);
+}
+
+TEST(SweepSummary, JobsCsvIsOneFlatRowPerJob) {
+  std::vector<json> rs = {
+      {{"job_id", "j1"},
+       {"seed", 1},
+       {"label", "success"},
+       {"exit_code", 0},
+       {"params", {{"posture.elbow_angle_deg", 90}, {"garment.preset", "long_rigid_sleeve"}}},
+       {"metrics",
+        {{"progress_final", 0.5}, {"not_at_rest", false}, {"after_converged", json::array()}}},
+       {"episode_wall_time_s", 1.25},
+       {"process_wall_time_s", 1.5}},
+      {{"job_id", "j2"},
+       {"seed", 2},
+       {"label", "crashed"},
+       {"signal", 9},
+       {"params", {{"posture.elbow_angle_deg", "120"}, {"garment.preset", "a,b"}}}}};
+  const auto dir = std::filesystem::path(ARMSCYE_BINARY_DIR) / "test-tmp" / "sweep_jobs_csv";
+  std::filesystem::remove_all(dir);
+  const auto path = writeJobsCsv(rs, dir / "jobs.csv");
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(),
+            "job_id,seed,label,exit_code,signal,episode_wall_time_s,process_wall_time_s,"
+            "garment.preset,posture.elbow_angle_deg,not_at_rest,progress_final\n"
+            "j1,1,success,0,,1.25,1.5,long_rigid_sleeve,90,false,0.5\n"
+            "j2,2,crashed,,9,,,\"a,b\",120,,\n");
+}
+
+}  // namespace
+}  // namespace armscye
