@@ -58,7 +58,7 @@ KnotPath knotPath(const std::vector<double>& x) {
 }
 
 struct DemosConfig {
-  std::string scenario_path;         ///< base scenario (static arm, no stretch); required
+  std::string scenario_path;  ///< base scenario (static arm, no stretch); required
   /// Demonstration folder: never the shipped assets/demos by default (copy a search over them
   /// on purpose).
   std::string out = "out/demos";

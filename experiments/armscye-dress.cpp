@@ -46,15 +46,15 @@ struct DressConfig {
   bool quiet = false;                ///< no progress lines
   /// Geometry export (geometry_*.npy): on by default for one episode; sweeps pass --no-geometry.
   bool geometry = true;
-  double geometry_interval_s = 0.0;  ///< between geometry samples [s]; 0 = every sample
+  double geometry_interval_s = 0.0;   ///< between geometry samples [s]; 0 = every sample
   std::optional<std::uint64_t> seed;  ///< replaces the scenario's seed
   std::vector<std::string> set;       ///< "dotted.key=value" scenario overrides
 };
 
 // Every name armscye-dress writes into its folder (a used folder is cleared of these first).
-const std::vector<std::string> kDressOutputs = {
-    "results.json", "timeseries.csv", "geometry_*.npy", "start.png",
-    "elbow.png",    "end.png",        "filmstrip.png",  "episode.avi"};
+const std::vector<std::string> kDressOutputs = {"results.json",  "timeseries.csv", "geometry_*.npy",
+                                                "start.png",     "elbow.png",      "end.png",
+                                                "filmstrip.png", "episode.avi"};
 
 void addOptions(CLI::App& app, DressConfig& c) {
   app.add_option("--scenario", c.scenario_path, "scenario YAML")->required();

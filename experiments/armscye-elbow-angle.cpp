@@ -18,9 +18,9 @@
 #include "controllers/dressing_coordinate.hpp"
 #include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
-#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/demonstration_csv.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
 #include "engine/sim/dressing_scene.hpp"
 
@@ -369,8 +369,8 @@ void writeCsvs(const std::filesystem::path& out, const std::vector<TransitionPoi
   t1rows.reserve(tps.size());
   for (const TransitionPoint& tp : tps) {
     const bool found = tp.found && std::isfinite(tp.distance_m);
-    t1rows.push_back({csvNumber(tp.psi_deg), found ? csvNumber(tp.distance_m) : "",
-                      found ? "true" : "false"});
+    t1rows.push_back(
+        {csvNumber(tp.psi_deg), found ? csvNumber(tp.distance_m) : "", found ? "true" : "false"});
   }
   writeTextCsvAtomic((out / "table_I.csv").string(), {"psi_deg", "distance_m", "found"}, t1rows);
   std::vector<std::vector<std::string>> srows;

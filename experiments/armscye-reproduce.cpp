@@ -18,8 +18,8 @@
 
 #include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
-#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
+#include "engine/io/output_folder.hpp"
 
 namespace {
 

@@ -16,8 +16,8 @@
 
 #include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
-#include "engine/io/output_folder.hpp"
 #include "engine/io/csv_table.hpp"
+#include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
 
 namespace {
@@ -231,8 +231,7 @@ void writeCsvs(const std::filesystem::path& out, const TpgmmConfig& c,
     const std::optional<double> ex = g.tally.rateExcluding("slip");
     csv.push_back({methods[mi].key, std::to_string(g.tally.n), std::to_string(g.tally.successes),
                    num(g.tally.rate()), num(w.low), num(w.high), ex ? num(*ex) : "",
-                   num(g.coverage_mean.mean), num(g.coverage_mean.low),
-                   num(g.coverage_mean.high)});
+                   num(g.coverage_mean.mean), num(g.coverage_mean.low), num(g.coverage_mean.high)});
   }
   writeTextCsvAtomic(
       (out / "methods.csv").string(),

@@ -139,24 +139,28 @@ Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& over
     if (!overrides.policy_type && !overrides.policy_file && !overrides.seed &&
         overrides.set.empty())
       return parseScenario(ss.str(), path, base_dir);
-    // Edit the policy map, then validate the edited text (line numbers then refer to it).
+    // Edit the policy map and the keys, then validate the edited text (line numbers then refer
+    // to it).
     YAML::Node root = YAML::Load(ss.str());
+    if (root.IsNull())
+      root = YAML::Node(YAML::NodeType::Map);
     if (!root.IsMap())
       throw InputError(path + ": the scenario is not a YAML map");
-    YAML::Node policy = root["policy"];
-    if (!policy || !policy.IsMap())
-      policy = YAML::Node(YAML::NodeType::Map);
-    if (overrides.policy_type)
-      policy["type"] = *overrides.policy_type;
-    if (overrides.policy_type && *overrides.policy_type == "knot-path") {
-      policy.remove("file");
-      if (!policy["knots"])
-        policy["knots"] = YAML::Load("{s: [0], delta_l_m: [0], delta_theta_deg: [0]}");
-    } else if (overrides.policy_file) {
-      policy["file"] = std::filesystem::absolute(*overrides.policy_file).string();
-    }
-    if (overrides.policy_type || overrides.policy_file)
+    if (overrides.policy_type || overrides.policy_file) {
+      YAML::Node policy = root["policy"];
+      if (!policy || !policy.IsMap())
+        policy = YAML::Node(YAML::NodeType::Map);
+      if (overrides.policy_type)
+        policy["type"] = *overrides.policy_type;
+      if (overrides.policy_type && *overrides.policy_type == "knot-path") {
+        policy.remove("file");
+        if (!policy["knots"])
+          policy["knots"] = YAML::Load("{s: [0], delta_l_m: [0], delta_theta_deg: [0]}");
+      } else if (overrides.policy_file) {
+        policy["file"] = std::filesystem::absolute(*overrides.policy_file).string();
+      }
       root["policy"] = policy;
+    }
     if (overrides.seed)
       root["seed"] = *overrides.seed;
     for (const auto& [key, value] : overrides.set)

@@ -30,9 +30,9 @@ Verdict judgeSample(const OutcomeConfig& oc, const EpisodeLimits& limits, JudgeS
   // executed collision
   if (s.clearance < -oc.collision_depth_m) {
     const std::string depth = fixedText(-s.clearance * 1000.0, 1);
-    return label(Outcome::collision, "the gripper hit the arm (" + depth + " mm deep)",
-                 {{t, "collision", "gripper " + depth + " mm inside the arm",
-                   -s.clearance * 1000.0, "mm"}});
+    return label(
+        Outcome::collision, "the gripper hit the arm (" + depth + " mm deep)",
+        {{t, "collision", "gripper " + depth + " mm inside the arm", -s.clearance * 1000.0, "mm"}});
   }
   // elbow passage: the ring centroid crosses the middle of the elbow arc
   if (!st.elbow_passed && s.s_ring >= ob.arc.middle()) {

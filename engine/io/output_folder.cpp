@@ -54,8 +54,8 @@ int clearOwnOutputs(const std::string& dir, const std::vector<std::string>& patt
   for (const fs::path& p : doomed) {
     fs::remove_all(p, ec);
     if (ec)
-      throw std::runtime_error(p.string() + ": cannot remove the earlier run's output: " +
-                               ec.message());
+      throw std::runtime_error(p.string() +
+                               ": cannot remove the earlier run's output: " + ec.message());
   }
   return static_cast<int>(doomed.size());
 }

@@ -307,8 +307,13 @@ std::filesystem::path writeJobsCsv(const std::vector<json>& results, const fs::p
         if (v.is_primitive() && !v.is_null())
           metric_keys.insert(k);
   }
-  const std::vector<std::string> fixed = {"job_id", "seed", "label", "exit_code", "signal",
-                                          "episode_wall_time_s", "process_wall_time_s"};
+  const std::vector<std::string> fixed = {"job_id",
+                                          "seed",
+                                          "label",
+                                          "exit_code",
+                                          "signal",
+                                          "episode_wall_time_s",
+                                          "process_wall_time_s"};
   std::string text;
   for (const std::string& c : fixed) {
     if (!text.empty())
@@ -333,7 +338,8 @@ std::filesystem::path writeJobsCsv(const std::vector<json>& results, const fs::p
       row.append(",").append(jsonCell(has ? typedParamValue(paramText(r["params"][k])) : none));
     }
     for (const std::string& k : metric_keys) {
-      const bool has = r.contains("metrics") && r["metrics"].is_object() && r["metrics"].contains(k);
+      const bool has =
+          r.contains("metrics") && r["metrics"].is_object() && r["metrics"].contains(k);
       row.append(",").append(jsonCell(has ? r["metrics"][k] : none));
     }
     text += row + "\n";

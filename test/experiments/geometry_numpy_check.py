@@ -29,6 +29,16 @@ est = np.array([[float(r[f"elbow_est_{c}_m"]) for c in "xyz"] for r in rows])
 assert np.array_equal(skel[:, 4], est)
 elbow = np.array([[float(r[f"elbow_{c}_m"]) for c in "xyz"] for r in rows])
 assert np.array_equal(skel[:, 1], elbow)
+# the true shoulder and hand of the time series are the skeleton's; each force vector's norm is
+# the magnitude column beside it (force_on_arm_N; pull_N is the filtered pull, not |pull_xyz|)
+for i, joint in ((0, "shoulder"), (2, "hand")):
+    col = np.array([[float(r[f"{joint}_{c}_m"]) for c in "xyz"] for r in rows])
+    assert np.array_equal(skel[:, i], col), joint
+arm = np.array([[float(r[f"force_on_arm_{c}_N"]) for c in "xyz"] for r in rows])
+assert np.allclose(np.linalg.norm(arm, axis=1), [float(r["force_on_arm_N"]) for r in rows],
+                   rtol=1e-12, atol=1e-12)
+pull = np.array([[float(r[f"pull_{c}_N"]) for c in "xyz"] for r in rows])
+assert np.isfinite(pull).all() and np.abs(pull).max() > 0.0
 
 # the README's snippet: the ring centroid's distance to the shoulder over time
 dist = np.linalg.norm(nodes[:, ring].mean(axis=1) - skel[:, 0], axis=1)

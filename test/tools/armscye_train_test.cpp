@@ -48,13 +48,23 @@ TEST(ArmscyeTrain, ABicChoiceOnTheSearchEdgeIsAWarningInTheReport) {
 
 TEST(ArmscyeTrain, TheSearchWidensPastKMaxWhileBicFalls) {
   const fs::path dir = test::toolTmpDir("train_widen");
-  const ToolRun r = runTool(trainCmd(dir / "wide.json", "--k-limit 30"));
+  const ToolRun r = runTool(trainCmd(dir / "wide.json", "--k-limit 12"));
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string report = readText(dir / "wide.json.report.txt");
-  EXPECT_NE(report.find("BIC was still falling at --k-max 2: the search was widened to K = "),
+  // Both GMMs go past K = 2; delta_theta's BIC turns before 12 (a minimum, no warning), so its
+  // search stops there.
+  const std::size_t theta = report.find("delta_theta: K chosen by BIC = ");
+  ASSERT_NE(theta, std::string::npos) << report;
+  const std::string l_part = report.substr(0, theta), theta_part = report.substr(theta);
+  EXPECT_NE(l_part.find("BIC was still falling at --k-max 2: the search was widened to K = "),
             std::string::npos)
       << report;
-  EXPECT_EQ(report.find("delta_l: K chosen by BIC = 2,"), std::string::npos) << report;
+  EXPECT_NE(theta_part.find("BIC was still falling at --k-max 2: the search was widened to K = "),
+            std::string::npos)
+      << report;
+  EXPECT_EQ(theta_part.find("WARNING"), std::string::npos) << report;
+  EXPECT_EQ(theta_part.find("widened to K = 12\n"), std::string::npos) << report;
+  EXPECT_EQ(report.find("K chosen by BIC = 2,"), std::string::npos) << report;
 }
 
 TEST(ArmscyeTrain, BadInputExitsTwoWithTheErrorPrefix) {

@@ -66,7 +66,7 @@ stderr_has "unknown garment preset 'long_shirt'"
 run 2 armscye-sweep run --spec "$tmp/none.yaml" --out "$tmp/sw" --workers 2
 stderr_has "armscye-sweep: warning: --workers is deprecated; use --jobs"
 run 2 armscye-sweep run --spec "$tmp/none.yaml" --out "$tmp/sw" --jobs 2 --workers 2
-error_prefix armscye-sweep
+stderr_has "armscye-sweep: error: --jobs excludes --workers"
 # armscye-demos never writes into the shipped demonstrations by default.
 run 0 armscye-demos --help
 if grep -q "assets/demos" "$tmp/out"; then fail "armscye-demos --out defaults to assets/demos"; fi

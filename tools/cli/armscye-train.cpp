@@ -30,8 +30,8 @@ void bicLines(std::ostringstream& r, const std::string& what, const Selection& s
   const std::vector<int>& k = sel.k;
   const auto best = static_cast<std::size_t>(sel.best_index);
   r << what << ": K chosen by BIC = " << k[best]
-    << ", log-likelihood = " << sel.log_likelihood[best] << " ("
-    << sel.log_likelihood[best] / n << " per sample)\n  BIC per K:";
+    << ", log-likelihood = " << sel.log_likelihood[best] << " (" << sel.log_likelihood[best] / n
+    << " per sample)\n  BIC per K:";
   for (std::size_t i = 0; i < k.size(); ++i)
     r << " " << k[i] << ":" << sel.bic[i];
   r << "\n";
@@ -39,11 +39,11 @@ void bicLines(std::ostringstream& r, const std::string& what, const Selection& s
     r << "  BIC was still falling at --k-max " << sel.k_max_requested
       << ": the search was widened to K = " << k.back() << "\n";
   if (sel.at_upper_edge) {
-    const std::string warning = what + ": BIC is lowest at the search edge K = " +
-                                std::to_string(k[best]) +
-                                " and still falling; the optimum lies beyond the search, so "
-                                "this K is not a BIC minimum (raise --k-limit, or give fewer, "
-                                "smoother components a larger regularisation)";
+    const std::string warning =
+        what + ": BIC is lowest at the search edge K = " + std::to_string(k[best]) +
+        " and still falling; the optimum lies beyond the search, so "
+        "this K is not a BIC minimum (raise --k-limit, or give fewer, "
+        "smoother components a larger regularisation)";
     r << "  WARNING: " << warning << "\n";
     printCliWarning("armscye-train", warning);
   }
@@ -135,8 +135,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
     if (report_path.empty())
       report_path = out + ".report.txt";
     try {
-      return train(demos_dir, policy, out, report_path, k_min, k_max, k_limit, seed, v_hint,
-                   no_dz);
+      return train(demos_dir, policy, out, report_path, k_min, k_max, k_limit, seed, v_hint, no_dz);
     } catch (const std::invalid_argument& e) {
       throw InputError(e.what());
     }

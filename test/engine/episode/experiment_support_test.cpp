@@ -159,6 +159,43 @@ TEST(ExperimentSupport, OverridesReplaceThePolicyBeforeValidation) {
   std::filesystem::remove_all(dir);
 }
 
+// armscye-dress --seed / --set: dotted keys set before validation, so a typo is the loader's
+// own "unknown key" error, a value of the wrong type its "expected" error.
+TEST(ExperimentSupport, SeedAndSetOverridesAreValidatedLikeTheFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "armscye_experiment_support_set_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path yaml = dir / "s.yaml";
+  std::ofstream(yaml) << "format_version: 1\nseed: 3\nposture: {elbow_angle_deg: 100}\n";
+  ScenarioOverrides o;
+  o.seed = 11;
+  o.set = {splitKeyValue("posture.elbow_angle_deg=90", "--set"),
+           splitKeyValue("limits.duration_s=2.5", "--set"),
+           splitKeyValue("posture.shoulder_m=[0, 0.1, 1]", "--set")};
+  const Scenario s = loadScenarioWith(yaml.string(), o);
+  EXPECT_EQ(s.scene.seed, 11u);
+  EXPECT_NEAR(s.scene.elbow_angle, 90.0 * 3.14159265358979323846 / 180.0, 1e-12);
+  EXPECT_EQ(s.limits.duration_s, 2.5);
+  const auto errorOf = [&](const std::string& kv) {
+    ScenarioOverrides bad;
+    bad.set = {splitKeyValue(kv, "--set")};
+    try {
+      loadScenarioWith(yaml.string(), bad);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(errorOf("posture.elbow_angel_deg=90").find("posture.elbow_angel_deg: unknown key"),
+            std::string::npos);
+  EXPECT_NE(errorOf("limits.duration_s=long").find("limits.duration_s: expected a number"),
+            std::string::npos);
+  EXPECT_NE(errorOf("seed.x=1").find("'seed' is not a map"), std::string::npos);
+  EXPECT_THROW(splitKeyValue("no_equals_sign", "--set"), InputError);
+  EXPECT_THROW(splitKeyValue("=1", "--set"), InputError);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ExperimentSupport, RunEpisodesReportsSetupFailuresInJobOrder) {
   // Scenarios that cannot be built (an unreadable garment file, a bad policy) come back as
   // setup_failure summaries, in job order, without running any physics; a child that dies

@@ -76,8 +76,9 @@ TEST(CsvTable, TextCellsNamesNumbersAndEmpty) {
                      {{"tpgmm", csvNumber(0.1 + 0.2), ""}, {"a,b", csvNumber(90.0), "say \"x\""}});
   std::ifstream in(path);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(text,
-            "method,psi_deg,distance_m\ntpgmm,0.30000000000000004,\n\"a,b\",90,\"say \"\"x\"\"\"\n");
+  EXPECT_EQ(
+      text,
+      "method,psi_deg,distance_m\ntpgmm,0.30000000000000004,\n\"a,b\",90,\"say \"\"x\"\"\"\n");
 }
 
 }  // namespace

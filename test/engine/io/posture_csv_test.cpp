@@ -62,7 +62,8 @@ TEST(PostureCsv, ReadsTheUnitSuffixedColumnsOfATimeSeries) {
   const auto p = writeTemp(
       "timeseries.csv",
       "t_s,pull_N,shoulder_x_m,shoulder_y_m,shoulder_z_m,elbow_x_m,elbow_y_m,elbow_z_m,hand_x_m,"
-      "hand_y_m,hand_z_m\n0,1.5,0,0,1,0.25,0,1,0.25,0.26,1\n0.01,1.6,0,0,1,0.25,0.01,1,0.25,0.27,1\n");
+      "hand_y_m,hand_z_m\n0,1.5,0,0,1,0.25,0,1,0.25,0.26,1\n0.01,1.6,0,0,1,0.25,0.01,1,0.25,0.27,"
+      "1\n");
   const PostureSequence seq = readPostureCsv(p);
   ASSERT_EQ(seq.postures.size(), 2u);
   EXPECT_EQ(seq.t[1], 0.01);
