@@ -105,7 +105,8 @@ void readPolicy(YamlSection s, const std::string& base_dir, PolicySpec& p) {
     // demonstrations is used.
     if (p.file.empty())
       p.file = defaultPolicyFile(p.type);
-    s.sub("knots").finish();  // allowed but unused; must still be a map
+    if (s.node())               // no policy map at all: nothing to check below it
+      s.sub("knots").finish();  // allowed but unused; must still be a map
   }
   s.finish();
 }

@@ -26,6 +26,25 @@ for f in results.json report.md; do
     status=1
   fi
 done
+# The tables name what they tabulate: no index columns, no -999 sentinels.
+header_is() {  # header_is FILE EXPECTED_HEADER_PREFIX
+  if ! head -n 1 "$1" | grep -q "^$2"; then
+    echo "$1: header '$(head -n 1 "$1")' does not start with '$2'"
+    status=1
+  fi
+}
+header_is "$out/elbow-angle/strategies.csv" "psi_deg,strategy,"
+header_is "$out/interactive/cells.csv" "human_mode,garment,arm,"
+header_is "$out/tpgmm/methods.csv" "method,"
+header_is "$out/tpgmm/cells.csv" "psi_deg,arm,method,"
+if grep -q -- "-999\|_index" "$out"/*/*.csv; then
+  echo "an index column or a -999 sentinel in: $(grep -l -- "-999\|_index" "$out"/*/*.csv)"
+  status=1
+fi
+if ! grep -q "^[0-9.]*,inner," "$out/elbow-angle/strategies.csv"; then
+  echo "strategies.csv names no inner strategy"
+  status=1
+fi
 if [[ $status -eq 0 ]] && ! grep -q "paper" "$out/report.md"; then
   echo "$out/report.md does not show the paper's figures"
   status=1
