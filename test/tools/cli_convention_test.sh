@@ -4,7 +4,7 @@
 #   stderr; lists take commas or spaces; bad input exits 2 with the same prefix; --jobs is the
 #   parallelism option (--workers a deprecated alias); armscye-dress takes --seed and --set and
 #   clears its own earlier outputs; a scenario with only format_version runs; armscye-estimate
-#   reads the shipped stretch and an episode's timeseries.csv. About 5 s.
+#   reads the shipped stretch and an episode's timeseries.csv. About 5 s of CPU.
 #   cli_convention_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$(cd "$1" && pwd)
@@ -17,8 +17,8 @@ fail() { echo "cli_convention_test: $*" >&2; exit 1; }
 run() {
   local want=$1 name=$2
   shift 2
-  local bin
-  bin=$(ls "$build/tools/$name" "$build/experiments/$name" 2>/dev/null | head -n 1)
+  local bin="$build/tools/$name"
+  [ -x "$bin" ] || bin="$build/experiments/$name"
   [ -x "$bin" ] || fail "$name not built"
   set +e
   "$bin" "$@" >"$tmp/out" 2>"$tmp/err"
