@@ -180,6 +180,8 @@ void writeCsvAtomic(const std::string& path, const std::vector<std::string>& col
 }
 
 std::string csvNumber(double value) {
+  if (!std::isfinite(value))
+    return "";  // no number (an interval of one trial): an empty cell, as pandas reads NaN
   char buf[32];
   const auto res = std::to_chars(buf, buf + sizeof(buf), value);
   return std::string(buf, res.ptr);

@@ -32,7 +32,8 @@ CsvTable readCsv(const std::string& path, const std::vector<std::string>& requir
 void writeCsvAtomic(const std::string& path, const std::vector<std::string>& columns,
                     const std::vector<std::vector<double>>& rows);
 
-/// A number as a CSV cell: the shortest text that round-trips the double.
+/// A number as a CSV cell: the shortest text that round-trips the double; NaN or an infinity
+/// (no number) is an empty cell.
 std::string csvNumber(double value);
 
 /// Writes a table of text cells (names, numbers from csvNumber, empty for "none") the same way;
