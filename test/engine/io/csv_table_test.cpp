@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -79,6 +80,8 @@ TEST(CsvTable, TextCellsNamesNumbersAndEmpty) {
   EXPECT_EQ(
       text,
       "method,psi_deg,distance_m\ntpgmm,0.30000000000000004,\n\"a,b\",90,\"say \"\"x\"\"\"\n");
+  EXPECT_EQ(csvNumber(std::nan("")), "");  // no number: an empty cell, never "nan"
+  EXPECT_EQ(csvNumber(-1e-300), "-1e-300");
 }
 
 }  // namespace
