@@ -716,6 +716,37 @@ int ClothWorld::grasp(double radius) {
   return static_cast<int>(grasped_.size());
 }
 
+void ClothWorld::pinNodes(const std::vector<int>& nodes) {
+  btSoftBody& sb = *bt_->body;
+  for (int i : nodes) {
+    if (i < 0 || i >= sb.m_nodes.size()) {
+      throw std::invalid_argument("ClothWorld::pinNodes: node " + std::to_string(i) +
+                                  " outside the mesh");
+    }
+  }
+  for (int i : nodes) {
+    sb.setMass(i, 0);
+    sb.m_nodes[i].m_v.setZero();
+  }
+}
+
+void ClothWorld::setNodeForces(const std::vector<int>& nodes,
+                               const std::vector<Eigen::Vector3d>& W_f) {
+  const int n = bt_->body->m_nodes.size();
+  if (nodes.size() != W_f.size()) {
+    throw std::invalid_argument("ClothWorld::setNodeForces: " + std::to_string(nodes.size()) +
+                                " nodes but " + std::to_string(W_f.size()) + " forces");
+  }
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    if (nodes[k] < 0 || nodes[k] >= n || !W_f[k].allFinite()) {
+      throw std::invalid_argument("ClothWorld::setNodeForces: node " + std::to_string(nodes[k]) +
+                                  " outside the mesh or a non-finite force");
+    }
+  }
+  loaded_ = nodes;
+  W_f_loads_ = W_f;
+}
+
 void ClothWorld::release() {
   grasped_.clear();
   G_p_grasped_.clear();
@@ -767,6 +798,11 @@ ClothStepReport ClothWorld::step() {
     }
   }
 
+  Eigen::Vector3d F_loads = Eigen::Vector3d::Zero();  // the rig's loads, out of the balance
+  for (std::size_t li = 0; li < loaded_.size(); ++li) {
+    sb.addForce(toBt(W_f_loads_[li]), loaded_[li]);
+    F_loads += W_f_loads_[li];
+  }
   b.world.stepSimulation(static_cast<btScalar>(dt), 0, static_cast<btScalar>(dt));
   // Bullet never frees SDF cells itself; a sweep walks every cell, so sweep every few steps
   // with the lifetime scaled to keep unused cells for about 256 steps. The exact contacts build
@@ -810,7 +846,7 @@ ClothStepReport ClothWorld::step() {
   // Forces from the contacts' corrections (see the header), and the momentum-balance check.
   const double undamp = 1.0 / (1.0 - static_cast<double>(sb.m_cfg.kDP));
   const Eigen::Vector3d F_body_on_cloth = (undamp * toEigen(P_after) - toEigen(P_before)) / dt -
-                                          total_mass_ * cfg_.gravity - toEigen(F_grip);
+                                          total_mass_ * cfg_.gravity - toEigen(F_grip) - F_loads;
   rep.W_f_body_momentum = -F_body_on_cloth;
   rep.W_f_pull = -toEigen(F_grip);
   Eigen::Vector3d F_arm = Eigen::Vector3d::Zero();

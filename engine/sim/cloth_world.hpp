@@ -197,6 +197,15 @@ class ClothWorld {
   /// Lets every node go.
   void release();
 
+  /// Fixes `nodes` where they are (Bullet's zero inverse mass): a test rig's clamp. Their
+  /// reaction is not measured; totalMass() keeps their mass. Throws std::invalid_argument on an
+  /// index outside the mesh.
+  void pinNodes(const std::vector<int>& nodes);
+  /// Constant external forces [N], world frame, on `nodes` at every later step (a test rig's
+  /// load), replacing earlier ones; empty vectors remove them. Throws std::invalid_argument on
+  /// sizes that differ, an index outside the mesh or a non-finite force.
+  void setNodeForces(const std::vector<int>& nodes, const std::vector<Eigen::Vector3d>& W_f);
+
   /// Advances the cloth by one dt.
   ClothStepReport step();
 
@@ -235,6 +244,8 @@ class ClothWorld {
   std::vector<Eigen::Vector3d> G_p_grasped_;  // grasped node offsets, gripper frame [m]
   std::vector<Eigen::Vector3d> W_p_nodes_;
   std::vector<SlipEvent> slips_;
+  std::vector<int> loaded_;                 // nodes with an external force
+  std::vector<Eigen::Vector3d> W_f_loads_;  // their forces [N]
   ArmPosture W_posture_;
   bool arm_set_ = false;
   Eigen::Isometry3d W_T_grip_ = Eigen::Isometry3d::Identity();

@@ -39,18 +39,23 @@ double positive(YamlSection& s, const std::string& key, double value, double hi)
 GarmentMaterial materialPreset(GarmentPreset preset) {
   GarmentMaterial m;
   switch (preset) {
-    case GarmentPreset::short_rigid_sleeve:
-      m.mass = 0.04;  // half the cloth of the long sleeve
+    // Each a real fabric (assets/garments/materials.yaml has the measurements and sources),
+    // calibrated on the 1000-node generated sleeves at 1/400 s and 10 iterations; the mass is
+    // the areal density times the mesh's area.
+    case GarmentPreset::short_rigid_sleeve:  // woven cotton shirting, 175 g/m^2
+      m.stretch = 1.0;
+      m.bend = 0.3516;
+      m.mass = 0.0289;
       break;
-    case GarmentPreset::long_rigid_sleeve:
+    case GarmentPreset::long_rigid_sleeve:  // woven cotton shirting, 175 g/m^2
       break;
     case GarmentPreset::long_soft_sleeve:
-      // Knit: stretches, barely resists bending. Same cotton-on-skin friction: the measurement
-      // that gives the default does not separate knits from wovens.
-      m.stretch = 0.4;
-      m.bend = 0.05;
+      // Cotton single jersey, 162 g/m^2: bends far more easily than the shirting. Same
+      // cotton-on-skin friction: the measurement does not separate knits from wovens.
+      m.stretch = 0.7996;
+      m.bend = 0.0312;
       m.damping = 0.03;
-      m.mass = 0.06;
+      m.mass = 0.0445;
       break;
   }
   return m;
@@ -81,13 +86,33 @@ void readCoulombFriction(YamlSection& s, GarmentMaterial& m) {
     s.fail("mu_kinetic", "expected at most mu_static (" + fixedText(m.mu_static, 3) + ")");
 }
 
-std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_text,
-                                                        const std::string& source) {
+namespace {
+
+// The fabric keys of one material's section (see parseFabricTargets).
+FabricTargets readFabric(YamlSection& s) {
+  FabricTargets f;
+  f.fabric = s.string("fabric", "");
+  if (s.has("measured")) {
+    YamlSection m = s.sub("measured");
+    f.areal_density = positive(m, "areal_density_kg_m2", 0.0, 5.0);
+    f.emt = positive(m, "emt", 0.0, 5.0);
+    f.bending_rigidity = positive(m, "bending_rigidity_Nm", 0.0, 1.0);
+    m.finish();
+  }
+  return f;
+}
+
+struct MaterialFile {
+  std::map<std::string, GarmentMaterial> materials;
+  std::map<std::string, FabricTargets> fabrics;
+};
+
+MaterialFile parseMaterialFile(const std::string& yaml_text, const std::string& source) {
   const YAML::Node root = parseYaml(yaml_text, source);
   if (!root.IsMap())
     throw InputError(source + ": expected a map of material names to materials");
   YamlSection top(root, source, "");  // rejects a name defined twice
-  std::map<std::string, GarmentMaterial> out;
+  MaterialFile out;
   for (const auto& entry : root) {
     const std::string name = entry.first.Scalar();
     // A list or map as key would read as the material "" (Scalar() of a non-scalar).
@@ -104,20 +129,41 @@ std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_
     readCoulombFriction(s, m);
     m.mass = positive(s, "mass", m.mass, 10.0);
     m.margin = positive(s, "margin", m.margin, 0.05);
+    out.fabrics.emplace(name, readFabric(s));
     s.finish();
-    out.emplace(name, m);
+    out.materials.emplace(name, m);
   }
   return out;
 }
 
-std::map<std::string, GarmentMaterial> loadMaterialMap(const std::string& path) {
+std::string readText(const std::string& path) {
   std::ifstream in(path);
   if (!in) {
     throw InputError(path + ": cannot open material file");
   }
   std::stringstream ss;
   ss << in.rdbuf();
-  return parseMaterialMap(ss.str(), path);
+  return ss.str();
+}
+
+}  // namespace
+
+std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_text,
+                                                        const std::string& source) {
+  return parseMaterialFile(yaml_text, source).materials;
+}
+
+std::map<std::string, FabricTargets> parseFabricTargets(const std::string& yaml_text,
+                                                        const std::string& source) {
+  return parseMaterialFile(yaml_text, source).fabrics;
+}
+
+std::map<std::string, FabricTargets> loadFabricTargets(const std::string& path) {
+  return parseFabricTargets(readText(path), path);
+}
+
+std::map<std::string, GarmentMaterial> loadMaterialMap(const std::string& path) {
+  return parseMaterialMap(readText(path), path);
 }
 
 }  // namespace armscye

@@ -17,10 +17,11 @@ namespace armscye {
 
 class YamlSection;
 
-/// Material of one garment; the defaults are the long rigid sleeve.
+/// Material of one garment; the defaults are the long rigid sleeve (woven cotton shirting,
+/// calibrated on the 1000-node sleeve at 1/400 s, 10 iterations; assets/garments/materials.yaml).
 struct GarmentMaterial {
-  double stretch = 0.9;      ///< kLST of the mesh edges, (0, 1]
-  double bend = 0.5;         ///< kLST of the bending links, [0, 1]; 0 = no bending links
+  double stretch = 0.7551;   ///< kLST of the mesh edges, (0, 1]
+  double bend = 0.1016;      ///< kLST of the bending links, [0, 1]; 0 = no bending links
   int bending_distance = 2;  ///< 2: links across each interior edge; 3..4: all pairs that far
   double damping = 0.02;     ///< kDP, fraction of node velocity removed per step, [0, 1)
   /// Coulomb coefficients of the cloth on skin, [0, 5], mu_kinetic <= mu_static. Default: cotton
@@ -29,8 +30,18 @@ struct GarmentMaterial {
   /// Gerhardt, Tribology Letters 45, 2012).
   double mu_static = 0.31;
   double mu_kinetic = 0.25;
-  double mass = 0.08;     ///< total garment mass [kg], spread by triangle area, > 0
+  double mass = 0.0496;   ///< total garment mass [kg], spread by triangle area, > 0
   double margin = 0.004;  ///< collision margin / half thickness [m], (0, 0.05]
+};
+
+/// What the garment's fabric measures in standard tests, in physical units: the targets its
+/// Bullet parameters are calibrated to (measureFabricResponse in material_response.hpp).
+/// A value of 0 means not given.
+struct FabricTargets {
+  std::string fabric;             ///< what the fabric is ("woven cotton shirting")
+  double areal_density = 0.0;     ///< weight per area [kg/m^2]
+  double emt = 0.0;               ///< KES-FB1 extension at 500 gf/cm (490.3 N/m), fraction
+  double bending_rigidity = 0.0;  ///< B per unit width [N m] (KES-FB2, cantilever)
 };
 
 /// Material of a preset garment (the three of the paper's interactive dressing study).
@@ -53,6 +64,13 @@ std::map<std::string, GarmentMaterial> loadMaterialMap(const std::string& path);
 
 /// The same from YAML text; `source` names it in error messages.
 std::map<std::string, GarmentMaterial> parseMaterialMap(const std::string& yaml_text,
+                                                        const std::string& source);
+
+/// The fabric of each material of the same file: the optional keys `fabric` (text) and
+/// `measured: {areal_density_kg_m2, emt, bending_rigidity_Nm}`, each > 0; a material without
+/// them maps to empty targets. Errors as loadMaterialMap.
+std::map<std::string, FabricTargets> loadFabricTargets(const std::string& path);
+std::map<std::string, FabricTargets> parseFabricTargets(const std::string& yaml_text,
                                                         const std::string& source);
 
 }  // namespace armscye

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -239,6 +240,324 @@ CalibrationResult calibrateMaterial(const GarmentMesh& mesh, const GarmentMateri
     }
   }
   return best;
+}
+
+}  // namespace armscye
+
+// ---- Standard fabric tests ---------------------------------------------------------------------
+
+namespace armscye {
+
+double meshArea(const GarmentMesh& mesh) {
+  double area = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[0])];
+    const Eigen::Vector3d& b = mesh.vertices[static_cast<std::size_t>(t[1])];
+    const Eigen::Vector3d& c = mesh.vertices[static_cast<std::size_t>(t[2])];
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+double meshSpacing(const GarmentMesh& mesh) {
+  if (mesh.vertices.empty()) {
+    throw std::invalid_argument("meshSpacing: garment '" + mesh.name + "' has no nodes");
+  }
+  return std::sqrt(meshArea(mesh) / static_cast<double>(mesh.vertices.size()));
+}
+
+GarmentMesh makeFabricStrip(double x0, double x1, double width, double spacing) {
+  if (!(x1 > x0) || !(width > 0.0) || !(spacing > 0.0) || !std::isfinite(x1 - x0) ||
+      !std::isfinite(width) || !std::isfinite(spacing)) {
+    throw std::invalid_argument("makeFabricStrip: x1 > x0, width > 0 and spacing > 0 expected");
+  }
+  const int nx = std::max(1, static_cast<int>(std::lround((x1 - x0) / spacing)));
+  const int ny = std::max(1, static_cast<int>(std::lround(width / spacing)));
+  GarmentMesh mesh;
+  mesh.name = "fabric strip";
+  for (int j = 0; j <= ny; ++j) {
+    for (int i = 0; i <= nx; ++i) {
+      mesh.vertices.emplace_back(x0 + (x1 - x0) * i / nx, width * (static_cast<double>(j) / ny - 0.5),
+                                 0.0);
+    }
+  }
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i;
+      const int b = a + 1;
+      const int c = a + nx + 1;
+      const int d = c + 1;
+      if ((i + j) % 2 == 0) {  // alternating diagonals, as the sleeves: no shear bias
+        mesh.triangles.push_back({a, b, d});
+        mesh.triangles.push_back({a, d, c});
+      } else {
+        mesh.triangles.push_back({a, b, c});
+        mesh.triangles.push_back({b, d, c});
+      }
+    }
+  }
+  mesh.armscye_tagged.assign(mesh.triangles.size(), 0);
+  mesh.boundary_loops =
+      boundaryLoops(static_cast<int>(mesh.vertices.size()), mesh.triangles, mesh.name);
+  mesh.armscye_loop = 0;
+  return mesh;
+}
+
+namespace {
+
+// The material on a strip: the same areal density.
+GarmentMaterial onStrip(GarmentMaterial m, const GarmentMesh& strip, double areal_density) {
+  m.mass = areal_density * meshArea(strip);
+  return m;
+}
+
+std::vector<int> nodesAtX(const GarmentMesh& strip, double x, double tol) {
+  std::vector<int> out;
+  for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+    if (std::abs(strip.vertices[i].x() - x) <= tol) {
+      out.push_back(static_cast<int>(i));
+    }
+  }
+  return out;
+}
+
+double meanX(const std::vector<Eigen::Vector3d>& x, const std::vector<int>& idx) {
+  double s = 0.0;
+  for (int i : idx) {
+    s += x[static_cast<std::size_t>(i)].x();
+  }
+  return s / static_cast<double>(idx.size());
+}
+
+int stepsOf(double seconds, double dt) {
+  return std::max(1, static_cast<int>(std::lround(seconds / dt)));
+}
+
+TensilePoint tensile(const GarmentMaterial& material, double areal_density,
+                     const ClothWorldConfig& cloth, const FabricTestConfig& c, double q) {
+  const GarmentMesh strip = makeFabricStrip(0.0, c.tensile_gauge_m, c.tensile_width_m, c.spacing_m);
+  ClothWorldConfig rig = cloth;
+  rig.gravity = Eigen::Vector3d::Zero();  // a horizontal tester: the load dominates
+  ClothWorld world(strip, onStrip(material, strip, areal_density), Eigen::Isometry3d::Identity(),
+                   rig);
+  const double tol = 1e-9;
+  world.pinNodes(nodesAtX(strip, 0.0, tol));
+  const std::vector<int> loaded = nodesAtX(strip, c.tensile_gauge_m, tol);
+  // Each node of the loaded row carries the width on either side of it, half a cell at the ends.
+  const double cell = c.tensile_width_m / static_cast<double>(loaded.size() - 1);
+  std::vector<double> share(loaded.size());
+  for (std::size_t k = 0; k < loaded.size(); ++k) {
+    const double y = strip.vertices[static_cast<std::size_t>(loaded[k])].y();
+    const bool end = std::abs(std::abs(y) - 0.5 * c.tensile_width_m) < 1e-9;
+    share[k] = (end ? 0.5 : 1.0) * cell;
+  }
+  const int n_ramp = stepsOf(c.ramp_s, rig.dt);
+  const int n_total = n_ramp + stepsOf(c.hold_s, rig.dt);
+  const int n_check = n_total - stepsOf(0.25, rig.dt);
+  std::vector<Eigen::Vector3d> W_f(loaded.size());
+  double ext_check = 0.0;
+  TensilePoint p;
+  p.line_load = q;
+  for (int i = 0; i < n_total; ++i) {
+    const double ramp = std::min(1.0, static_cast<double>(i + 1) / n_ramp);
+    for (std::size_t k = 0; k < loaded.size(); ++k) {
+      W_f[k] = Eigen::Vector3d(ramp * q * share[k], 0.0, 0.0);
+    }
+    world.setNodeForces(loaded, W_f);
+    if (!world.step().ok) {
+      p.extension = std::numeric_limits<double>::quiet_NaN();
+      return p;
+    }
+    if (i + 1 == n_check) {
+      ext_check = meanX(world.nodePositions(), loaded) / c.tensile_gauge_m - 1.0;
+    }
+  }
+  p.extension = meanX(world.nodePositions(), loaded) / c.tensile_gauge_m - 1.0;
+  p.reached = std::isfinite(p.extension) &&
+              std::abs(p.extension - ext_check) <= 0.01 * std::abs(p.extension) + 1e-4;
+  return p;
+}
+
+// Tip angle below the platform's edge [deg] of an overhang l at rest.
+double tipAngleDeg(const GarmentMaterial& material, double areal_density,
+                   const ClothWorldConfig& cloth, const FabricTestConfig& c, double l) {
+  const int n = std::max(1, static_cast<int>(std::lround(l / c.spacing_m)));
+  const double s = l / n;
+  const GarmentMesh strip = makeFabricStrip(-2.0 * s, l, c.cantilever_width_m, s);
+  ClothWorld world(strip, onStrip(material, strip, areal_density), Eigen::Isometry3d::Identity(),
+                   cloth);
+  std::vector<int> clamp;
+  for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+    if (strip.vertices[i].x() <= 1e-9) {
+      clamp.push_back(static_cast<int>(i));
+    }
+  }
+  world.pinNodes(clamp);
+  for (int i = 0, steps = stepsOf(c.cantilever_hold_s, cloth.dt); i < steps; ++i) {
+    world.step();
+  }
+  if (world.failed()) {
+    throw std::runtime_error("measureFabricResponse: cantilever: " + world.failureReason());
+  }
+  const std::vector<int> tip = nodesAtX(strip, l, 1e-9);
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i : tip) {
+    p += world.nodePositions()[static_cast<std::size_t>(i)];
+  }
+  p /= static_cast<double>(tip.size());
+  return std::atan2(-p.z(), p.x()) * 180.0 / std::numbers::pi;
+}
+
+struct Bending {
+  double c = 0.0;
+  bool resolved = true;
+};
+
+// The ASTM D1388 search: the overhang whose tip meets the 41.5 deg line.
+Bending bendingLength(const GarmentMaterial& material, double areal_density,
+                      const ClothWorldConfig& cloth, const FabricTestConfig& c) {
+  const auto angle = [&](double l) { return tipAngleDeg(material, areal_density, cloth, c, l); };
+  double lo = c.spacing_m;
+  double a_lo = angle(lo);
+  if (a_lo >= kCantileverAngleDeg) {
+    return {0.5 * lo, false};  // limper than one grid cell resolves
+  }
+  double hi = lo;
+  double a_hi = a_lo;
+  while (a_hi < kCantileverAngleDeg) {
+    if (hi >= c.max_overhang_m) {
+      return {0.5 * c.max_overhang_m, false};
+    }
+    lo = hi;
+    a_lo = a_hi;
+    hi = std::min(1.5 * hi, c.max_overhang_m);
+    a_hi = angle(hi);
+  }
+  for (int k = 0; k < c.bisections; ++k) {
+    const double mid = std::sqrt(lo * hi);
+    const double a = angle(mid);
+    (a < kCantileverAngleDeg ? lo : hi) = mid;
+    (a < kCantileverAngleDeg ? a_lo : a_hi) = a;
+  }
+  const double f = (kCantileverAngleDeg - a_lo) / std::max(a_hi - a_lo, 1e-12);
+  return {0.5 * (lo + std::clamp(f, 0.0, 1.0) * (hi - lo)), true};
+}
+
+FabricTestConfig resolved(const GarmentMesh& garment, FabricTestConfig c) {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!(c.spacing_m >= 0.0) || !positive(c.tensile_width_m) || !positive(c.tensile_gauge_m) ||
+      !positive(c.ramp_s) || !positive(c.hold_s) || !positive(c.cantilever_width_m) ||
+      !positive(c.cantilever_hold_s) || !positive(c.max_overhang_m) || c.bisections < 0) {
+    throw std::invalid_argument(
+        "FabricTestConfig: sizes and times > 0, spacing >= 0, bisections >= 0 expected");
+  }
+  for (double q : c.line_loads) {
+    if (!positive(q)) {
+      throw std::invalid_argument("FabricTestConfig: line loads must be > 0");
+    }
+  }
+  if (c.spacing_m == 0.0) {
+    c.spacing_m = meshSpacing(garment);
+  }
+  return c;
+}
+
+}  // namespace
+
+FabricResponse measureFabricResponse(const GarmentMesh& garment, const GarmentMaterial& material,
+                                     const ClothWorldConfig& cloth,
+                                     const FabricTestConfig& config) {
+  const FabricTestConfig c = resolved(garment, config);
+  FabricResponse r;
+  r.areal_density = material.mass / meshArea(garment);
+  r.spacing_m = c.spacing_m;
+  for (double q : c.line_loads) {
+    r.tensile.push_back(tensile(material, r.areal_density, cloth, c, q));
+  }
+  const Bending b = bendingLength(material, r.areal_density, cloth, c);
+  r.bending_length_m = b.c;
+  r.bending_resolved = b.resolved;
+  r.bending_rigidity = r.areal_density * std::abs(cloth.gravity.z()) * b.c * b.c * b.c;
+  return r;
+}
+
+std::array<double, 2> extensionBounds(const FabricTargets& t, double line_load) {
+  return {std::min(t.emt, t.emt * line_load / kEmtLineLoad), t.emt};
+}
+
+double targetBendingLength(const FabricTargets& t, double g) {
+  return std::cbrt(t.bending_rigidity / (t.areal_density * g));
+}
+
+FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const GarmentMaterial& start,
+                                        const ClothWorldConfig& cloth,
+                                        const FabricTargets& targets,
+                                        const FabricCalibrationConfig& config,
+                                        const FabricTestConfig& tests) {
+  if (!(targets.areal_density > 0.0) || !(targets.emt > 0.0) ||
+      !(targets.bending_rigidity > 0.0)) {
+    throw std::invalid_argument("calibrateFabric: targets need areal density, EMT and B > 0");
+  }
+  if (!(config.fit_line_load > 0.0) || config.bisections < 0 || config.passes < 1) {
+    throw std::invalid_argument(
+        "FabricCalibrationConfig: fit_line_load > 0, bisections >= 0, passes >= 1 expected");
+  }
+  const FabricTestConfig c = resolved(garment, tests);
+  FabricCalibrationResult out;
+  out.material = start;
+  out.material.mass = targets.areal_density * meshArea(garment);
+  const std::array<double, 2> bounds = extensionBounds(targets, config.fit_line_load);
+  out.target_extension = config.fit_line_load >= kEmtLineLoad ? targets.emt
+                                                                : std::sqrt(bounds[0] * bounds[1]);
+  out.target_bending_length = targetBendingLength(targets, std::abs(cloth.gravity.z()));
+  const double rho = targets.areal_density;
+  const auto extension = [&](const GarmentMaterial& m) {
+    ++out.measurements;
+    const TensilePoint p = tensile(m, rho, cloth, c, config.fit_line_load);
+    return p.reached ? p.extension : std::numeric_limits<double>::infinity();
+  };
+  const auto bending = [&](const GarmentMaterial& m) {
+    ++out.measurements;
+    return bendingLength(m, rho, cloth, c).c;
+  };
+  // Bisection of a monotone response f(p) on [lo, hi] towards `target` (`rising`: f grows with
+  // p); returns the measured parameter whose response is nearest the target (log ratio: the
+  // responses step where the strips gain a grid cell) and whether even the stiff end misses.
+  const auto fit = [&](double GarmentMaterial::*field, double lo, double hi, bool rising,
+                       double target, const auto& f) {
+    GarmentMaterial m = out.material;
+    m.*field = hi;
+    const double f_hi = f(m);
+    const bool hi_short = rising ? f_hi < target : f_hi > target;
+    if (hi_short) {
+      return std::pair{hi, true};
+    }
+    double best = hi;
+    double best_err = std::abs(std::log(f_hi / target));
+    for (int k = 0; k < config.bisections; ++k) {
+      m.*field = 0.5 * (lo + hi);
+      const double v = f(m);
+      const double err = std::abs(std::log(v / target));
+      if (err < best_err) {
+        best = m.*field;
+        best_err = err;
+      }
+      ((rising ? v < target : v > target) ? lo : hi) = m.*field;
+    }
+    return std::pair{best, false};
+  };
+  for (int pass = 0; pass < config.passes; ++pass) {
+    const auto [stretch, s_sat] =
+        fit(&GarmentMaterial::stretch, 0.05, 1.0, false, out.target_extension, extension);
+    out.material.stretch = stretch;
+    out.stretch_saturated = s_sat;
+    const auto [bend, b_sat] =
+        fit(&GarmentMaterial::bend, 0.0, 1.0, true, out.target_bending_length, bending);
+    out.material.bend = bend;
+    out.bend_saturated = b_sat;
+  }
+  out.response = measureFabricResponse(garment, out.material, cloth, tests);
+  return out;
 }
 
 }  // namespace armscye

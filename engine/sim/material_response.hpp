@@ -17,7 +17,9 @@
 // axis, cuff the other boundary loop.
 #pragma once
 
+#include <array>
 #include <string>
+#include <vector>
 
 #include "engine/sim/cloth_world.hpp"
 #include "engine/sim/garment_material.hpp"
@@ -76,5 +78,110 @@ CalibrationResult calibrateMaterial(const GarmentMesh& mesh, const GarmentMateri
                                     const ClothWorldConfig& cloth, const MaterialResponse& target,
                                     const CalibrationConfig& config = {},
                                     const MaterialResponseConfig& response = {});
+
+// ---- Standard fabric tests, in physical units -------------------------------------------------
+//
+// The garment's material on flat strips meshed at the garment's own resolution (the grid spacing
+// sqrt(mesh area / nodes), the square grid with alternating diagonals of the generated sleeves)
+// and with its areal density, in ClothWorlds of the garment's solver settings:
+//   tensile (KES-FB1): a strip tensile_width wide, one end clamped (pinned row), a line load q
+//     [N/m] on the other end's row (shared by edge length), ramped over ramp_s and held for
+//     hold_s without gravity: extension = (clamp-to-load distance) / gauge - 1. A load the cloth
+//     does not hold (the strip fails or still moves at the end) is `reached = false`;
+//   cantilever (ASTM D1388): a strip clamped horizontally at an edge (two pinned rows behind it,
+//     the part resting on the platform) and an overhang l under gravity; the overhang whose tip
+//     sits on the line 41.5 deg below the edge is searched (geometric steps, then bisection on
+//     l), and the bending length is c = l / 2, so B = w c^3 with w the weight per area (Peirce);
+//   areal density: garment mass / mesh area.
+// Friction on skin is tested where the contact is (ClothFriction.* in cloth_world_test).
+
+/// Line load of the KES-FB1 EMT point: 500 gf/cm [N/m].
+inline constexpr double kEmtLineLoad = 0.5 * 9.80665 * 100.0;
+/// The cantilever's tip angle of ASTM D1388 [deg]: tan(41.5 deg) makes c = overhang / 2.
+inline constexpr double kCantileverAngleDeg = 41.5;
+
+struct FabricTestConfig {
+  double spacing_m = 0.0;          ///< strip grid spacing [m]; 0 = the garment's
+  double tensile_width_m = 0.20;   ///< KES-FB1 sample width [m]
+  double tensile_gauge_m = 0.05;   ///< KES-FB1 clamp distance [m]
+  /// Line loads [N/m]: dressing pulls a few N over a sleeve's ~0.3 m flat width (3-30 N/m),
+  /// then the EMT point.
+  std::vector<double> line_loads = {3.0, 10.0, 30.0, kEmtLineLoad};
+  double ramp_s = 0.5;             ///< load ramp [s]
+  double hold_s = 1.5;             ///< hold at the full load [s]
+  double cantilever_width_m = 0.05;  ///< [m]
+  double cantilever_hold_s = 1.5;    ///< settle per overhang [s]
+  double max_overhang_m = 0.6;       ///< longest overhang tried [m]
+  int bisections = 7;                ///< bisection steps on the overhang
+};
+
+struct TensilePoint {
+  double line_load = 0.0;  ///< [N/m]
+  double extension = 0.0;  ///< fraction (0.09 = 9 %)
+  bool reached = false;    ///< the strip held the load at rest
+};
+
+struct FabricResponse {
+  double areal_density = 0.0;  ///< [kg/m^2]
+  double spacing_m = 0.0;      ///< grid spacing of the strips [m]
+  std::vector<TensilePoint> tensile;
+  double bending_length_m = 0.0;  ///< c = overhang / 2 at the 41.5 deg tip [m]
+  double bending_rigidity = 0.0;  ///< w c^3 per unit width [N m]
+  /// False when the 41.5 deg overhang lies outside [one grid cell, max_overhang_m]: c is then
+  /// that bound.
+  bool bending_resolved = true;
+};
+
+/// Area of the mesh's triangles [m^2].
+double meshArea(const GarmentMesh& mesh);
+/// Grid spacing of a mesh: sqrt(area / nodes) [m] (the edge of a square grid).
+double meshSpacing(const GarmentMesh& mesh);
+
+/// A flat strip in the x-y plane, x in [x0, x1], y in [-width/2, width/2], on a square-ish grid
+/// of about `spacing` with alternating diagonals; its boundary is the "armscye" loop. Throws
+/// std::invalid_argument on non-positive sizes.
+GarmentMesh makeFabricStrip(double x0, double x1, double width, double spacing);
+
+/// Runs the standard tests on `material` at the garment's resolution and `cloth`'s solver
+/// settings. Throws std::invalid_argument on a bad config.
+FabricResponse measureFabricResponse(const GarmentMesh& garment, const GarmentMaterial& material,
+                                     const ClothWorldConfig& cloth,
+                                     const FabricTestConfig& config = {});
+
+/// Extension at line load q that a J-shaped curve through the EMT point allows: at least the
+/// secant's q / q_EMT x EMT (a curve softest at the start lies at or right of its chord), at most
+/// EMT. {lo, hi}.
+std::array<double, 2> extensionBounds(const FabricTargets& targets, double line_load);
+/// Bending length of the targets, (B / (rho g))^(1/3) [m].
+double targetBendingLength(const FabricTargets& targets, double g = 9.81);
+
+struct FabricCalibrationConfig {
+  /// The load whose extension stretch is fitted to [N/m]: at the EMT load the target is the
+  /// measured EMT; below it, the geometric centre of extensionBounds (the measured curve is not
+  /// known between the origin and EMT).
+  double fit_line_load = kEmtLineLoad;
+  int bisections = 7;  ///< per parameter and pass
+  int passes = 2;      ///< stretch then bend, repeated (each moves the other's response a little)
+};
+
+struct FabricCalibrationResult {
+  GarmentMaterial material;     ///< mass from the areal density, stretch and bend fitted
+  FabricResponse response;      ///< its response
+  double target_extension = 0.0;  ///< at fit_line_load
+  double target_bending_length = 0.0;
+  bool stretch_saturated = false;  ///< stretch 1 still extends more than the target
+  bool bend_saturated = false;     ///< bend 1 still bends more than the target
+  int measurements = 0;
+};
+
+/// Fits mass (exactly: areal density x garment area), then stretch and bend by bisection (both
+/// responses are monotone in their parameter) to the targets at `cloth`'s settings, from
+/// `start`'s other fields. Throws std::invalid_argument on targets without areal density, EMT or
+/// B.
+FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const GarmentMaterial& start,
+                                        const ClothWorldConfig& cloth,
+                                        const FabricTargets& targets,
+                                        const FabricCalibrationConfig& config = {},
+                                        const FabricTestConfig& tests = {});
 
 }  // namespace armscye

@@ -2,9 +2,14 @@
 // setting moves it too, and the calibration search finds a material back from its response.
 #include "engine/sim/material_response.hpp"
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include <gtest/gtest.h>
+
+#include "engine/sim/dressing_scene.hpp"
 
 namespace armscye {
 namespace {
@@ -117,6 +122,191 @@ TEST(MaterialResponse, BadInputIsRejected) {
   EXPECT_THROW(
       calibrateMaterial(mesh, GarmentMaterial{}, ClothWorldConfig{}, MaterialResponse{}, cc),
       std::invalid_argument);
+}
+
+// ---- Standard fabric tests ----------------------------------------------------------------------
+
+// Short holds: the strips settle within a few tenths of a second under the material's damping.
+FabricTestConfig quickFabric() {
+  FabricTestConfig c;
+  c.line_loads = {3.0, 30.0};
+  c.ramp_s = 0.3;
+  c.hold_s = 0.7;
+  c.cantilever_hold_s = 1.0;
+  c.bisections = 5;
+  return c;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+TEST(FabricStrip, GridAreaAndSpacing) {
+  const GarmentMesh s = makeFabricStrip(-0.02, 0.18, 0.05, 0.01);
+  EXPECT_EQ(s.vertices.size(), 21u * 6u);
+  EXPECT_EQ(s.triangles.size(), 2u * 20u * 5u);
+  ASSERT_EQ(s.boundary_loops.size(), 1u);
+  EXPECT_EQ(s.boundary_loops[0].size(), 2u * (20u + 5u));
+  EXPECT_NEAR(meshArea(s), 0.2 * 0.05, 1e-12);
+  // sqrt(area / nodes): a little under the cell for a patch (its edge rows hold extra nodes).
+  EXPECT_NEAR(meshSpacing(s), 0.01 * std::sqrt(100.0 / 126.0), 1e-12);
+  EXPECT_THROW(makeFabricStrip(0.1, 0.0, 0.05, 0.01), std::invalid_argument);
+  EXPECT_THROW(makeFabricStrip(0.0, 0.1, 0.05, 0.0), std::invalid_argument);
+}
+
+TEST(FabricTests, ExtensionGrowsWithLoadAndFallsWithStretch) {
+  const GarmentMesh mesh = smallSleeve();
+  GarmentMaterial m = materialPreset(GarmentPreset::long_rigid_sleeve);
+  m.mass = 0.175 * meshArea(mesh);
+  m.stretch = 0.4;
+  const FabricResponse soft = measureFabricResponse(mesh, m, ClothWorldConfig{}, quickFabric());
+  m.stretch = 1.0;
+  const FabricResponse stiff = measureFabricResponse(mesh, m, ClothWorldConfig{}, quickFabric());
+  ASSERT_EQ(soft.tensile.size(), 2u);
+  for (const FabricResponse* r : {&soft, &stiff}) {
+    EXPECT_NEAR(r->areal_density, 0.175, 1e-9);
+    EXPECT_NEAR(r->spacing_m, meshSpacing(mesh), 1e-12);
+    for (const TensilePoint& p : r->tensile) {
+      EXPECT_TRUE(p.reached) << p.line_load;
+      EXPECT_GT(p.extension, 0.0) << p.line_load;
+    }
+    EXPECT_GT(r->tensile[1].extension, r->tensile[0].extension);
+  }
+  std::printf("30 N/m: stretch 0.4 %.2f %%, stretch 1 %.2f %%\n", 100 * soft.tensile[1].extension,
+              100 * stiff.tensile[1].extension);
+  EXPECT_GT(soft.tensile[1].extension, 2.0 * stiff.tensile[1].extension);
+}
+
+TEST(FabricTests, BendingLengthGrowsWithBendAndFollowsPeirce) {
+  const GarmentMesh mesh = smallSleeve();
+  GarmentMaterial m = materialPreset(GarmentPreset::long_rigid_sleeve);
+  m.mass = 0.175 * meshArea(mesh);
+  FabricTestConfig c = quickFabric();
+  c.line_loads = {3.0};
+  m.bend = 0.02;
+  const FabricResponse limp = measureFabricResponse(mesh, m, ClothWorldConfig{}, c);
+  m.bend = 1.0;
+  const FabricResponse stiff = measureFabricResponse(mesh, m, ClothWorldConfig{}, c);
+  std::printf("bending length: bend 0.02 %.1f mm, bend 1 %.1f mm (grid %.1f mm)\n",
+              1e3 * limp.bending_length_m, 1e3 * stiff.bending_length_m, 1e3 * limp.spacing_m);
+  EXPECT_TRUE(stiff.bending_resolved);
+  EXPECT_GT(stiff.bending_length_m, 1.3 * limp.bending_length_m);
+  for (const FabricResponse* r : {&limp, &stiff}) {  // B = w c^3
+    EXPECT_NEAR(r->bending_rigidity, 0.175 * 9.81 * std::pow(r->bending_length_m, 3), 1e-15);
+  }
+}
+
+TEST(FabricTests, BoundsAndTargetsInPhysicalUnits) {
+  FabricTargets shirting{"shirting", 0.175, 0.0914, 1.010e-5};
+  EXPECT_NEAR(kEmtLineLoad, 490.3325, 1e-9);
+  EXPECT_NEAR(targetBendingLength(shirting), 0.0181, 1e-4);  // (B / w)^(1/3)
+  const auto b = extensionBounds(shirting, 49.03325);
+  EXPECT_NEAR(b[0], 0.00914, 1e-12);
+  EXPECT_NEAR(b[1], 0.0914, 1e-12);
+  EXPECT_NEAR(extensionBounds(shirting, 1000.0)[0], 0.0914, 1e-12);
+}
+
+TEST(FabricTests, BadInputIsRejected) {
+  const GarmentMesh mesh = smallSleeve();
+  FabricTestConfig bad;
+  bad.line_loads = {-1.0};
+  EXPECT_THROW(measureFabricResponse(mesh, GarmentMaterial{}, ClothWorldConfig{}, bad),
+               std::invalid_argument);
+  bad = FabricTestConfig{};
+  bad.tensile_gauge_m = 0.0;
+  EXPECT_THROW(measureFabricResponse(mesh, GarmentMaterial{}, ClothWorldConfig{}, bad),
+               std::invalid_argument);
+  EXPECT_THROW(calibrateFabric(mesh, GarmentMaterial{}, ClothWorldConfig{}, FabricTargets{}),
+               std::invalid_argument);
+}
+
+// A material's own measured response as targets: the calibration finds a material that meets
+// them again (the bending length only to its grid step).
+TEST(FabricCalibration, FindsAMaterialBackFromItsResponse) {
+  const GarmentMesh mesh = smallSleeve();
+  const ClothWorldConfig cloth;
+  GarmentMaterial truth = materialPreset(GarmentPreset::long_rigid_sleeve);
+  truth.mass = 0.16 * meshArea(mesh);
+  truth.stretch = 0.6;
+  truth.bend = 0.2;
+  FabricTestConfig c = quickFabric();
+  c.line_loads = {kEmtLineLoad};
+  const FabricResponse r = measureFabricResponse(mesh, truth, cloth, c);
+  ASSERT_TRUE(r.tensile[0].reached);
+  const FabricTargets targets{"test", 0.16, r.tensile[0].extension, r.bending_rigidity};
+  const FabricCalibrationConfig cc;
+  const auto t0 = std::chrono::steady_clock::now();
+  const FabricCalibrationResult fit =
+      calibrateFabric(mesh, materialPreset(GarmentPreset::short_rigid_sleeve), cloth, targets, cc, c);
+  std::printf("calibration: stretch %.3f bend %.3f, EMT %.2f %% (target %.2f %%), c %.1f mm "
+              "(target %.1f mm), %d measurements, %.1f s\n",
+              fit.material.stretch, fit.material.bend, 100 * fit.response.tensile[0].extension,
+              100 * targets.emt, 1e3 * fit.response.bending_length_m,
+              1e3 * fit.target_bending_length, fit.measurements, secondsSince(t0));
+  EXPECT_NEAR(fit.material.mass, truth.mass, 1e-12);
+  EXPECT_FALSE(fit.stretch_saturated);
+  EXPECT_FALSE(fit.bend_saturated);
+  EXPECT_NEAR(fit.target_bending_length, r.bending_length_m, 1e-9);
+  EXPECT_NEAR(fit.response.tensile[0].extension, targets.emt, 0.15 * targets.emt);
+  EXPECT_NEAR(fit.response.bending_length_m, r.bending_length_m, 0.5 * r.spacing_m);
+}
+
+// Each preset is a real fabric: at the scene's own resolution and solver settings its measured
+// responses meet its fabric's measurements (assets/garments/materials.yaml), within the stated
+// tolerances; what Bullet does not reach is asserted as it is, so a change shows.
+TEST(FabricPresets, PresetsMeetTheirFabrics) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string path = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/materials.yaml";
+  const auto targets = loadFabricTargets(path);
+  const auto materials = loadMaterialMap(path);
+  const DressingSceneConfig scene;  // the scene's node count and cloth solver
+  std::printf("%-19s %-7s %-22s %-22s %-22s %-12s %s\n", "preset", "rho", "EMT (490 N/m)",
+              "c (mm)", "B (uN m)", "3/10/30 N/m", "10 N/m, 0.5 m strip");
+  for (GarmentPreset preset : {GarmentPreset::short_rigid_sleeve,
+                               GarmentPreset::long_rigid_sleeve, GarmentPreset::long_soft_sleeve}) {
+    const std::string name = garmentPresetName(preset);
+    const FabricTargets& t = targets.at(name);
+    ASSERT_GT(t.emt, 0.0) << name << " names no measured fabric";
+    EXPECT_FALSE(t.fabric.empty()) << name;
+    SleeveParams params = sleeveParams(preset);
+    params.target_nodes = scene.target_nodes;
+    const GarmentMesh mesh = makeSleeve(params, name);
+    const GarmentMaterial& m = materials.at(name);
+    const FabricResponse r = measureFabricResponse(mesh, m, scene.cloth);
+    FabricTestConfig sleeve_length;  // the same test over a sleeve's length
+    sleeve_length.tensile_gauge_m = 0.5;
+    sleeve_length.line_loads = {10.0};
+    sleeve_length.bisections = 0;
+    const TensilePoint long_strip =
+        measureFabricResponse(mesh, m, scene.cloth, sleeve_length).tensile[0];
+    const TensilePoint& emt = r.tensile.back();
+    const double c_target = targetBendingLength(t, std::abs(scene.cloth.gravity.z()));
+    std::printf("%-19s %.3f   %5.2f%% (%5.2f%%)      %5.1f (%5.1f)         %5.2f (%5.2f)       "
+                "%.2f/%.2f/%.2f%%  %.1f%% (at most %.1f%%)\n",
+                name.c_str(), r.areal_density, 100 * emt.extension, 100 * t.emt,
+                1e3 * r.bending_length_m, 1e3 * c_target, 1e6 * r.bending_rigidity,
+                1e6 * t.bending_rigidity, 100 * r.tensile[0].extension,
+                100 * r.tensile[1].extension, 100 * r.tensile[2].extension,
+                100 * long_strip.extension, 100 * extensionBounds(t, 10.0)[1]);
+    EXPECT_NEAR(r.areal_density, t.areal_density, 0.01 * t.areal_density) << name;
+    ASSERT_TRUE(emt.reached) << name;
+    EXPECT_NEAR(emt.extension, t.emt, 0.20 * t.emt) << name;
+    EXPECT_TRUE(r.bending_resolved) << name;
+    EXPECT_NEAR(r.bending_length_m, c_target, 0.30 * c_target) << name;
+    ASSERT_EQ(r.tensile.size(), 4u);
+    for (std::size_t i = 0; i + 1 < r.tensile.size(); ++i) {  // the dressing loads
+      const TensilePoint& p = r.tensile[i];
+      const auto [lo, hi] = extensionBounds(t, p.line_load);
+      EXPECT_TRUE(p.reached) << name << " " << p.line_load;
+      EXPECT_GE(p.extension, lo) << name << " " << p.line_load << " N/m";
+      EXPECT_LE(p.extension, hi) << name << " " << p.line_load << " N/m";
+    }
+    // Not reached, and documented: over a sleeve's length 10 iterations leave the cloth softer
+    // at 10 N/m than the fabric is at its EMT load.
+    EXPECT_TRUE(long_strip.reached) << name;
+    EXPECT_GT(long_strip.extension, extensionBounds(t, 10.0)[1]) << name;
+  }
+  std::printf("presets measured in %.1f s\n", secondsSince(t0));
 }
 
 }  // namespace
