@@ -451,6 +451,48 @@ double slideDown(double theta_deg, double seconds) {
   return -(centroid(world.nodePositions()) - c0).dot(s.W_axis);
 }
 
+// A test rig's clamp and load: pinned nodes stay where they are, and a force on the free patch
+// (no gravity) accelerates it as F / m; the momentum readout leaves the rig's load out.
+TEST(ClothWorld, PinnedNodesStayAndNodeForcesAccelerate) {
+  ClothWorldConfig cfg;
+  cfg.gravity = Eigen::Vector3d::Zero();
+  GarmentMaterial m = patchMaterial();
+  {
+    ClothWorld world(clothPatch(), m, Eigen::Isometry3d::Identity(), cfg);
+    world.pinNodes({0, 1});
+    const Eigen::Vector3d p0 = world.nodePositions()[0];
+    const int n = static_cast<int>(world.nodePositions().size());
+    world.setNodeForces({n - 1}, {Eigen::Vector3d(0.0, 0.0, 0.05)});
+    for (int i = 0; i < 200; ++i) {
+      ASSERT_TRUE(world.step().ok) << world.failureReason();
+    }
+    EXPECT_EQ(world.nodePositions()[0], p0);
+    EXPECT_GT(world.nodePositions()[static_cast<std::size_t>(n - 1)].z(), 0.01);
+    EXPECT_THROW(world.pinNodes({n}), std::invalid_argument);
+    EXPECT_THROW(world.setNodeForces({0}, {}), std::invalid_argument);
+    EXPECT_THROW(world.setNodeForces({0}, {Eigen::Vector3d(NAN, 0, 0)}), std::invalid_argument);
+  }
+  m.damping = 0.0;
+  ClothWorld world(clothPatch(), m, Eigen::Isometry3d::Identity(), cfg);
+  const int n = static_cast<int>(world.nodePositions().size());
+  std::vector<int> all(static_cast<std::size_t>(n));
+  std::vector<Eigen::Vector3d> W_f(static_cast<std::size_t>(n), Eigen::Vector3d(0.0, 0.0, 0.001));
+  for (int i = 0; i < n; ++i) {
+    all[static_cast<std::size_t>(i)] = i;
+  }
+  world.setNodeForces(all, W_f);
+  const double seconds = 0.5;
+  double worst = 0.0;  // nothing but the rig pushes the cloth: the balance reads ~0
+  for (int i = 0, steps = static_cast<int>(std::lround(seconds / cfg.dt)); i < steps; ++i) {
+    const ClothStepReport r = world.step();
+    ASSERT_TRUE(r.ok);
+    worst = std::max(worst, r.W_f_body_momentum.norm());
+  }
+  EXPECT_LT(worst, 0.005 * n * 0.001);  // single-precision round-off of the momenta
+  const double a = n * 0.001 / world.totalMass();
+  EXPECT_NEAR(centroid(world.nodePositions()).z(), 0.5 * a * seconds * seconds, 0.01 * a);
+}
+
 TEST(ClothFriction, PatchOnAnInclineHoldsBelowTheFrictionAngleAndSlidesAbove) {
   const GarmentMaterial m = patchMaterial();
   const double angle_deg = std::atan(m.mu_static) * 180.0 / std::numbers::pi;  // 17.2 deg

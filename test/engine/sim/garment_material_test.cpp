@@ -40,8 +40,8 @@ TEST(GarmentMaterial, ShippedFileMatchesPresets) {
     EXPECT_DOUBLE_EQ(a.mass, b.mass) << name;
     EXPECT_DOUBLE_EQ(a.margin, b.margin) << name;
   }
-  // The soft sleeve is softer than the rigid one.
-  EXPECT_LT(map.at("long_soft_sleeve").stretch, map.at("long_rigid_sleeve").stretch);
+  // The soft sleeve (jersey) bends more easily than the rigid one (shirting); their measured
+  // EMT is about the same (9.4 % and 9.1 %), so their stretch parameters are too.
   EXPECT_LT(map.at("long_soft_sleeve").bend, map.at("long_rigid_sleeve").bend);
 }
 
@@ -67,6 +67,36 @@ TEST(GarmentMaterial, ErrorsNameFileLineAndKey) {
   expectError([] { parseMaterialMap("- 1\n- 2\n", "m.yaml"); }, {"m.yaml", "map"});
   expectError([] { loadMaterialMap("no/such/materials.yaml"); },
               {"no/such/materials.yaml", "cannot open"});
+}
+
+TEST(GarmentMaterial, FabricTargetsAreReadBesideTheMaterial) {
+  const std::string yaml =
+      "shirt:\n  fabric: cotton shirting\n  measured:\n    areal_density_kg_m2: 0.175\n"
+      "    emt: 0.0914\n    bending_rigidity_Nm: 1.0e-5\n  stretch: 0.7\nplain:\n  mass: 0.1\n";
+  const auto fabrics = parseFabricTargets(yaml, "m.yaml");
+  EXPECT_EQ(fabrics.at("shirt").fabric, "cotton shirting");
+  EXPECT_DOUBLE_EQ(fabrics.at("shirt").areal_density, 0.175);
+  EXPECT_DOUBLE_EQ(fabrics.at("shirt").emt, 0.0914);
+  EXPECT_DOUBLE_EQ(fabrics.at("shirt").bending_rigidity, 1.0e-5);
+  EXPECT_DOUBLE_EQ(parseMaterialMap(yaml, "m.yaml").at("shirt").stretch, 0.7);
+  EXPECT_DOUBLE_EQ(fabrics.at("plain").emt, 0.0);  // none given
+  expectError([] { parseFabricTargets("a:\n  measured:\n    emt: 0.1\n", "m.yaml"); },
+              {"m.yaml:", "a.measured.areal_density_kg_m2", "expected a number in (0, 5]"});
+  expectError(
+      [] {
+        parseMaterialMap(
+            "a:\n  measured: {areal_density_kg_m2: 0.1, emt: 0.1, bending_rigidity_Nm: 1e-5, "
+            "cdl: 1}\n",
+            "m.yaml");
+      },
+      {"m.yaml:2:", "a.measured.cdl: unknown key"});
+  // The shipped presets each name a fabric with its measurements.
+  const auto shipped =
+      loadFabricTargets(std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/materials.yaml");
+  for (const auto& [name, f] : shipped) {
+    EXPECT_FALSE(f.fabric.empty()) << name;
+    EXPECT_GT(f.areal_density, 0.0) << name;
+  }
 }
 
 TEST(GarmentMaterial, ValidateRejectsOutOfRange) {
