@@ -277,8 +277,8 @@ GarmentMesh makeFabricStrip(double x0, double x1, double width, double spacing) 
   mesh.name = "fabric strip";
   for (int j = 0; j <= ny; ++j) {
     for (int i = 0; i <= nx; ++i) {
-      mesh.vertices.emplace_back(x0 + (x1 - x0) * i / nx, width * (static_cast<double>(j) / ny - 0.5),
-                                 0.0);
+      mesh.vertices.emplace_back(x0 + (x1 - x0) * i / nx,
+                                 width * (static_cast<double>(j) / ny - 0.5), 0.0);
     }
   }
   for (int j = 0; j < ny; ++j) {
@@ -490,12 +490,10 @@ double targetBendingLength(const FabricTargets& t, double g) {
 }
 
 FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const GarmentMaterial& start,
-                                        const ClothWorldConfig& cloth,
-                                        const FabricTargets& targets,
+                                        const ClothWorldConfig& cloth, const FabricTargets& targets,
                                         const FabricCalibrationConfig& config,
                                         const FabricTestConfig& tests) {
-  if (!(targets.areal_density > 0.0) || !(targets.emt > 0.0) ||
-      !(targets.bending_rigidity > 0.0)) {
+  if (!(targets.areal_density > 0.0) || !(targets.emt > 0.0) || !(targets.bending_rigidity > 0.0)) {
     throw std::invalid_argument("calibrateFabric: targets need areal density, EMT and B > 0");
   }
   if (!(config.fit_line_load > 0.0) || config.bisections < 0 || config.passes < 1) {
@@ -507,8 +505,8 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
   out.material = start;
   out.material.mass = targets.areal_density * meshArea(garment);
   const std::array<double, 2> bounds = extensionBounds(targets, config.fit_line_load);
-  out.target_extension = config.fit_line_load >= kEmtLineLoad ? targets.emt
-                                                                : std::sqrt(bounds[0] * bounds[1]);
+  out.target_extension =
+      config.fit_line_load >= kEmtLineLoad ? targets.emt : std::sqrt(bounds[0] * bounds[1]);
   out.target_bending_length = targetBendingLength(targets, std::abs(cloth.gravity.z()));
   const double rho = targets.areal_density;
   const auto extension = [&](const GarmentMaterial& m) {

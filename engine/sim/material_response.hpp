@@ -101,14 +101,14 @@ inline constexpr double kEmtLineLoad = 0.5 * 9.80665 * 100.0;
 inline constexpr double kCantileverAngleDeg = 41.5;
 
 struct FabricTestConfig {
-  double spacing_m = 0.0;          ///< strip grid spacing [m]; 0 = the garment's
-  double tensile_width_m = 0.20;   ///< KES-FB1 sample width [m]
-  double tensile_gauge_m = 0.05;   ///< KES-FB1 clamp distance [m]
+  double spacing_m = 0.0;         ///< strip grid spacing [m]; 0 = the garment's
+  double tensile_width_m = 0.20;  ///< KES-FB1 sample width [m]
+  double tensile_gauge_m = 0.05;  ///< KES-FB1 clamp distance [m]
   /// Line loads [N/m]: dressing pulls a few N over a sleeve's ~0.3 m flat width (3-30 N/m),
   /// then the EMT point.
   std::vector<double> line_loads = {3.0, 10.0, 30.0, kEmtLineLoad};
-  double ramp_s = 0.5;             ///< load ramp [s]
-  double hold_s = 1.5;             ///< hold at the full load [s]
+  double ramp_s = 0.5;               ///< load ramp [s]
+  double hold_s = 1.5;               ///< hold at the full load [s]
   double cantilever_width_m = 0.05;  ///< [m]
   double cantilever_hold_s = 1.5;    ///< settle per overhang [s]
   double max_overhang_m = 0.6;       ///< longest overhang tried [m]
@@ -165,8 +165,8 @@ struct FabricCalibrationConfig {
 };
 
 struct FabricCalibrationResult {
-  GarmentMaterial material;     ///< mass from the areal density, stretch and bend fitted
-  FabricResponse response;      ///< its response
+  GarmentMaterial material;       ///< mass from the areal density, stretch and bend fitted
+  FabricResponse response;        ///< its response
   double target_extension = 0.0;  ///< at fit_line_load
   double target_bending_length = 0.0;
   bool stretch_saturated = false;  ///< stretch 1 still extends more than the target
@@ -179,8 +179,7 @@ struct FabricCalibrationResult {
 /// `start`'s other fields. Throws std::invalid_argument on targets without areal density, EMT or
 /// B.
 FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const GarmentMaterial& start,
-                                        const ClothWorldConfig& cloth,
-                                        const FabricTargets& targets,
+                                        const ClothWorldConfig& cloth, const FabricTargets& targets,
                                         const FabricCalibrationConfig& config = {},
                                         const FabricTestConfig& tests = {});
 

@@ -21,7 +21,7 @@ TEST(ArmscyeCalibrate, SameSettingAsTheReferenceNeedsNoSearch) {
       "--reference-dt 0.0025 --reference-iterations 10 --jobs 1 --out " +
       out.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("material: {stretch: 0.900, bend: 0.500}"), std::string::npos)
+  EXPECT_NE(r.output.find("material: {stretch: 1.000, bend: 0.352}"), std::string::npos)
       << r.output;
   std::ifstream in(out);
   const nlohmann::json j = nlohmann::json::parse(in);
@@ -30,6 +30,30 @@ TEST(ArmscyeCalibrate, SameSettingAsTheReferenceNeedsNoSearch) {
   EXPECT_DOUBLE_EQ(j["calibrated"]["mismatch"].get<double>(), 0.0);
   EXPECT_GT(j["reference"]["response"]["hang_elongation"].get<double>(), 0.0);
   EXPECT_EQ(j["reference"]["response"], j["calibrated"]["response"]);
+}
+
+// The fabric mode on a coarse sleeve: mass from the measured areal density, and the measured
+// responses written beside the targets.
+TEST(ArmscyeCalibrate, FabricModeFitsThePresetToItsMeasurements) {
+  const fs::path out = test::toolTmpDir("calibrate") / "fabric.json";
+  fs::remove(out);
+  const std::string file = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/materials.yaml";
+  const auto r = runTool("armscye-calibrate --fabric " + file +
+                         " --preset long_soft_sleeve --nodes 300 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("cotton single jersey"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("material keys:"), std::string::npos) << r.output;
+  std::ifstream in(out);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["nodes"].get<int>() > 250, true);
+  EXPECT_DOUBLE_EQ(j["targets"]["areal_density_kg_m2"].get<double>(), 0.162);
+  const nlohmann::json& resp = j["calibrated"]["response"];
+  EXPECT_NEAR(resp["areal_density_kg_m2"].get<double>(), 0.162, 1e-9);
+  ASSERT_EQ(resp["tensile"].size(), 4u);
+  EXPECT_GT(resp["bending_length_m"].get<double>(), 0.0);
+  const auto missing = runTool("armscye-calibrate --fabric no/such.yaml");
+  EXPECT_EQ(missing.status, 2) << missing.output;
+  EXPECT_NE(missing.output.find("no/such.yaml"), std::string::npos) << missing.output;
 }
 
 TEST(ArmscyeCalibrate, BadInputExitsTwo) {

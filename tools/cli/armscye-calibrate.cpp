@@ -6,6 +6,15 @@
 //                     [--reference-dt 0.0025] [--reference-iterations 10] [--rounds 10]
 //                     [--jobs 0] [--out calibration.json]
 // Prints the three responses (reference, start, calibrated) and the scenario keys to use.
+//
+// With --fabric FILE it fits the preset to the measured fabric named beside it in FILE (a
+// material file such as assets/garments/materials.yaml: `fabric`, `measured`) instead, at the
+// setting --dt / --iterations (default: the scene's 1/400 s and 10 iterations): mass from the
+// areal density, stretch to the KES EMT, bend to the cantilever bending length
+// (engine/sim/material_response.hpp, standard fabric tests). Prints the measured responses
+// against the targets and the material keys to write.
+//   armscye-calibrate --fabric assets/garments/materials.yaml --preset long_soft_sleeve
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -41,6 +50,85 @@ void print(const char* what, const armscye::GarmentMaterial& m,
       1e3 * r.droop_m, r.drag_per_weight);
 }
 
+nlohmann::json toJson(const armscye::FabricResponse& r) {
+  nlohmann::json tensile = nlohmann::json::array();
+  for (const armscye::TensilePoint& p : r.tensile) {
+    tensile.push_back({{"line_load_N_per_m", p.line_load},
+                       {"extension", p.reached ? nlohmann::json(p.extension) : nlohmann::json()},
+                       {"reached", p.reached}});
+  }
+  return {{"areal_density_kg_m2", r.areal_density},
+          {"spacing_m", r.spacing_m},
+          {"tensile", tensile},
+          {"bending_length_m", r.bending_length_m},
+          {"bending_rigidity_Nm", r.bending_rigidity},
+          {"bending_resolved", r.bending_resolved}};
+}
+
+// The --fabric mode: fit the preset's material to its measured fabric.
+int calibrateToFabric(const std::string& file, const std::string& preset, int nodes,
+                      const armscye::ClothWorldConfig& setting, const std::string& out) {
+  const armscye::GarmentPreset p = armscye::garmentPresetFromName(preset);
+  const auto fabrics = armscye::loadFabricTargets(file);
+  const auto materials = armscye::loadMaterialMap(file);
+  const auto it = fabrics.find(preset);
+  if (it == fabrics.end() || it->second.emt <= 0.0) {
+    throw armscye::InputError(file + ": material '" + preset +
+                              "' has no `measured` fabric (areal_density_kg_m2, emt, "
+                              "bending_rigidity_Nm)");
+  }
+  const armscye::FabricTargets& t = it->second;
+  armscye::SleeveParams params = armscye::sleeveParams(p);
+  params.target_nodes = nodes;
+  const armscye::GarmentMesh mesh = armscye::makeSleeve(params, preset);
+  const armscye::FabricCalibrationResult r =
+      armscye::calibrateFabric(mesh, materials.at(preset), setting, t);
+  const armscye::FabricResponse& f = r.response;
+  std::printf("%s (%s), %zu nodes, grid %.1f mm; 1/%.0f s, %d iterations; %d measurements\n",
+              preset.c_str(), t.fabric.c_str(), mesh.vertices.size(), 1e3 * f.spacing_m,
+              1.0 / setting.dt, setting.piterations, r.measurements);
+  std::printf("  areal density   %.4f kg/m^2 (measured %.4f)\n", f.areal_density, t.areal_density);
+  for (const armscye::TensilePoint& q : f.tensile) {
+    const auto b = armscye::extensionBounds(t, q.line_load);
+    if (q.reached) {
+      std::printf("  %6.1f N/m       extension %.2f %% (fabric %.2f..%.2f %%)\n", q.line_load,
+                  100.0 * q.extension, 100.0 * b[0], 100.0 * b[1]);
+    } else {
+      std::printf("  %6.1f N/m       not held (fabric %.2f..%.2f %%)\n", q.line_load, 100.0 * b[0],
+                  100.0 * b[1]);
+    }
+  }
+  std::printf("  bending length  %.1f mm%s (measured %.1f mm), B %.3g N m (measured %.3g)\n",
+              1e3 * f.bending_length_m, f.bending_resolved ? "" : " (a bound)",
+              1e3 * r.target_bending_length, f.bending_rigidity, t.bending_rigidity);
+  std::printf("material keys:\n  stretch: %.4f%s\n  bend: %.4f%s\n  mass: %.4f\n",
+              r.material.stretch, r.stretch_saturated ? "  # at its top: softer than measured" : "",
+              r.material.bend, r.bend_saturated ? "  # at its top: limper than measured" : "",
+              r.material.mass);
+  if (!out.empty()) {
+    const nlohmann::json j = {
+        {"format_version", 1},
+        {"garment", preset},
+        {"fabric", t.fabric},
+        {"nodes", mesh.vertices.size()},
+        {"setting", {{"dt_s", setting.dt}, {"iterations", setting.piterations}}},
+        {"targets",
+         {{"areal_density_kg_m2", t.areal_density},
+          {"emt", t.emt},
+          {"bending_rigidity_Nm", t.bending_rigidity},
+          {"bending_length_m", r.target_bending_length}}},
+        {"calibrated",
+         {{"material", toJson(r.material)},
+          {"mass_kg", r.material.mass},
+          {"stretch_saturated", r.stretch_saturated},
+          {"bend_saturated", r.bend_saturated},
+          {"response", toJson(f)}}},
+        {"measurements", r.measurements}};
+    armscye::writeFileAtomic(out, j.dump(2) + "\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
@@ -62,11 +150,15 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   app.add_option("--nodes", nodes, "sleeve nodes")
       ->check(CLI::Range(50, 20000))
       ->capture_default_str();
-  app.add_option("--dt", dt, "cloth step of the setting to calibrate [s]")
-      ->required()
+  std::string fabric;
+  app.add_option("--fabric", fabric,
+                 "material file with the preset's measured fabric: fit to it instead of to a "
+                 "reference setting");
+  app.add_option("--dt", dt,
+                 "cloth step of the setting to calibrate [s] (required without --fabric)")
       ->check(CLI::Range(1e-4, 0.01));
-  app.add_option("--iterations", iterations, "position iterations of that setting")
-      ->required()
+  app.add_option("--iterations", iterations,
+                 "position iterations of that setting (required without --fabric)")
       ->check(CLI::Range(1, 100));
   app.add_option("--reference-dt", ref_dt, "cloth step of the reference [s]")
       ->check(CLI::Range(1e-4, 0.01))
@@ -86,6 +178,15 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
       p = armscye::garmentPresetFromName(preset);
     } catch (const std::exception& e) {
       throw armscye::InputError(std::string("--preset: ") + e.what());
+    }
+    if (!fabric.empty()) {
+      armscye::ClothWorldConfig setting;
+      setting.dt = dt > 0.0 ? dt : setting.dt;
+      setting.piterations = iterations > 0 ? iterations : setting.piterations;
+      return calibrateToFabric(fabric, preset, nodes, setting, out);
+    }
+    if (dt <= 0.0 || iterations <= 0) {
+      throw armscye::InputError("--dt and --iterations are required without --fabric");
     }
     armscye::SleeveParams params = armscye::sleeveParams(p);
     params.target_nodes = nodes;

@@ -236,13 +236,14 @@ TEST(FabricCalibration, FindsAMaterialBackFromItsResponse) {
   const FabricTargets targets{"test", 0.16, r.tensile[0].extension, r.bending_rigidity};
   const FabricCalibrationConfig cc;
   const auto t0 = std::chrono::steady_clock::now();
-  const FabricCalibrationResult fit =
-      calibrateFabric(mesh, materialPreset(GarmentPreset::short_rigid_sleeve), cloth, targets, cc, c);
-  std::printf("calibration: stretch %.3f bend %.3f, EMT %.2f %% (target %.2f %%), c %.1f mm "
-              "(target %.1f mm), %d measurements, %.1f s\n",
-              fit.material.stretch, fit.material.bend, 100 * fit.response.tensile[0].extension,
-              100 * targets.emt, 1e3 * fit.response.bending_length_m,
-              1e3 * fit.target_bending_length, fit.measurements, secondsSince(t0));
+  const FabricCalibrationResult fit = calibrateFabric(
+      mesh, materialPreset(GarmentPreset::short_rigid_sleeve), cloth, targets, cc, c);
+  std::printf(
+      "calibration: stretch %.3f bend %.3f, EMT %.2f %% (target %.2f %%), c %.1f mm "
+      "(target %.1f mm), %d measurements, %.1f s\n",
+      fit.material.stretch, fit.material.bend, 100 * fit.response.tensile[0].extension,
+      100 * targets.emt, 1e3 * fit.response.bending_length_m, 1e3 * fit.target_bending_length,
+      fit.measurements, secondsSince(t0));
   EXPECT_NEAR(fit.material.mass, truth.mass, 1e-12);
   EXPECT_FALSE(fit.stretch_saturated);
   EXPECT_FALSE(fit.bend_saturated);
@@ -260,10 +261,10 @@ TEST(FabricPresets, PresetsMeetTheirFabrics) {
   const auto targets = loadFabricTargets(path);
   const auto materials = loadMaterialMap(path);
   const DressingSceneConfig scene;  // the scene's node count and cloth solver
-  std::printf("%-19s %-7s %-22s %-22s %-22s %-12s %s\n", "preset", "rho", "EMT (490 N/m)",
-              "c (mm)", "B (uN m)", "3/10/30 N/m", "10 N/m, 0.5 m strip");
-  for (GarmentPreset preset : {GarmentPreset::short_rigid_sleeve,
-                               GarmentPreset::long_rigid_sleeve, GarmentPreset::long_soft_sleeve}) {
+  std::printf("%-19s %-7s %-22s %-22s %-22s %-12s %s\n", "preset", "rho", "EMT (490 N/m)", "c (mm)",
+              "B (uN m)", "3/10/30 N/m", "10 N/m, 0.5 m strip");
+  for (GarmentPreset preset : {GarmentPreset::short_rigid_sleeve, GarmentPreset::long_rigid_sleeve,
+                               GarmentPreset::long_soft_sleeve}) {
     const std::string name = garmentPresetName(preset);
     const FabricTargets& t = targets.at(name);
     ASSERT_GT(t.emt, 0.0) << name << " names no measured fabric";
@@ -281,13 +282,13 @@ TEST(FabricPresets, PresetsMeetTheirFabrics) {
         measureFabricResponse(mesh, m, scene.cloth, sleeve_length).tensile[0];
     const TensilePoint& emt = r.tensile.back();
     const double c_target = targetBendingLength(t, std::abs(scene.cloth.gravity.z()));
-    std::printf("%-19s %.3f   %5.2f%% (%5.2f%%)      %5.1f (%5.1f)         %5.2f (%5.2f)       "
-                "%.2f/%.2f/%.2f%%  %.1f%% (at most %.1f%%)\n",
-                name.c_str(), r.areal_density, 100 * emt.extension, 100 * t.emt,
-                1e3 * r.bending_length_m, 1e3 * c_target, 1e6 * r.bending_rigidity,
-                1e6 * t.bending_rigidity, 100 * r.tensile[0].extension,
-                100 * r.tensile[1].extension, 100 * r.tensile[2].extension,
-                100 * long_strip.extension, 100 * extensionBounds(t, 10.0)[1]);
+    std::printf(
+        "%-19s %.3f   %5.2f%% (%5.2f%%)      %5.1f (%5.1f)         %5.2f (%5.2f)       "
+        "%.2f/%.2f/%.2f%%  %.1f%% (at most %.1f%%)\n",
+        name.c_str(), r.areal_density, 100 * emt.extension, 100 * t.emt, 1e3 * r.bending_length_m,
+        1e3 * c_target, 1e6 * r.bending_rigidity, 1e6 * t.bending_rigidity,
+        100 * r.tensile[0].extension, 100 * r.tensile[1].extension, 100 * r.tensile[2].extension,
+        100 * long_strip.extension, 100 * extensionBounds(t, 10.0)[1]);
     EXPECT_NEAR(r.areal_density, t.areal_density, 0.01 * t.areal_density) << name;
     ASSERT_TRUE(emt.reached) << name;
     EXPECT_NEAR(emt.extension, t.emt, 0.20 * t.emt) << name;
