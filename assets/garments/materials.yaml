@@ -27,9 +27,9 @@
 #   - the low loads of dressing (3-30 N/m) on the KES strip lie between the secant to the EMT
 #     point and EMT, as a J-shaped curve must;
 #   - NOT reached: over a sleeve's length (0.5 m strip) the Gauss-Seidel links converge far less
-#     in 10 iterations, and 10 N/m (3 N over a flat sleeve) stretches the cloth 11-13 % where
-#     the fabric stretches at most its EMT (9 %), and likely 1-2 %: the sleeves overstretch under
-#     dressing pulls by roughly an order of magnitude.
+#     in 10 iterations, and 10 N/m (3 N over a flat sleeve) stretches the cloth 10-13 %, 14x the
+#     KES strip's 0.8-0.9 % and more than the fabric stretches even at its EMT load (9 %): the
+#     sleeves overstretch under dressing pulls.
 short_rigid_sleeve:
   fabric: woven cotton plain-weave shirting
   measured:  # KES-F: Kan & Lam, Materials 6:314 (2013)
