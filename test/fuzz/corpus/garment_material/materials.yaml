@@ -1,36 +1,78 @@
-# Cloth materials of the three garments of the paper's interactive dressing study, in the terms of
-# Bullet's classic soft body (see engine/sim/garment_material.hpp). Keys left out keep the defaults.
+# Cloth materials of the three garments of the paper's interactive dressing study: each is a real
+# fabric, its measured properties (`measured`, physical units, primary source beside them) and the
+# Bullet classic-soft-body parameters that reproduce them in the standard virtual tests
+# (engine/sim/material_response.hpp, `armscye-calibrate --fabric`; see engine/sim/garment_material.hpp).
+# Keys left out keep the defaults.
 #   stretch           kLST of the mesh edges, (0, 1]
 #   bend              kLST of the bending links, [0, 1] (0 = none)
 #   bending_distance  bending links join nodes this many edges apart, 2..4
 #   damping           kDP, [0, 1)
-#   mu_static, mu_kinetic  Coulomb friction on skin
-#   mass              total garment mass [kg]
+#   mu_static         Coulomb static friction of the cloth on skin, [0, 5]
+#   mu_kinetic        Coulomb kinetic friction, [0, mu_static]
+#                     (0.31 / 0.25: cotton on dorsal forearm skin, Temel, Johnson, Lloyd,
+#                     Tribology Letters 70, 2022; measured in the twin by ClothFriction.*)
+#   mass              total garment mass [kg] = areal density x the generated mesh's area
 #   margin            collision margin / half thickness [m]
-# Meshes: <name>.obj (with .mtl) and <name>.glb, written by armscye-mesh --preset <name>.
+#   fabric            what the fabric is
+#   measured          areal_density_kg_m2 [kg/m^2]; emt: KES-FB1 extension at 500 gf/cm
+#                     (490.3 N/m), fraction; bending_rigidity_Nm: B per unit width [N m]
+#                     (1 gf cm^2/cm = 9.807e-5 N m)
+# Calibrated by `armscye-calibrate --fabric assets/garments/materials.yaml --preset NAME` at the
+# scene's defaults: 1000-node generated sleeves, cloth step 1/400 s, 10 position iterations.
+# Bullet's parameters are not material constants: the same numbers give another fabric at
+# another node count, step or iteration count, and on a longer strip. What they reach, against
+# the measurements (the test MaterialResponse.PresetsMeetTheirFabrics asserts it):
+#   - areal density exact; KES strip (20 cm wide, 5 cm gauge) EMT within 20 %; bending length
+#     within 30 % (it moves in steps of about half a grid cell, 8 mm at 1000 nodes);
+#   - the low loads of dressing (3-30 N/m) on the KES strip lie between the secant to the EMT
+#     point and EMT, as a J-shaped curve must;
+#   - NOT reached: over a sleeve's length (0.5 m strip) the Gauss-Seidel links converge far less
+#     in 10 iterations, and 10 N/m (3 N over a flat sleeve) stretches the cloth 10-13 %, 14x the
+#     KES strip's 0.8-0.9 % and more than the fabric stretches even at its EMT load (9 %): the
+#     sleeves overstretch under dressing pulls.
 short_rigid_sleeve:
-  stretch: 0.9
-  bend: 0.5
+  fabric: woven cotton plain-weave shirting
+  measured:  # KES-F: Kan & Lam, Materials 6:314 (2013)
+    areal_density_kg_m2: 0.175
+    emt: 0.0914
+    bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
+  # Calibrated: EMT 10.9 % with stretch at its top (the finer 1000-node short sleeve is softer),
+  # bending length 1.62 cm (target 1.81 cm).
+  stretch: 1.0
+  bend: 0.3516
   bending_distance: 2
   damping: 0.02
   mu_static: 0.31
   mu_kinetic: 0.25
-  mass: 0.04
+  mass: 0.0289
   margin: 0.004
 long_rigid_sleeve:
-  stretch: 0.9
-  bend: 0.5
+  fabric: woven cotton plain-weave shirting
+  measured:  # KES-F: Kan & Lam, Materials 6:314 (2013)
+    areal_density_kg_m2: 0.175
+    emt: 0.0914
+    bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
+  # Calibrated: EMT 9.4 %, bending length 2.11 cm (target 1.81 cm; the next step down is 1.26 cm).
+  stretch: 0.7551
+  bend: 0.1016
   bending_distance: 2
   damping: 0.02
   mu_static: 0.31
   mu_kinetic: 0.25
-  mass: 0.08
+  mass: 0.0496
   margin: 0.004
 long_soft_sleeve:
-  stretch: 0.4
-  bend: 0.05
+  fabric: cotton single jersey (knit)
+  measured:  # KES-F: Narasimhan et al., Tekstil ve Muhendis 31(136) (2024)
+    areal_density_kg_m2: 0.162
+    emt: 0.0937
+    bending_rigidity_Nm: 2.648e-6  # 0.027 gf cm^2/cm
+  # Calibrated: EMT 9.6 %, bending length 1.22 cm (target 1.19 cm).
+  stretch: 0.7996
+  bend: 0.0312
   bending_distance: 2
   damping: 0.03
-  friction: 0.8
-  mass: 0.06
+  mu_static: 0.31
+  mu_kinetic: 0.25
+  mass: 0.0445
   margin: 0.004
