@@ -586,7 +586,7 @@ TEST(ClothFriction, SledDragOverNormalLoadIsTheKineticCoefficient) {
 }
 
 // The sleeve on a bent, still arm (psi 100 deg), held at the top of its armscye by a still
-// gripper: after it has settled for 1 s it stays put (it crept 7.5 cm in 7 s without stiction).
+// gripper: after it has settled for 3 s it stays put (it crept 7.5 cm in 7 s without stiction).
 TEST(ClothFriction, HeldSleeveOnAStillArmStaysPut) {
   const GarmentPreset preset = GarmentPreset::long_soft_sleeve;
   SleeveParams params = sleeveParams(preset);
@@ -619,8 +619,9 @@ TEST(ClothFriction, HeldSleeveOnAStillArmStaysPut) {
     }
     return Eigen::Vector3d(c / static_cast<double>(world.armscyeRing().size()));
   };
+  // The jersey preset drapes for about 4 s (folds settle at 2-4 s, then 0.00 mm/s): settle 3 s.
   const int second = static_cast<int>(std::lround(1.0 / world.config().dt));
-  for (int i = 0; i < second; ++i) {
+  for (int i = 0; i < 3 * second; ++i) {
     ASSERT_TRUE(world.step().ok) << world.failureReason();
   }
   const Eigen::Vector3d ring0 = ringCentroid();
@@ -631,7 +632,7 @@ TEST(ClothFriction, HeldSleeveOnAStillArmStaysPut) {
   const double ring_drift = (ringCentroid() - ring0).norm();
   const double cloth_drift = (centroid(world.nodePositions()) - cloth0).norm();
   std::printf(
-      "held sleeve, 1 s to 6 s: ring centroid drifted %.1f mm, cloth centroid %.1f mm, "
+      "held sleeve, 3 s to 8 s: ring centroid drifted %.1f mm, cloth centroid %.1f mm, "
       "penetration %.1f mm\n",
       ring_drift * 1e3, cloth_drift * 1e3, world.maxArmPenetration() * 1e3);
   EXPECT_LT(ring_drift, 0.01);
