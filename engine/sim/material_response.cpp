@@ -299,7 +299,8 @@ GarmentMesh makeFabricStrip(double x0, double x1, double width, double spacing) 
   mesh.armscye_tagged.assign(mesh.triangles.size(), 0);
   mesh.boundary_loops =
       boundaryLoops(static_cast<int>(mesh.vertices.size()), mesh.triangles, mesh.name);
-  mesh.armscye_loop = 0;
+  mesh.held_loop = 0;
+  mesh.seam = mesh.boundary_loops.front();
   return mesh;
 }
 

@@ -109,12 +109,16 @@ void bindGmm(py::module_& m) {
       .def_readonly("bic", &BicSelection::bic)
       .def_readonly("log_likelihood", &BicSelection::log_likelihood)
       .def_readonly("best_index", &BicSelection::best_index)
-      .def_readonly("best", &BicSelection::best);
+      .def_readonly("best", &BicSelection::best)
+      .def_readonly("k_max_requested", &BicSelection::k_max_requested)
+      .def_readonly("widened", &BicSelection::widened)
+      .def_readonly("at_upper_edge", &BicSelection::at_upper_edge);
 
   m.def("fit_gmm", &fitGmm, py::arg("data"), py::arg("config") = GmmFitConfig{}, "EM on N x D data",
         py::call_guard<py::gil_scoped_release>());
   m.def("select_by_bic", &selectByBic, py::arg("data"), py::arg("k_min"), py::arg("k_max"),
-        py::arg("config") = GmmFitConfig{}, py::call_guard<py::gil_scoped_release>());
+        py::arg("config") = GmmFitConfig{}, py::arg("k_limit") = 0,
+        py::call_guard<py::gil_scoped_release>());
   m.def("log_density", &logDensity, py::arg("gmm"), py::arg("data"), "log p(x_n) per row (N,)");
   m.def("log_likelihood", &logLikelihood, py::arg("gmm"), py::arg("data"));
 

@@ -19,7 +19,7 @@ EpisodeResult knownResult() {
   EpisodeResult r;
   r.outcome = Outcome::stuck_at_elbow;
   r.detail = "ring stopped at s 0.41";
-  r.events = {{1.0, "dressing_start", "go", 0.0}, {3.5, "elbow_passage", "", 2.0}};
+  r.events = {{1.0, "dressing_start", "go", 0.0, ""}, {3.5, "elbow_passage", "", 2.0, "deg"}};
   EpisodeMetrics& m = r.metrics;
   m.progress_final = 0.5;
   m.progress_min_final = 0.25;
