@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -15,7 +16,9 @@ namespace {
 
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 const cv::Scalar kInk(30, 30, 30);
+const cv::Scalar kCaptionInk(70, 70, 70);
 const cv::Scalar kGridInk(225, 225, 225);
+const cv::Scalar kWhite(255, 255, 255);
 
 cv::Scalar bgr(const Colour& c) {
   return cv::Scalar(c.b, c.g, c.r);
@@ -66,6 +69,10 @@ cv::Size textSize(const std::string& s, double scale) {
   return cv::getTextSize(s, kFont, scale, textThickness(scale), &baseline);
 }
 
+int lineHeight(double scale) {
+  return textSize("Ag", scale).height + 8;
+}
+
 // Text anchored by `align`: x: -1 left, 0 centre, 1 right; y: the baseline at org.y for -1,
 // vertically centred on org.y for 0.
 void text(cv::Mat& img, const std::string& s, cv::Point org, double scale, int align_x,
@@ -80,10 +87,13 @@ void text(cv::Mat& img, const std::string& s, cv::Point org, double scale, int a
   cv::putText(img, s, cv::Point(x, y), kFont, scale, ink, textThickness(scale), cv::LINE_AA);
 }
 
-// Vertical text (reads bottom to top) centred on `centre`.
-void verticalText(cv::Mat& img, const std::string& s, cv::Point centre, double scale) {
+// Vertical text (reads bottom to top) centred on `centre`, shrunk to fit `max_length` px.
+void verticalText(cv::Mat& img, const std::string& s, cv::Point centre, double scale,
+                  int max_length = 1 << 20) {
+  while (scale > 0.3 && textSize(s, scale).width > max_length)
+    scale *= 0.92;
   const cv::Size ts = textSize(s, scale);
-  cv::Mat strip(ts.height + 12, ts.width + 8, img.type(), cv::Scalar(255, 255, 255));
+  cv::Mat strip(ts.height + 12, ts.width + 8, img.type(), kWhite);
   cv::putText(strip, s, cv::Point(4, ts.height + 4), kFont, scale, kInk, textThickness(scale),
               cv::LINE_AA);
   cv::Mat rotated;
@@ -100,6 +110,48 @@ void verticalText(cv::Mat& img, const std::string& s, cv::Point centre, double s
   cv::min(roi, src, roi);
 }
 
+// Greedy word wrap at `max_width` px.
+std::vector<std::string> wrapText(const std::string& s, double scale, int max_width) {
+  std::vector<std::string> lines;
+  std::istringstream words(s);
+  std::string word, line;
+  while (words >> word) {
+    const std::string candidate = line.empty() ? word : line + " " + word;
+    if (!line.empty() && textSize(candidate, scale).width > max_width) {
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = candidate;
+    }
+  }
+  if (!line.empty())
+    lines.push_back(line);
+  return lines;
+}
+
+double captionScale(const PlotConfig& c) {
+  return 0.95 * c.font_scale;
+}
+
+std::vector<std::string> captionLines(const PlotConfig& c) {
+  return wrapText(c.caption, captionScale(c), c.width_px - 24);
+}
+
+int captionHeight(const PlotConfig& c) {
+  const auto lines = captionLines(c);
+  return lines.empty() ? 0 : static_cast<int>(lines.size()) * lineHeight(captionScale(c)) + 8;
+}
+
+void drawCaption(cv::Mat& img, const PlotConfig& c) {
+  const auto lines = captionLines(c);
+  const int lh = lineHeight(captionScale(c));
+  int y = img.rows - captionHeight(c) + lh - 4;
+  for (const auto& l : lines) {
+    text(img, l, {12, y}, captionScale(c), -1, -1, kCaptionInk);
+    y += lh;
+  }
+}
+
 // Data-to-pixel map of one plot area.
 struct Axes {
   cv::Rect area;
@@ -114,6 +166,13 @@ struct Axes {
     return {static_cast<int>(std::lround(std::clamp(p.x, -1e5, 1e5))),
             static_cast<int>(std::lround(std::clamp(p.y, -1e5, 1e5)))};
   }
+  // The same map with the area's origin at (0, 0): for drawing into img(area).
+  Axes local() const {
+    Axes a = *this;
+    a.area.x = 0;
+    a.area.y = 0;
+    return a;
+  }
 };
 
 std::pair<double, double> paddedRange(double lo, double hi, double pad = 0.05) {
@@ -125,54 +184,127 @@ std::pair<double, double> paddedRange(double lo, double hi, double pad = 0.05) {
   return {lo - m, hi + m};
 }
 
-// Frame, grid, ticks, axis labels and title. Without `x_ticks` the x axis has no numbers (bars).
-void drawAxes(cv::Mat& img, const Axes& ax, const PlotConfig& c, bool x_ticks = true) {
-  const double fs = c.font_scale;
-  const auto xt = niceTicks(ax.x0, ax.x1, std::max(3, ax.area.width / 110));
-  const auto yt = niceTicks(ax.y0, ax.y1, std::max(3, ax.area.height / 80));
-  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
-  const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
-  const int bottom = ax.area.y + ax.area.height;
-  for (double t : xt) {
-    if (!x_ticks)
-      break;
-    const int x = ax.pt(t, ax.y0).x;
-    if (c.grid)
-      cv::line(img, {x, ax.area.y}, {x, bottom}, kGridInk, 1);
-    cv::line(img, {x, bottom}, {x, bottom + 6}, kInk, 1);
-    text(img, formatNumber(t, xstep), {x, bottom + 10 + textSize("0", fs).height}, fs, 0);
+struct Tick {
+  double v = 0.0;
+  std::string label;
+};
+
+// Whether adjacent labels of `ticks` at pixel positions `xs` come closer than 10 px.
+bool labelsOverlap(const std::vector<Tick>& ticks, const std::vector<int>& xs, double fs) {
+  for (std::size_t i = 1; i < ticks.size(); ++i) {
+    const int half_a = textSize(ticks[i - 1].label, fs).width / 2;
+    const int half_b = textSize(ticks[i].label, fs).width / 2;
+    if (xs[i - 1] + half_a + 10 > xs[i] - half_b)
+      return true;
   }
-  int widest = 0;
-  for (double t : yt) {
-    const int y = ax.pt(ax.x0, t).y;
-    if (c.grid)
-      cv::line(img, {ax.area.x, y}, {ax.area.x + ax.area.width, y}, kGridInk, 1);
-    cv::line(img, {ax.area.x - 6, y}, {ax.area.x, y}, kInk, 1);
-    const std::string s = formatNumber(t, ystep);
-    widest = std::max(widest, textSize(s, fs).width);
-    text(img, s, {ax.area.x - 10, y}, fs, 1, 0);
-  }
-  cv::rectangle(img, ax.area, kInk, 1);
-  const double ls = 1.15 * fs;
-  if (!c.x_label.empty()) {
-    text(img, c.x_label,
-         {ax.area.x + ax.area.width / 2, bottom + 22 + 2 * textSize("0", ls).height}, ls, 0);
-  }
-  if (!c.y_label.empty()) {
-    verticalText(img, c.y_label,
-                 {std::max(14, ax.area.x - widest - 26), ax.area.y + ax.area.height / 2}, ls);
-  }
-  if (!c.title.empty()) {
-    text(img, c.title, {img.cols / 2, std::max(24, ax.area.y - 18)}, 1.4 * fs, 0);
+  return false;
+}
+
+// Numeric x ticks, fewer until their labels do not overlap.
+std::vector<Tick> autoXTicks(const Axes& ax, double fs) {
+  for (int target = std::max(3, ax.area.width / 110);; --target) {
+    std::vector<Tick> ticks;
+    std::vector<int> xs;
+    const auto t = niceTicks(ax.x0, ax.x1, target);
+    const double step = t.size() > 1 ? t[1] - t[0] : 1.0;
+    for (double v : t) {
+      ticks.push_back({v, formatNumber(v, step)});
+      xs.push_back(ax.pt(v, ax.y0).x);
+    }
+    if (target <= 1 || !labelsOverlap(ticks, xs, fs))
+      return ticks;
   }
 }
 
+std::vector<Tick> autoYTicks(const Axes& ax, double fs) {
+  const int target = std::max(2, ax.area.height / std::max(40, 3 * lineHeight(fs)));
+  const auto t = niceTicks(ax.y0, ax.y1, target);
+  const double step = t.size() > 1 ? t[1] - t[0] : 1.0;
+  std::vector<Tick> ticks;
+  for (double v : t)
+    ticks.push_back({v, formatNumber(v, step)});
+  return ticks;
+}
+
+std::vector<Tick> categoryTicks(const std::vector<double>& at,
+                                const std::vector<std::string>& names) {
+  std::vector<Tick> ticks;
+  for (std::size_t i = 0; i < at.size(); ++i)
+    ticks.push_back({at[i], names[i]});
+  return ticks;
+}
+
+// Whether the x tick labels need two staggered rows.
+bool needsStagger(const Axes& ax, const std::vector<Tick>& ticks, double fs) {
+  std::vector<int> xs;
+  for (const auto& t : ticks)
+    xs.push_back(ax.pt(t.v, ax.y0).x);
+  return labelsOverlap(ticks, xs, fs);
+}
+
+// Ticks, grid and labels under the plot area; `stagger` alternates two label rows.
+void drawXAxis(cv::Mat& img, const Axes& ax, const std::vector<Tick>& ticks, double fs,
+               bool grid, bool labels, bool stagger) {
+  const int bottom = ax.area.y + ax.area.height;
+  const int row = lineHeight(fs);
+  for (std::size_t i = 0; i < ticks.size(); ++i) {
+    const int x = ax.pt(ticks[i].v, ax.y0).x;
+    if (grid)
+      cv::line(img, {x, ax.area.y}, {x, bottom}, kGridInk, 1);
+    const int drop = stagger && i % 2 == 1 ? row : 0;
+    cv::line(img, {x, bottom}, {x, bottom + 6 + drop}, kInk, 1);
+    if (labels)
+      text(img, ticks[i].label, {x, bottom + 10 + drop + textSize("0", fs).height}, fs, 0);
+  }
+}
+
+// Ticks, grid and labels left of the plot area; returns the widest label [px].
+int drawYAxis(cv::Mat& img, const Axes& ax, const std::vector<Tick>& ticks, double fs, bool grid) {
+  int widest = 0;
+  for (const auto& t : ticks) {
+    const int y = ax.pt(ax.x0, t.v).y;
+    if (grid)
+      cv::line(img, {ax.area.x, y}, {ax.area.x + ax.area.width, y}, kGridInk, 1);
+    cv::line(img, {ax.area.x - 6, y}, {ax.area.x, y}, kInk, 1);
+    widest = std::max(widest, textSize(t.label, fs).width);
+    text(img, t.label, {ax.area.x - 10, y}, fs, 1, 0);
+  }
+  return widest;
+}
+
+void drawYLabel(cv::Mat& img, const Axes& ax, const std::string& label, int widest, double fs) {
+  if (label.empty())
+    return;
+  const double ls = 1.15 * fs;
+  const int half = (textSize("Ag", ls).height + 12) / 2;
+  verticalText(img, label, {std::max(half + 2, ax.area.x - widest - 16 - half),
+                            ax.area.y + ax.area.height / 2},
+               ls, ax.area.height);
+}
+
+// The x label under the tick labels, the title above the plot and the caption at the bottom.
+void drawLabels(cv::Mat& img, const cv::Rect& area, const PlotConfig& c, bool stagger) {
+  const double fs = c.font_scale, ls = 1.15 * fs;
+  const int bottom = area.y + area.height + (stagger ? lineHeight(fs) : 0);
+  if (!c.x_label.empty()) {
+    text(img, c.x_label, {area.x + area.width / 2, bottom + 22 + 2 * textSize("0", ls).height},
+         ls, 0);
+  }
+  if (!c.title.empty())
+    text(img, c.title, {img.cols / 2, std::max(24, area.y - 18)}, 1.4 * fs, 0);
+  drawCaption(img, c);
+}
+
+// The plot area inside the figure's margins; `left_min` widens the left margin for long y
+// tick labels, `bottom_extra` adds room under the x tick labels (a staggered row).
 Axes layoutAxes(const PlotConfig& c, int right_extra, std::pair<double, double> xr,
-                std::pair<double, double> yr) {
+                std::pair<double, double> yr, int bottom_extra = 0, int left_min = 0) {
   const double fs = c.font_scale;
-  const int left = static_cast<int>(110 * fs / 0.6);
+  const int left = std::max(static_cast<int>(110 * fs / 0.6), left_min);
   const int top = c.title.empty() ? 30 : static_cast<int>(70 * fs / 0.6);
-  const int bottom = static_cast<int>(80 * fs / 0.6);
+  const int bottom =
+      (c.x_label.empty() ? static_cast<int>(50 * fs / 0.6) : static_cast<int>(80 * fs / 0.6)) +
+      bottom_extra + captionHeight(c);
   const int right = 30 + right_extra;
   Axes ax;
   ax.area = cv::Rect(left, top, std::max(40, c.width_px - left - right),
@@ -198,34 +330,54 @@ Axes layoutAxes(const PlotConfig& c, int right_extra, std::pair<double, double> 
   return ax;
 }
 
-void drawMarker(cv::Mat& img, cv::Point p, Marker m, int size, const cv::Scalar& ink) {
-  switch (m) {
-    case Marker::none:
-      break;
-    case Marker::circle:
-      cv::circle(img, p, size, ink, cv::FILLED, cv::LINE_AA);
-      break;
-    case Marker::square:
-      cv::rectangle(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, ink, cv::FILLED);
-      break;
-    case Marker::triangle: {
-      const std::array<cv::Point, 3> tri = {cv::Point(p.x, p.y - size),
-                                            cv::Point(p.x - size, p.y + size),
-                                            cv::Point(p.x + size, p.y + size)};
-      cv::fillConvexPoly(img, tri.data(), 3, ink, cv::LINE_AA);
-      break;
+// A filled marker gets a white edge so that markers drawn on top of each other stay apart.
+void drawMarker(cv::Mat& img, cv::Point p, Marker m, int size, const cv::Scalar& ink,
+                bool edge = true) {
+  auto shape = [&](int r, const cv::Scalar& col) {
+    switch (m) {
+      case Marker::none:
+        break;
+      case Marker::circle:
+        cv::circle(img, p, r, col, cv::FILLED, cv::LINE_AA);
+        break;
+      case Marker::square:
+        cv::rectangle(img, {p.x - r, p.y - r}, {p.x + r, p.y + r}, col, cv::FILLED);
+        break;
+      case Marker::triangle: {
+        const std::array<cv::Point, 3> tri = {cv::Point(p.x, p.y - r - r / 3),
+                                              cv::Point(p.x - r, p.y + r),
+                                              cv::Point(p.x + r, p.y + r)};
+        cv::fillConvexPoly(img, tri.data(), 3, col, cv::LINE_AA);
+        break;
+      }
+      case Marker::diamond: {
+        const int d = r + r / 3;
+        const std::array<cv::Point, 4> q = {cv::Point(p.x, p.y - d), cv::Point(p.x + d, p.y),
+                                            cv::Point(p.x, p.y + d), cv::Point(p.x - d, p.y)};
+        cv::fillConvexPoly(img, q.data(), 4, col, cv::LINE_AA);
+        break;
+      }
+      case Marker::cross:
+        break;
     }
-    case Marker::cross:
-      cv::line(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, ink, 2, cv::LINE_AA);
-      cv::line(img, {p.x - size, p.y + size}, {p.x + size, p.y - size}, ink, 2, cv::LINE_AA);
-      break;
+  };
+  if (m == Marker::cross) {
+    if (edge) {
+      cv::line(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, kWhite, 4, cv::LINE_AA);
+      cv::line(img, {p.x - size, p.y + size}, {p.x + size, p.y - size}, kWhite, 4, cv::LINE_AA);
+    }
+    cv::line(img, {p.x - size, p.y - size}, {p.x + size, p.y + size}, ink, 2, cv::LINE_AA);
+    cv::line(img, {p.x - size, p.y + size}, {p.x + size, p.y - size}, ink, 2, cv::LINE_AA);
+    return;
   }
+  if (edge)
+    shape(size + 2, kWhite);
+  shape(size, ink);
 }
 
 // Dashes of `on` px separated by `off` px along a pixel polyline, phase carried across vertices.
 void dashedPolyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, const cv::Scalar& ink,
-                    int thick) {
-  const double on = 12.0, off = 7.0;
+                    int thick, double on = 12.0, double off = 7.0) {
   double phase = 0.0;
   for (std::size_t i = 1; i < pts.size(); ++i) {
     const cv::Point2d d = pts[i] - pts[i - 1];
@@ -247,6 +399,50 @@ void dashedPolyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, const cv:
   }
 }
 
+void styledPolyline(cv::Mat& img, const std::vector<cv::Point2d>& pts, LineStyle style,
+                    const cv::Scalar& ink, int thick) {
+  if (pts.size() < 2)
+    return;
+  switch (style) {
+    case LineStyle::solid: {
+      std::vector<cv::Point> ipts;
+      for (const auto& p : pts) {
+        ipts.emplace_back(static_cast<int>(std::lround(std::clamp(p.x, -1e5, 1e5))),
+                          static_cast<int>(std::lround(std::clamp(p.y, -1e5, 1e5))));
+      }
+      cv::polylines(img, ipts, false, ink, thick, cv::LINE_AA);
+      break;
+    }
+    case LineStyle::dashed:
+      dashedPolyline(img, pts, ink, thick);
+      break;
+    case LineStyle::dotted:
+      dashedPolyline(img, pts, ink, thick, 3.0, 5.0);
+      break;
+    case LineStyle::none:
+      break;
+  }
+}
+
+// One series into `view` (the plot area); `mask` draws it wider in white for the legend's
+// and the labels' placement (where the data lie).
+void drawSeries(cv::Mat& view, const Axes& local, const Series& s, const cv::Scalar& ink,
+                bool mask = false) {
+  std::vector<cv::Point2d> pts;
+  for (std::size_t i = 0; i < s.x.size(); ++i)
+    pts.push_back(local.px(s.x[i], s.y[i]) + cv::Point2d(s.x_offset_px, 0.0));
+  if (s.line != LineStyle::none) {
+    styledPolyline(view, pts, mask ? LineStyle::solid : s.line, ink,
+                   s.thickness_px + (mask ? 6 : 0));
+  }
+  if (s.marker != Marker::none) {
+    for (const auto& p : pts) {
+      drawMarker(view, cv::Point(cvRound(p.x), cvRound(p.y)), s.marker,
+                 s.marker_size_px + (mask ? 4 : 0), ink, !mask);
+    }
+  }
+}
+
 struct LegendEntry {
   std::string label;
   cv::Scalar ink;
@@ -255,17 +451,25 @@ struct LegendEntry {
   bool patch = false;  // a filled box (bars) instead of a line sample
 };
 
-// Legend box in the top-right corner of the plot area.
-void drawLegend(cv::Mat& img, const Axes& ax, const std::vector<LegendEntry>& entries, double fs) {
+LegendEntry legendEntry(const LegendItem& item) {
+  return {item.label, bgr(item.colour), item.line, item.marker, item.patch};
+}
+
+cv::Size legendSize(const std::vector<LegendEntry>& entries, double fs) {
   if (entries.empty())
-    return;
-  const int row = textSize("Ag", fs).height + 12;
+    return {0, 0};
   int width = 0;
   for (const auto& e : entries)
     width = std::max(width, textSize(e.label, fs).width);
-  const int w = width + 70, h = row * static_cast<int>(entries.size()) + 10;
-  const cv::Rect box(ax.area.x + ax.area.width - w - 10, ax.area.y + 10, w, h);
-  cv::rectangle(img, box, cv::Scalar(255, 255, 255), cv::FILLED);
+  return {width + 70, lineHeight(fs) * static_cast<int>(entries.size()) + 10};
+}
+
+void drawLegendBox(cv::Mat& img, const cv::Rect& box, const std::vector<LegendEntry>& entries,
+                   double fs) {
+  if (entries.empty())
+    return;
+  const int row = lineHeight(fs);
+  cv::rectangle(img, box, kWhite, cv::FILLED);
   cv::rectangle(img, box, cv::Scalar(150, 150, 150), 1);
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const auto& e = entries[i];
@@ -274,25 +478,61 @@ void drawLegend(cv::Mat& img, const Axes& ax, const std::vector<LegendEntry>& en
     if (e.patch) {
       cv::rectangle(img, {a.x, y - 7}, {b.x, y + 7}, e.ink, cv::FILLED);
     } else {
-      if (e.line == LineStyle::solid)
-        cv::line(img, a, b, e.ink, 2, cv::LINE_AA);
-      if (e.line == LineStyle::dashed) {
-        dashedPolyline(img, {cv::Point2d(a.x, a.y), cv::Point2d(b.x, b.y)}, e.ink, 2);
-      }
+      styledPolyline(img, {cv::Point2d(a.x, a.y), cv::Point2d(b.x, b.y)}, e.line, e.ink, 2);
       drawMarker(img, {(a.x + b.x) / 2, y}, e.marker, 5, e.ink);
     }
     text(img, e.label, {box.x + 55, y}, fs, -1, 0);
   }
 }
 
-void validateSeries(const std::vector<Series>& series, const char* fn, bool allow_empty_list) {
+// The legend's box in a fixed inside corner of `area`.
+cv::Rect cornerBox(const cv::Rect& area, cv::Size size, LegendPosition p) {
+  const bool right = p == LegendPosition::top_right || p == LegendPosition::bottom_right;
+  const bool top = p == LegendPosition::top_right || p == LegendPosition::top_left;
+  const int x = right ? area.x + area.width - size.width - 10 : area.x + 10;
+  const int y = top ? area.y + 10 : area.y + area.height - size.height - 10;
+  return {x, y, size.width, size.height};
+}
+
+// Where the legend goes for `mask` (the data's pixels over `area`, 255 = data): the requested
+// corner, or for `best` the free corner, or nullopt: right of the plot area.
+std::optional<cv::Rect> placeLegend(LegendPosition p, const cv::Rect& area, cv::Size size,
+                                    const cv::Mat& mask) {
+  if (p == LegendPosition::outside_right)
+    return std::nullopt;
+  if (p != LegendPosition::best)
+    return cornerBox(area, size, p);
+  if (size.width + 20 > area.width || size.height + 20 > area.height)
+    return std::nullopt;
+  for (LegendPosition corner : {LegendPosition::top_right, LegendPosition::top_left,
+                                LegendPosition::bottom_right, LegendPosition::bottom_left}) {
+    cv::Rect box = cornerBox(area, size, corner);
+    box.x -= area.x;
+    box.y -= area.y;
+    if (cv::countNonZero(mask(box & cv::Rect(0, 0, mask.cols, mask.rows))) == 0)
+      return cornerBox(area, size, corner);
+  }
+  return std::nullopt;
+}
+
+// Beside the plot area, top aligned with `top`.
+cv::Rect outsideBox(const cv::Rect& area, cv::Size size, int top) {
+  return {area.x + area.width + 14, top, size.width, size.height};
+}
+
+int outsideWidth(cv::Size legend) {
+  return legend.width + 18;
+}
+
+void validateSeries(const std::vector<Series>& series, const std::string& fn,
+                    bool allow_empty_list) {
   if (series.empty() && !allow_empty_list) {
-    throw std::invalid_argument(std::string(fn) + ": no series to plot");
+    throw std::invalid_argument(fn + ": no series to plot");
   }
   for (std::size_t i = 0; i < series.size(); ++i) {
     const auto& s = series[i];
-    const std::string name = std::string(fn) + ": series " + std::to_string(i) +
-                             (s.label.empty() ? "" : " '" + s.label + "'");
+    const std::string name =
+        fn + ": series " + std::to_string(i) + (s.label.empty() ? "" : " '" + s.label + "'");
     if (s.x.empty())
       throw std::invalid_argument(name + " is empty");
     if (s.x.size() != s.y.size()) {
@@ -307,71 +547,152 @@ void validateSeries(const std::vector<Series>& series, const char* fn, bool allo
   }
 }
 
+struct Bounds {
+  double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo, ylo = xlo, yhi = -xlo;
+  void add(double x, double y) {
+    xlo = std::min(xlo, x);
+    xhi = std::max(xhi, x);
+    ylo = std::min(ylo, y);
+    yhi = std::max(yhi, y);
+  }
+  void add(const std::vector<Series>& series) {
+    for (const auto& s : series) {
+      for (std::size_t i = 0; i < s.x.size(); ++i)
+        add(s.x[i], s.y[i]);
+    }
+  }
+};
+
+std::vector<LegendEntry> seriesLegend(const std::vector<Series>& series,
+                                      const std::vector<LegendItem>& extra) {
+  std::vector<LegendEntry> legend;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const auto& s = series[k];
+    if (!s.label.empty())
+      legend.push_back({s.label, bgr(s.colour.value_or(paletteColour(k))), s.line, s.marker});
+  }
+  for (const auto& e : extra)
+    legend.push_back(legendEntry(e));
+  return legend;
+}
+
+cv::Mat seriesMask(const Axes& ax, const std::vector<Series>& series,
+                   const std::vector<PointAnnotation>& points) {
+  cv::Mat mask(ax.area.height, ax.area.width, CV_8UC1, cv::Scalar(0));
+  const Axes local = ax.local();
+  for (const auto& s : series)
+    drawSeries(mask, local, s, cv::Scalar(255), true);
+  for (const auto& p : points)
+    drawMarker(mask, local.pt(p.x, p.y), p.marker, p.marker_size_px + 4, cv::Scalar(255), false);
+  return mask;
+}
+
+// Annotation labels round their points: of 8 directions at growing distance, the first place
+// inside the plot area that overlaps no other label, point or the legend, preferring places off
+// the data; a label away from its point gets a leader line.
+void drawAnnotations(cv::Mat& view, const Axes& local, const std::vector<PointAnnotation>& points,
+                     const cv::Mat& mask, std::optional<cv::Rect> legend_local, double fs) {
+  std::vector<cv::Rect> taken;
+  if (legend_local)
+    taken.push_back(*legend_local);
+  for (const auto& p : points) {
+    const cv::Point q = local.pt(p.x, p.y);
+    const int r = p.marker_size_px + 2;
+    taken.emplace_back(q.x - r, q.y - r, 2 * r + 1, 2 * r + 1);
+    drawMarker(view, q, p.marker, p.marker_size_px, bgr(p.colour));
+  }
+  const cv::Rect bounds(0, 0, view.cols, view.rows);
+  for (const auto& p : points) {
+    if (p.label.empty())
+      continue;
+    const cv::Point q = local.pt(p.x, p.y);
+    const cv::Size ts = textSize(p.label, fs);
+    const int pad = 3;
+    double best_score = std::numeric_limits<double>::infinity();
+    cv::Rect best;
+    for (int ring = 1; ring <= 6; ++ring) {
+      const int d = p.marker_size_px + 4 + (ring - 1) * (ts.height + 8);
+      const std::array<cv::Point, 8> origins = {
+          cv::Point(q.x + d, q.y - d - ts.height),         cv::Point(q.x + d, q.y + d),
+          cv::Point(q.x - d - ts.width, q.y - d - ts.height), cv::Point(q.x - d - ts.width, q.y + d),
+          cv::Point(q.x - ts.width / 2, q.y - d - ts.height), cv::Point(q.x - ts.width / 2, q.y + d),
+          cv::Point(q.x + d, q.y - ts.height / 2),         cv::Point(q.x - d - ts.width, q.y - ts.height / 2)};
+      for (const auto& o : origins) {
+        const cv::Rect rect(o.x - pad, o.y - pad, ts.width + 2 * pad, ts.height + 2 * pad);
+        if ((rect & bounds) != rect)
+          continue;
+        bool clash = false;
+        for (const auto& t : taken)
+          clash = clash || (rect & t).area() > 0;
+        if (clash)
+          continue;
+        const double score = cv::countNonZero(mask(rect)) + 400.0 * (ring - 1);
+        if (score < best_score) {
+          best_score = score;
+          best = rect;
+        }
+      }
+      if (best_score < 1.0)
+        break;
+    }
+    if (!std::isfinite(best_score))  // no free place: beside the point, as before
+      best = cv::Rect(q.x + p.marker_size_px + 4, q.y - p.marker_size_px - 4 - ts.height - pad,
+                      ts.width + 2 * pad, ts.height + 2 * pad);
+    const cv::Point centre(best.x + best.width / 2, best.y + best.height / 2);
+    if (std::hypot(centre.x - q.x, centre.y - q.y) > p.marker_size_px + ts.width / 2.0 + 14)
+      cv::line(view, q, centre, bgr(p.colour), 1, cv::LINE_AA);
+    cv::rectangle(view, best, kWhite, cv::FILLED);
+    text(view, p.label, {best.x + pad, best.y + pad + ts.height}, fs, -1, -1, bgr(p.colour));
+    taken.push_back(best);
+  }
+}
+
 cv::Mat plotSeries(const std::vector<Series>& series, const std::vector<PointAnnotation>& points,
                    const PlotConfig& c, const char* fn) {
   requireLayout(c, fn);
   validateSeries(series, fn, !points.empty());
-  double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo, ylo = xlo, yhi = -xlo;
-  for (const auto& s : series) {
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      xlo = std::min(xlo, s.x[i]);
-      xhi = std::max(xhi, s.x[i]);
-      ylo = std::min(ylo, s.y[i]);
-      yhi = std::max(yhi, s.y[i]);
-    }
-  }
+  Bounds b;
+  b.add(series);
   for (const auto& p : points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) {
       throw std::invalid_argument(std::string(fn) + ": non-finite annotation '" + p.label + "'");
     }
-    xlo = std::min(xlo, p.x);
-    xhi = std::max(xhi, p.x);
-    ylo = std::min(ylo, p.y);
-    yhi = std::max(yhi, p.y);
+    b.add(p.x, p.y);
   }
-  const Axes ax = layoutAxes(c, 0, c.x_range.value_or(paddedRange(xlo, xhi)),
-                             c.y_range.value_or(paddedRange(ylo, yhi, 0.08)));
+  const auto xr = c.x_range.value_or(paddedRange(b.xlo, b.xhi));
+  const auto yr = c.y_range.value_or(paddedRange(b.ylo, b.yhi, 0.08));
+  const std::vector<LegendEntry> legend =
+      c.legend ? seriesLegend(series, c.legend_extra) : std::vector<LegendEntry>{};
+  const cv::Size lsz = legendSize(legend, c.font_scale);
+
+  Axes ax = layoutAxes(c, 0, xr, yr);
+  std::optional<cv::Rect> box;
+  if (!legend.empty()) {
+    box = placeLegend(c.legend_position, ax.area, lsz, seriesMask(ax, series, points));
+    if (!box) {
+      ax = layoutAxes(c, outsideWidth(lsz), xr, yr);
+    }
+  }
   cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
-  drawAxes(img, ax, c);
+  const double fs = c.font_scale;
+  drawXAxis(img, ax, autoXTicks(ax, fs), fs, c.grid, true, false);
+  const int widest = drawYAxis(img, ax, autoYTicks(ax, fs), fs, c.grid);
+  cv::rectangle(img, ax.area, kInk, 1);
+  drawYLabel(img, ax, c.y_label, widest, fs);
+  drawLabels(img, ax.area, c, false);
 
   // Data are drawn into the plot area's view, so OpenCV clips them at the frame.
   cv::Mat view = img(ax.area);
-  Axes local = ax;
-  local.area.x = 0;
-  local.area.y = 0;
-  std::vector<LegendEntry> legend;
-  for (std::size_t k = 0; k < series.size(); ++k) {
-    const auto& s = series[k];
-    const cv::Scalar ink = bgr(s.colour.value_or(paletteColour(k)));
-    std::vector<cv::Point2d> pts;
-    for (std::size_t i = 0; i < s.x.size(); ++i)
-      pts.push_back(local.px(s.x[i], s.y[i]));
-    if (s.line == LineStyle::solid && pts.size() > 1) {
-      std::vector<cv::Point> ipts;
-      for (std::size_t i = 0; i < s.x.size(); ++i)
-        ipts.push_back(local.pt(s.x[i], s.y[i]));
-      cv::polylines(view, ipts, false, ink, s.thickness_px, cv::LINE_AA);
-    } else if (s.line == LineStyle::dashed) {
-      dashedPolyline(view, pts, ink, s.thickness_px);
-    }
-    if (s.marker != Marker::none) {
-      for (std::size_t i = 0; i < s.x.size(); ++i) {
-        drawMarker(view, local.pt(s.x[i], s.y[i]), s.marker, s.marker_size_px, ink);
-      }
-    }
-    if (!s.label.empty())
-      legend.push_back({s.label, ink, s.line, s.marker, false});
-  }
-  for (const auto& p : points) {
-    const cv::Point q = local.pt(p.x, p.y);
-    drawMarker(view, q, p.marker, p.marker_size_px, bgr(p.colour));
-    if (!p.label.empty()) {
-      text(view, p.label, {q.x + p.marker_size_px + 4, q.y - p.marker_size_px - 4}, c.font_scale,
-           -1, -1, bgr(p.colour));
-    }
-  }
-  if (c.legend)
-    drawLegend(img, ax, legend, c.font_scale);
+  const Axes local = ax.local();
+  for (std::size_t k = 0; k < series.size(); ++k)
+    drawSeries(view, local, series[k], bgr(series[k].colour.value_or(paletteColour(k))));
+  std::optional<cv::Rect> box_local;
+  if (box)
+    box_local = cv::Rect(box->x - ax.area.x, box->y - ax.area.y, box->width, box->height);
+  if (!points.empty())
+    drawAnnotations(view, local, points, seriesMask(ax, series, {}), box_local, fs);
+  if (!legend.empty())
+    drawLegendBox(img, box.value_or(outsideBox(ax.area, lsz, ax.area.y)), legend, fs);
   return img;
 }
 
@@ -490,6 +811,124 @@ cv::Mat pathPlot(const std::vector<Series>& paths, const std::vector<PointAnnota
   return plotSeries(paths, points, config, "pathPlot");
 }
 
+cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& config) {
+  const PlotConfig& c = config.plot;
+  requireLayout(c, "panelPlot");
+  if (panels.empty())
+    throw std::invalid_argument("panelPlot: no panels");
+  if (config.panel_gap_px < 0 || config.panel_gap_px > 200)
+    throw std::invalid_argument("panelPlot: panel_gap_px must be 0..200");
+  Bounds all;
+  std::vector<std::pair<double, double>> y_ranges;
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    const std::string fn = "panelPlot: panel " + std::to_string(p) +
+                           (panels[p].y_label.empty() ? "" : " '" + panels[p].y_label + "'");
+    validateSeries(panels[p].series, fn, false);
+    const auto& r = panels[p].y_range;
+    if (r && !(std::isfinite(r->first) && std::isfinite(r->second) && r->first < r->second))
+      throw std::invalid_argument(fn + ": y_range must be finite and increasing");
+    Bounds b;
+    b.add(panels[p].series);
+    all.add(b.xlo, b.ylo);
+    all.add(b.xhi, b.yhi);
+    y_ranges.push_back(r.value_or(paddedRange(b.ylo, b.yhi, 0.08)));
+  }
+  for (const auto& m : config.x_markers) {
+    if (!std::isfinite(m.x))
+      throw std::invalid_argument("panelPlot: non-finite x marker '" + m.label + "'");
+  }
+  const auto xr = c.x_range.value_or(paddedRange(all.xlo, all.xhi, 0.02));
+  const double fs = c.font_scale;
+  const int n = static_cast<int>(panels.size());
+
+  // Panels: the plot area split top to bottom.
+  auto split = [&](const Axes& outer) {
+    std::vector<Axes> out;
+    const int h = std::max(30, (outer.area.height - config.panel_gap_px * (n - 1)) / n);
+    for (int p = 0; p < n; ++p) {
+      Axes a = outer;
+      a.area.y = outer.area.y + p * (h + config.panel_gap_px);
+      a.area.height = h;
+      a.y0 = y_ranges[static_cast<std::size_t>(p)].first;
+      a.y1 = y_ranges[static_cast<std::size_t>(p)].second;
+      out.push_back(a);
+    }
+    return out;
+  };
+  std::vector<std::vector<LegendEntry>> legends;
+  int widest_legend = 0;
+  for (const auto& p : panels) {
+    legends.push_back(c.legend ? seriesLegend(p.series, p.legend_extra)
+                               : std::vector<LegendEntry>{});
+    widest_legend = std::max(widest_legend, legendSize(legends.back(), fs).width);
+  }
+  PlotConfig no_equal = c;
+  no_equal.equal_aspect = false;
+  std::vector<Axes> axes = split(layoutAxes(no_equal, 0, xr, {0.0, 1.0}));
+  std::vector<std::optional<cv::Rect>> boxes(panels.size());
+  bool outside = false;
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    if (legends[p].empty())
+      continue;
+    boxes[p] = placeLegend(c.legend_position, axes[p].area, legendSize(legends[p], fs),
+                           seriesMask(axes[p], panels[p].series, {}));
+    outside = outside || !boxes[p];
+  }
+  if (outside) {  // all legends beside their panels, so the panels keep one width
+    axes = split(layoutAxes(no_equal, widest_legend + 18, xr, {0.0, 1.0}));
+    for (std::size_t p = 0; p < panels.size(); ++p) {
+      if (!legends[p].empty())
+        boxes[p] = outsideBox(axes[p].area, legendSize(legends[p], fs), axes[p].area.y);
+    }
+  }
+
+  cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
+  const std::vector<Tick> xt = autoXTicks(axes.front(), fs);
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    const Axes& ax = axes[p];
+    drawXAxis(img, ax, xt, fs, c.grid, p + 1 == panels.size(), false);
+    const int widest = drawYAxis(img, ax, autoYTicks(ax, fs), fs, c.grid);
+    drawYLabel(img, ax, panels[p].y_label, widest, fs);
+    cv::Mat view = img(ax.area);
+    const Axes local = ax.local();
+    for (const auto& m : config.x_markers) {
+      const double x = local.px(m.x, ax.y0).x;
+      dashedPolyline(view, {cv::Point2d(x, 0), cv::Point2d(x, view.rows)}, bgr(m.colour), 1, 5.0,
+                     4.0);
+    }
+    for (std::size_t k = 0; k < panels[p].series.size(); ++k) {
+      const Series& s = panels[p].series[k];
+      drawSeries(view, local, s, bgr(s.colour.value_or(paletteColour(k))));
+    }
+    cv::rectangle(img, ax.area, kInk, 1);
+  }
+  // Marker labels along the top panel's upper edge, in a second row where they would touch.
+  int last_right = -1 << 20;
+  bool lower = false;
+  for (const auto& m : config.x_markers) {
+    if (m.label.empty())
+      continue;
+    const Axes& top = axes.front();
+    const int x = top.pt(m.x, top.y0).x;
+    const cv::Size ts = textSize(m.label, 0.85 * fs);
+    lower = x + 4 < last_right + 8 ? !lower : false;
+    const int y = top.area.y + 4 + ts.height + (lower ? ts.height + 8 : 0);
+    cv::rectangle(img, {x + 2, y - ts.height - 3}, {x + 6 + ts.width, y + 3}, kWhite, cv::FILLED);
+    text(img, m.label, {x + 4, y}, 0.85 * fs, -1, -1, bgr(m.colour));
+    last_right = std::max(last_right, x + 6 + ts.width);
+  }
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    if (boxes[p])
+      drawLegendBox(img, *boxes[p], legends[p], fs);
+  }
+  cv::Rect whole = axes.front().area;
+  whole.height = axes.back().area.y + axes.back().area.height - whole.y;
+  PlotConfig labels = c;
+  labels.y_label.clear();
+  drawLabels(img, whole, labels, false);
+  return img;
+}
+
 cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
   const PlotConfig& c = config.plot;
   requireLayout(c, "heatMap");
@@ -500,6 +939,18 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
     throw std::invalid_argument("heatMap: " + std::to_string(grid.values.size()) +
                                 " values for a " + std::to_string(nx) + "x" + std::to_string(ny) +
                                 " grid");
+  }
+  if (!config.x_categories.empty() && config.x_categories.size() != nx) {
+    throw std::invalid_argument("heatMap: " + std::to_string(config.x_categories.size()) +
+                                " x categories for " + std::to_string(nx) + " columns");
+  }
+  if (!config.y_categories.empty() && config.y_categories.size() != ny) {
+    throw std::invalid_argument("heatMap: " + std::to_string(config.y_categories.size()) +
+                                " y categories for " + std::to_string(ny) + " rows");
+  }
+  if (!config.cell_labels.empty() && config.cell_labels.size() != nx * ny) {
+    throw std::invalid_argument("heatMap: " + std::to_string(config.cell_labels.size()) +
+                                " cell labels for " + std::to_string(nx * ny) + " cells");
   }
   requireFiniteValues(grid.x, "heatMap x");
   requireFiniteValues(grid.y, "heatMap y");
@@ -520,12 +971,28 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
   if (vr.second - vr.first < 1e-12)
     vr = paddedRange(vr.first, vr.second, 0.0);
 
-  const int bar_extra = static_cast<int>(120 * c.font_scale / 0.6);
+  const double fs = c.font_scale;
+  const int bar_extra = static_cast<int>(120 * fs / 0.6) +
+                        (config.colour_bar_label.empty()
+                             ? 0
+                             : std::max(0, textSize(config.colour_bar_label, fs).width / 2 - 60));
   const auto xr =
       config.smooth ? std::make_pair(grid.x.front(), grid.x.back()) : cellExtent(grid.x);
   const auto yr =
       config.smooth ? std::make_pair(grid.y.front(), grid.y.back()) : cellExtent(grid.y);
-  const Axes ax = layoutAxes(c, bar_extra, c.x_range.value_or(xr), c.y_range.value_or(yr));
+  // Category names set the left margin; x names that would touch go into two rows.
+  int left_min = 0;
+  for (const auto& name : config.y_categories)
+    left_min = std::max(left_min, textSize(name, fs).width + 30 + lineHeight(1.15 * fs));
+  Axes ax = layoutAxes(c, bar_extra, c.x_range.value_or(xr), c.y_range.value_or(yr), 0, left_min);
+  const std::vector<Tick> xt = config.x_categories.empty()
+                                   ? autoXTicks(ax, fs)
+                                   : categoryTicks(grid.x, config.x_categories);
+  const bool stagger = !config.x_categories.empty() && needsStagger(ax, xt, fs);
+  if (stagger) {
+    ax = layoutAxes(c, bar_extra, c.x_range.value_or(xr), c.y_range.value_or(yr), lineHeight(fs),
+                    left_min);
+  }
   cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
 
   // Value per pixel of the plot area, mapped to 0..255 and through viridis.
@@ -571,41 +1038,81 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
   }
   requireFiniteValues(levels, "heatMap contour_values");
   cv::Mat view = img(ax.area);
-  Axes local = ax;
-  local.area.x = 0;
-  local.area.y = 0;
+  const Axes local = ax.local();
   const double step = levels.size() > 1 ? std::abs(levels[1] - levels[0]) : (vr.second - vr.first);
   for (double lv : levels) {
     const auto segs = contourSegments(grid, lv);
     for (const auto& s : segs) {
-      cv::line(view, local.pt(s[0].x, s[0].y), local.pt(s[1].x, s[1].y), cv::Scalar(255, 255, 255),
-               1, cv::LINE_AA);
+      cv::line(view, local.pt(s[0].x, s[0].y), local.pt(s[1].x, s[1].y), kWhite, 1, cv::LINE_AA);
     }
     if (!segs.empty()) {
       const auto& s = segs[segs.size() / 2];
       const cv::Point p = local.pt(s[0].x, s[0].y);
       const std::string label = formatNumber(lv, step / 10.0);
-      const cv::Size ts = textSize(label, 0.8 * c.font_scale);
-      cv::rectangle(view, {p.x - 2, p.y - ts.height - 2}, {p.x + ts.width + 2, p.y + 3},
-                    cv::Scalar(255, 255, 255), cv::FILLED);
-      text(view, label, p, 0.8 * c.font_scale, -1);
+      const cv::Size ts = textSize(label, 0.8 * fs);
+      cv::rectangle(view, {p.x - 2, p.y - ts.height - 2}, {p.x + ts.width + 2, p.y + 3}, kWhite,
+                    cv::FILLED);
+      text(view, label, p, 0.8 * fs, -1);
     }
   }
-  if (config.annotate_cells && !config.smooth) {
+  if ((config.annotate_cells || !config.cell_labels.empty()) && !config.smooth) {
+    // Each cell's lines centred in it, at the largest scale (<= the tick font) that fits.
+    const double cell_w = static_cast<double>(W) / static_cast<double>(nx);
+    const double cell_h = static_cast<double>(H) / static_cast<double>(ny);
+    std::vector<std::vector<std::string>> lines(nx * ny);
+    std::size_t most_lines = 1;
+    for (std::size_t i = 0; i < nx * ny; ++i) {
+      std::string s;
+      if (!config.cell_labels.empty()) {
+        s = config.cell_labels[i];
+      } else {
+        char buf[32];
+        std::snprintf(buf, sizeof(buf), "%.*f", std::clamp(config.annotate_decimals, 0, 6),
+                      grid.values[i]);
+        s = buf;
+      }
+      std::istringstream in(s);
+      for (std::string l; std::getline(in, l);)
+        lines[i].push_back(l);
+      most_lines = std::max(most_lines, lines[i].size());
+    }
+    double scale = fs;
+    auto fits = [&](double sc) {
+      if (static_cast<double>(lineHeight(sc) * static_cast<int>(most_lines)) > 0.92 * cell_h)
+        return false;
+      for (const auto& ls : lines) {
+        for (const auto& l : ls) {
+          if (textSize(l, sc).width > 0.92 * cell_w)
+            return false;
+        }
+      }
+      return true;
+    };
+    while (scale > 0.3 && !fits(scale))
+      scale *= 0.92;
+    const int lh = lineHeight(scale);
     for (std::size_t iy = 0; iy < ny; ++iy) {
       for (std::size_t ix = 0; ix < nx; ++ix) {
-        const double v = grid.values[iy * nx + ix];
-        const double t = (v - vr.first) / (vr.second - vr.first);
-        char buf[32];
-        std::snprintf(buf, sizeof(buf), "%.*f", std::clamp(config.annotate_decimals, 0, 6), v);
-        text(view, buf, local.pt(grid.x[ix], grid.y[iy]), c.font_scale, 0, 0,
-             t > 0.6 ? cv::Scalar(20, 20, 20) : cv::Scalar(255, 255, 255));
+        const std::size_t i = iy * nx + ix;
+        const double t = (grid.values[i] - vr.first) / (vr.second - vr.first);
+        const cv::Scalar ink = t > 0.6 ? cv::Scalar(20, 20, 20) : kWhite;
+        const cv::Point centre = local.pt(grid.x[ix], grid.y[iy]);
+        const int n_lines = static_cast<int>(lines[i].size());
+        for (int k = 0; k < n_lines; ++k) {
+          const int y = centre.y + (2 * k - (n_lines - 1)) * lh / 2;
+          text(view, lines[i][static_cast<std::size_t>(k)], {centre.x, y}, scale, 0, 0, ink);
+        }
       }
     }
   }
-  PlotConfig no_grid = c;
-  no_grid.grid = false;
-  drawAxes(img, ax, no_grid);
+  drawXAxis(img, ax, xt, fs, false, true, stagger);
+  const std::vector<Tick> yt = config.y_categories.empty()
+                                   ? autoYTicks(ax, fs)
+                                   : categoryTicks(grid.y, config.y_categories);
+  const int widest = drawYAxis(img, ax, yt, fs, false);
+  cv::rectangle(img, ax.area, kInk, 1);
+  drawYLabel(img, ax, c.y_label, widest, fs);
+  drawLabels(img, ax.area, c, stagger);
 
   // Colour bar right of the plot.
   const cv::Rect bar(ax.area.x + ax.area.width + 20, ax.area.y, 22, ax.area.height);
@@ -625,10 +1132,13 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
         bar.y + bar.height -
         static_cast<int>(std::lround((t - vr.first) / (vr.second - vr.first) * bar.height));
     cv::line(img, {bar.x + bar.width, y}, {bar.x + bar.width + 5, y}, kInk, 1);
-    text(img, formatNumber(t, vstep), {bar.x + bar.width + 8, y}, 0.9 * c.font_scale, -1, 0);
+    text(img, formatNumber(t, vstep), {bar.x + bar.width + 8, y}, 0.9 * fs, -1, 0);
   }
   if (!config.colour_bar_label.empty()) {
-    text(img, config.colour_bar_label, {bar.x + bar.width / 2, bar.y - 8}, c.font_scale, 0);
+    text(img, config.colour_bar_label,
+         {std::min(bar.x + bar.width / 2, img.cols - 4 - textSize(config.colour_bar_label, fs).width / 2),
+          bar.y - 8},
+         fs, 0);
   }
   return img;
 }
@@ -676,17 +1186,74 @@ cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
   }
   if (hi - lo < 1e-12)
     hi = lo + 1.0;
-  // Room above the tallest bar for its label and for the legend in the top-right corner.
-  const bool has_legend = c.legend && !config.stack_labels.empty();
-  const double headroom = 0.18 + (has_legend ? 0.09 * static_cast<double>(ns) : 0.0);
-  const double n = static_cast<double>(bars.size());
-  const Axes ax =
-      layoutAxes(c, 0, c.x_range.value_or(std::make_pair(0.0, n)),
-                 c.y_range.value_or(std::make_pair(lo < 0.0 ? lo - 0.1 * (hi - lo) : 0.0,
-                                                   hi + headroom * (hi - lo))));
-  cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
-  drawAxes(img, ax, c, /*x_ticks=*/false);
   const double fs = c.font_scale;
+  const double n = static_cast<double>(bars.size());
+  const auto xr = c.x_range.value_or(std::make_pair(0.0, n));
+  // Room above the tallest bar for its total.
+  const auto yr = c.y_range.value_or(
+      std::make_pair(lo < 0.0 ? lo - 0.1 * (hi - lo) : 0.0, hi + 0.15 * (hi - lo)));
+  std::vector<LegendEntry> legend;
+  if (c.legend) {
+    for (std::size_t k = 0; k < config.stack_labels.size(); ++k) {
+      const Colour col = config.stack_colours.empty() ? paletteColour(k) : config.stack_colours[k];
+      legend.push_back({config.stack_labels[k], bgr(col), LineStyle::none, Marker::none, true});
+    }
+    for (const auto& e : c.legend_extra)
+      legend.push_back(legendEntry(e));
+  }
+  const cv::Size lsz = legendSize(legend, fs);
+  std::vector<Tick> names;
+  for (std::size_t i = 0; i < bars.size(); ++i)
+    names.push_back({static_cast<double>(i) + 0.5, bars[i].label});
+
+  // The bars' pixels (with their error bars and totals) for the legend's placement.
+  struct BarPixels {
+    int xa, xb, top, bottom;
+  };
+  auto barPixels = [&](const Axes& ax) {
+    std::vector<BarPixels> out;
+    for (std::size_t i = 0; i < bars.size(); ++i) {
+      const Bar& b = bars[i];
+      const double xc = static_cast<double>(i) + 0.5;
+      double total = 0.0;
+      for (double v : b.stack)
+        total += v;
+      double top = std::max(total, 0.0), bottom = std::min(total, 0.0);
+      if (b.interval) {
+        top = std::max(top, b.interval->second);
+        bottom = std::min(bottom, b.interval->first);
+      }
+      out.push_back({ax.pt(xc - 0.3, 0.0).x, ax.pt(xc + 0.3, 0.0).x,
+                     ax.pt(0.0, top).y - lineHeight(0.9 * fs) - 6, ax.pt(0.0, bottom).y});
+    }
+    return out;
+  };
+  auto layout = [&](int right_extra) {
+    Axes ax = layoutAxes(c, right_extra, xr, yr);
+    const bool st = needsStagger(ax, names, fs);
+    if (st)
+      ax = layoutAxes(c, right_extra, xr, yr, lineHeight(fs));
+    return std::make_pair(ax, st);
+  };
+  auto [ax, stagger] = layout(0);
+  std::optional<cv::Rect> box;
+  if (!legend.empty()) {
+    cv::Mat mask(ax.area.height, ax.area.width, CV_8UC1, cv::Scalar(0));
+    for (const auto& p : barPixels(ax)) {
+      cv::rectangle(mask, cv::Point(p.xa - ax.area.x - 4, p.top - ax.area.y),
+                    cv::Point(p.xb - ax.area.x + 4, p.bottom - ax.area.y), cv::Scalar(255),
+                    cv::FILLED);
+    }
+    box = placeLegend(c.legend_position, ax.area, lsz, mask);
+    if (!box)
+      std::tie(ax, stagger) = layout(outsideWidth(lsz));
+  }
+  cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
+  const int widest = drawYAxis(img, ax, autoYTicks(ax, fs), fs, c.grid);
+  cv::rectangle(img, ax.area, kInk, 1);
+  drawYLabel(img, ax, c.y_label, widest, fs);
+  drawLabels(img, ax.area, c, stagger);
+  drawXAxis(img, ax, names, fs, false, true, stagger);
   const int zero_y = ax.pt(0.0, 0.0).y;
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const Bar& b = bars[i];
@@ -716,18 +1283,10 @@ cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
       std::snprintf(buf, sizeof(buf), "%.*f", std::clamp(config.annotate_decimals, 0, 6), base);
       text(img, buf, {(xa + xb) / 2, top - 6}, 0.9 * fs, 0);
     }
-    text(img, b.label, {(xa + xb) / 2, ax.area.y + ax.area.height + 10 + textSize("0", fs).height},
-         fs, 0);
   }
   cv::line(img, {ax.area.x, zero_y}, {ax.area.x + ax.area.width, zero_y}, kInk, 1);
-  if (c.legend && !config.stack_labels.empty()) {
-    std::vector<LegendEntry> legend;
-    for (std::size_t k = 0; k < ns; ++k) {
-      const Colour col = config.stack_colours.empty() ? paletteColour(k) : config.stack_colours[k];
-      legend.push_back({config.stack_labels[k], bgr(col), LineStyle::none, Marker::none, true});
-    }
-    drawLegend(img, ax, legend, fs);
-  }
+  if (!legend.empty())
+    drawLegendBox(img, box.value_or(outsideBox(ax.area, lsz, ax.area.y)), legend, fs);
   return img;
 }
 

@@ -6,6 +6,12 @@
 //   Fig. 10 (postures and paths projected on the arm plane)  -> pathPlot
 //   Fig. 14 (GMR surfaces over (s, psi)), success sweeps     -> heatMap
 //   Table IV / Fig. 15 (success with 95% intervals, failures) -> barChart
+//   Fig. 11 per axis, an episode's time series               -> panelPlot (stacked panels, one
+//                                                               y scale each, shared x)
+// Every figure can carry a caption (wrapped under the axes); legends go where they cover the
+// least data (inside the plot area, or right of it when every corner covers some); tick labels
+// are thinned (numbers) or staggered (categories) until they do not overlap; annotation labels
+// are placed round their points where they overlap neither each other nor other points.
 // Output: 8-bit BGR images; drawing is single-threaded, so the same data give the same pixels.
 // Bad data (empty series, mismatched lengths, NaN or infinite values) throw std::invalid_argument
 // naming the series.
@@ -22,8 +28,21 @@
 
 namespace armscye {
 
-enum class Marker { none, circle, square, triangle, cross };
-enum class LineStyle { solid, dashed, none };
+enum class Marker { none, circle, square, triangle, cross, diamond };
+enum class LineStyle { solid, dashed, dotted, none };
+
+/// Where the legend goes. `best`: the inside corner whose box covers the fewest data pixels, or
+/// right of the plot area when every corner covers some.
+enum class LegendPosition { best, top_right, top_left, bottom_right, bottom_left, outside_right };
+
+/// A legend entry not tied to one series (e.g. what a line style or a marker means).
+struct LegendItem {
+  std::string label;
+  Colour colour{70, 70, 70};
+  LineStyle line = LineStyle::solid;
+  Marker marker = Marker::none;
+  bool patch = false;  ///< a filled box instead of a line sample
+};
 
 /// One data series. An unset colour takes the next colour of the default palette.
 struct Series {
@@ -35,6 +54,9 @@ struct Series {
   Marker marker = Marker::none;
   int thickness_px = 2;
   int marker_size_px = 5;
+  /// Drawn this many pixels to the right: series that share x values (a categorical sweep)
+  /// are dodged so no marker hides another.
+  int x_offset_px = 0;
 };
 
 /// A labelled point drawn on top (e.g. the transition point of Fig. 10).
@@ -60,7 +82,11 @@ struct PlotConfig {
   std::optional<bool> equal_aspect;
   bool grid = true;
   bool legend = true;
-  double font_scale = 0.6;  ///< tick labels; axis labels x1.15, title x1.4
+  LegendPosition legend_position = LegendPosition::best;
+  std::vector<LegendItem> legend_extra;  ///< entries after the series' own
+  /// What the figure shows (data, n, units), wrapped under the x axis label; empty: none.
+  std::string caption;
+  double font_scale = 0.6;  ///< tick labels; axis labels x1.15, title x1.4, caption x0.95
   Colour background{255, 255, 255};
 };
 
@@ -70,6 +96,32 @@ cv::Mat linePlot(const std::vector<Series>& series, const PlotConfig& config = {
 /// 2-D paths with markers and annotated points; equal aspect unless the config says otherwise.
 cv::Mat pathPlot(const std::vector<Series>& paths, const std::vector<PointAnnotation>& points,
                  PlotConfig config = {});
+
+/// One panel of a panelPlot: its series on its own y axis.
+struct Panel {
+  std::vector<Series> series;
+  std::string y_label;  ///< with the unit, e.g. "psi [deg]"
+  std::optional<std::pair<double, double>> y_range;  ///< default: data range with a margin
+  std::vector<LegendItem> legend_extra;
+};
+
+/// A vertical line through every panel at x (an event), labelled at the top.
+struct XMarker {
+  double x = 0.0;
+  std::string label;
+  Colour colour{120, 120, 120};
+};
+
+struct PanelPlotConfig {
+  PlotConfig plot;  ///< size, title, x label (shared), caption, x range, legend placement
+  std::vector<XMarker> x_markers;
+  int panel_gap_px = 14;
+};
+
+/// Panels stacked top to bottom sharing the x axis (tick labels under the last one only), each
+/// with its own y scale, label and legend. Throws std::invalid_argument on no panels, a panel
+/// without series, or the same data errors as linePlot.
+cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& config = {});
 
 /// Values on a regular grid: `values[iy * x.size() + ix]` at (x[ix], y[iy]); x and y strictly
 /// increasing.
@@ -88,9 +140,17 @@ struct HeatMapConfig {
   bool smooth = true;           ///< bilinear between grid points (surfaces) vs flat cells (sweeps)
   bool annotate_cells = false;  ///< print each cell's value (flat cells only; small grids)
   int annotate_decimals = 2;
+  /// Categorical axes: one name per grid column (x) / row (y); ticks sit at the cells and carry
+  /// these names instead of numbers (empty: a numeric axis).
+  std::vector<std::string> x_categories;
+  std::vector<std::string> y_categories;
+  /// Text per cell instead of its value (flat cells; one per value, lines split at '\n'),
+  /// shrunk to fit the cell.
+  std::vector<std::string> cell_labels;
 };
 
-/// Heat map (viridis) with a colour bar and contour lines (marching squares, labelled).
+/// Heat map (viridis) with a colour bar and contour lines (marching squares, labelled). Throws
+/// std::invalid_argument on a grid or category/label count that does not match the values.
 cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config = {});
 
 /// One bar: stacked segments from the bottom (one per BarChartConfig::stack_labels entry, or a

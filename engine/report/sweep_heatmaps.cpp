@@ -1,81 +1,111 @@
 #include "engine/report/sweep_heatmaps.hpp"
 
 #include <algorithm>
-#include <cstdlib>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "engine/report/figures.hpp"
+#include "engine/report/renderer.hpp"
 
 namespace armscye {
 namespace {
 
-/// Coordinates of an axis' values: the numbers when all are numbers in increasing order, else
-/// 0, 1, ...; `label` gets the value names in the second case.
-std::vector<double> coordinates(const std::vector<std::string>& values, std::string& label) {
-  std::vector<double> numbers;
-  bool numeric = true;
-  for (const auto& v : values) {
-    char* end = nullptr;
-    const double x = std::strtod(v.c_str(), &end);
-    numeric =
-        numeric && end && *end == '\0' && !v.empty() && (numbers.empty() || x > numbers.back());
-    numbers.push_back(x);
+struct PairGrid {
+  std::vector<std::string> xs, ys;  ///< values in table (spec) order
+  std::map<std::pair<std::string, std::string>, const SummaryCell*> cells;
+  bool complete() const {
+    return xs.size() >= 2 && ys.size() >= 2 && cells.size() == xs.size() * ys.size();
   }
-  if (numeric)
-    return numbers;
-  std::string names;
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    names += (i ? ", " : "") + std::to_string(i) + "=" + values[i];
-    numbers[i] = static_cast<double>(i);
+};
+
+PairGrid pairGrid(const SummaryTable& t) {
+  PairGrid g;
+  for (const auto& c : t.cells) {
+    if (c.values.size() != 2)
+      continue;
+    if (std::find(g.xs.begin(), g.xs.end(), c.values[0]) == g.xs.end())
+      g.xs.push_back(c.values[0]);
+    if (std::find(g.ys.begin(), g.ys.end(), c.values[1]) == g.ys.end())
+      g.ys.push_back(c.values[1]);
+    g.cells[{c.values[0], c.values[1]}] = &c;
   }
-  label += " (" + names + ")";
-  return numbers;
+  return g;
 }
 
 }  // namespace
+
+std::string sweepCellLabel(const SummaryCell& cell, const std::string& success_label) {
+  char rate[32];
+  std::snprintf(rate, sizeof(rate), "%.2f", cell.successRate());
+  std::string out = std::string(rate) + "\nn = " + std::to_string(cell.n);
+  std::vector<std::pair<std::size_t, std::string>> failures;
+  for (const auto& [label, count] : cell.labels) {
+    if (label != success_label && count > 0)
+      failures.emplace_back(count, label);
+  }
+  // Most frequent first; ties by name, so the text does not depend on the map's order.
+  std::sort(failures.begin(), failures.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  for (std::size_t i = 0; i < failures.size() && i < 2; ++i)
+    out += "\n" + failures[i].second + " " + std::to_string(failures[i].first);
+  if (failures.size() > 2)
+    out += "\n+" + std::to_string(failures.size() - 2) + " more";
+  return out;
+}
+
+cv::Mat sweepHeatMap(const SummaryTable& t, const std::string& success_label) {
+  if (t.keys.size() != 2)
+    throw std::invalid_argument("sweepHeatMap: a pair table needs two keys");
+  const PairGrid g = pairGrid(t);
+  if (!g.complete()) {
+    throw std::invalid_argument("sweepHeatMap: " + t.keys[0] + " x " + t.keys[1] +
+                                " needs at least 2 x 2 values with a result in every cell");
+  }
+  HeatMapConfig config;
+  config.plot.title = "Success rate: " + t.keys[0] + " x " + t.keys[1];
+  config.plot.x_label = t.keys[0];
+  config.plot.y_label = t.keys[1];
+  config.plot.grid = false;
+  config.plot.caption = "Each cell: the fraction of its n jobs labelled '" + success_label +
+                        "', then its failure labels with their counts. Axis values are the "
+                        "sweep's values in its order, one cell each.";
+  config.colour_bar_label = "success rate [-]";
+  config.value_range = std::make_pair(0.0, 1.0);
+  config.contour_levels = 0;
+  config.smooth = false;
+  config.x_categories = g.xs;
+  config.y_categories = g.ys;
+  Grid2D grid;
+  for (std::size_t i = 0; i < g.xs.size(); ++i)
+    grid.x.push_back(static_cast<double>(i));
+  for (std::size_t i = 0; i < g.ys.size(); ++i)
+    grid.y.push_back(static_cast<double>(i));
+  // Labels only where they can be read (up to 12 x 12 cells).
+  const bool labels = g.xs.size() * g.ys.size() <= 144;
+  for (const auto& y : g.ys) {
+    for (const auto& x : g.xs) {
+      const SummaryCell& c = *g.cells.at({x, y});
+      grid.values.push_back(c.successRate());
+      if (labels)
+        config.cell_labels.push_back(sweepCellLabel(c, success_label));
+    }
+  }
+  return heatMap(grid, config);
+}
 
 std::vector<std::filesystem::path> writeSweepHeatMaps(const SweepSummary& summary,
                                                       const std::filesystem::path& out_dir) {
   std::vector<std::filesystem::path> written;
   for (const auto& t : summary.per_pair) {
-    // Values in table order (the spec's order), x = first key, y = second key.
-    std::vector<std::string> xs, ys;
-    std::map<std::pair<std::string, std::string>, double> rate;
-    for (const auto& c : t.cells) {
-      if (std::find(xs.begin(), xs.end(), c.values[0]) == xs.end())
-        xs.push_back(c.values[0]);
-      if (std::find(ys.begin(), ys.end(), c.values[1]) == ys.end())
-        ys.push_back(c.values[1]);
-      rate[{c.values[0], c.values[1]}] = c.successRate();
-    }
-    if (xs.size() < 2 || ys.size() < 2 || rate.size() != xs.size() * ys.size())
+    if (t.keys.size() != 2 || !pairGrid(t).complete())
       continue;
-    HeatMapConfig config;
-    config.plot.title = "success rate";
-    config.plot.x_label = t.keys[0];
-    config.plot.y_label = t.keys[1];
-    config.plot.grid = false;
-    config.colour_bar_label = "success rate";
-    config.value_range = std::make_pair(0.0, 1.0);
-    config.contour_levels = 0;
-    config.smooth = false;
-    config.annotate_cells = xs.size() * ys.size() <= 144;
-    Grid2D grid;
-    grid.x = coordinates(xs, config.plot.x_label);
-    grid.y = coordinates(ys, config.plot.y_label);
-    for (const auto& y : ys) {
-      for (const auto& x : xs)
-        grid.values.push_back(rate.at({x, y}));
-    }
     const auto path =
         out_dir / ("heatmap_" + fileSafeKey(t.keys[0]) + "__" + fileSafeKey(t.keys[1]) + ".png");
     std::filesystem::create_directories(out_dir);
-    if (!cv::imwrite(path.string(), heatMap(grid, config)))
-      throw std::runtime_error(path.string() + ": cannot write the heat map");
+    writeImageAtomic(path.string(), sweepHeatMap(t, summary.success_label));
     written.push_back(path);
   }
   return written;
