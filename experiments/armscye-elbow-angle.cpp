@@ -383,7 +383,8 @@ void writeCsvs(const std::filesystem::path& out, const std::vector<TransitionPoi
                  {"psi_deg", "side", "trials", "successes", "path_length_m"}, srows);
 }
 
-// Fig. 10: demonstrations on the arm plane, aligned at the elbow.
+// Fig. 10: demonstrations on the arm plane, aligned at the elbow. Colour: the demonstration;
+// line style: the arm or the gripper's path; a cross: the transition point.
 void writeFig10(const std::filesystem::path& out, const std::vector<Demonstration>& demos,
                 const DressingCurveConfig& curve) {
   std::vector<Series> series;
@@ -400,6 +401,7 @@ void writeFig10(const std::filesystem::path& out, const std::vector<Demonstratio
     }
     arm.colour = col;
     arm.thickness_px = 4;
+    arm.label = "psi " + fixed(f.psi / kDeg, 1) + " deg";
     for (const Eigen::Vector3d& x : demos[i].x) {
       const Eigen::Vector2d q = pf(x);
       path.x.push_back(q.x());
@@ -407,7 +409,6 @@ void writeFig10(const std::filesystem::path& out, const std::vector<Demonstratio
     }
     path.colour = col;
     path.line = LineStyle::dashed;
-    path.label = "psi " + fixed(f.psi / kDeg, 1);
     series.push_back(arm);
     series.push_back(path);
     const TransitionPoint tp = transitionPoint(demos[i], curve);
@@ -422,33 +423,58 @@ void writeFig10(const std::filesystem::path& out, const std::vector<Demonstratio
   pc.title = "Fig. 10 (ours): demonstrations on the arm plane, transition points";
   pc.x_label = "along elbow->shoulder [m]";
   pc.y_label = "towards the inner side [m]";
+  pc.legend_position = LegendPosition::outside_right;
+  pc.legend_extra = {{"arm: hand-elbow-shoulder", {70, 70, 70}, LineStyle::solid},
+                     {"gripper path", {70, 70, 70}, LineStyle::dashed},
+                     {"transition point", {70, 70, 70}, LineStyle::none, Marker::cross}};
+  pc.caption = "Each demonstration (colour: its elbow angle psi) on its arm plane, the elbow at "
+               "the origin. Numbers: the transition point's signed distance from the elbow [m] "
+               "(+ the inner side, - the outer side).";
   writeImageAtomic((out / "fig10_paths.png").string(), pathPlot(series, points, pc));
 }
 
+// Path length and success rate per strategy and psi, one panel each; the three strategies'
+// markers are dodged so that none hides another.
 void writeStrategiesFigure(const std::filesystem::path& out, const StrategyCheck& check) {
-  std::vector<Series> s(4);
-  s[0].label = "inner: path length";
-  s[1].label = "outer: path length";
-  s[2].label = "inner: success (x0.5 m)";
-  s[3].label = "outer: success (x0.5 m)";
-  for (double psi : check.psis) {
-    for (std::size_t k = 0; k < 2; ++k) {
-      const Cell& c = check.cell(psi, k == 0 ? "inner" : "outer");
-      s[k].x.push_back(psi);
-      s[k].y.push_back(c.path_len);
-      s[k + 2].x.push_back(psi);
-      s[k + 2].y.push_back(0.5 * c.tally.rate());
+  const std::vector<Marker> markers = {Marker::triangle, Marker::square, Marker::circle};
+  std::vector<Series> length, rate;
+  int trials = 0;
+  for (std::size_t k = 0; k < kStrategies.size(); ++k) {
+    Series l, r;
+    l.label = r.label = kStrategies[k];
+    l.colour = r.colour = paletteColour(k);
+    l.marker = r.marker = markers[k];
+    l.x_offset_px = r.x_offset_px = 9 * (static_cast<int>(k) - 1);
+    r.line = LineStyle::dotted;
+    for (double psi : check.psis) {
+      const Cell& c = check.cell(psi, kStrategies[k]);
+      if (c.tally.n == 0)
+        continue;
+      trials = std::max(trials, static_cast<int>(c.tally.n));
+      l.x.push_back(psi);
+      l.y.push_back(c.path_len);
+      r.x.push_back(psi);
+      r.y.push_back(c.tally.rate());
+    }
+    if (!l.x.empty()) {
+      length.push_back(l);
+      rate.push_back(r);
     }
   }
-  s[2].line = s[3].line = LineStyle::none;
-  s[2].marker = Marker::circle;
-  s[3].marker = Marker::square;
-  s[0].marker = s[1].marker = Marker::triangle;
-  PlotConfig pc;
-  pc.title = "Forced inner vs outer path: executed length and success";
-  pc.x_label = "elbow angle psi [deg]";
-  pc.y_label = "path length [m] / success x 0.5";
-  writeImageAtomic((out / "strategies.png").string(), linePlot(s, pc));
+  if (length.empty())
+    return;
+  PanelPlotConfig pc;
+  pc.plot.height_px = 820;
+  pc.plot.title = "Forced inner, outer and over paths: executed length and success";
+  pc.plot.x_label = "elbow angle psi [deg]";
+  pc.plot.caption = "Each strategy forced at every tested psi (" + std::to_string(trials) +
+                    " trial(s) per point). Top: mean executed gripper path length; bottom: "
+                    "fraction of trials labelled success. Markers dodged sideways where they "
+                    "share a psi.";
+  pc.plot.x_range = std::make_pair(check.psis.front() - 5.0, check.psis.back() + 5.0);
+  std::vector<Panel> panels = {{length, "path length [m]", {}, {}},
+                               {rate, "success rate [-]", std::make_pair(-0.08, 1.08), {}}};
+  writeImageAtomic((out / "strategies.png").string(), panelPlot(panels, pc));
 }
 
 std::string strategyOf(const TransitionPoint& tp, const char* none) {

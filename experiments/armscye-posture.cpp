@@ -295,32 +295,44 @@ void writeTrackCsv(const std::string& path, const std::vector<TrackPoint>& track
                  rows);
 }
 
-// Fig. 11: estimated vs true elbow x, y, z (world).
+// Fig. 11: estimated vs true elbow x, y, z (world), each on its own millimetre scale, and the
+// error; one panel each so that errors of a few millimetres show.
 void writeFig11(const std::string& path, std::size_t k, const Pose& pose,
                 const std::vector<TrackPoint>& track) {
-  std::vector<Series> s;
+  std::vector<Panel> panels;
   const char* axes[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
     Series tr, es;
-    tr.label = std::string("true ") + axes[a];
-    es.label = std::string("estimated ") + axes[a];
     tr.colour = es.colour = paletteColour(static_cast<std::size_t>(a));
     es.line = LineStyle::dashed;
     for (const TrackPoint& p : track) {
       tr.x.push_back(p.t_s);
-      tr.y.push_back(p.W_true[a]);
+      tr.y.push_back(1e3 * p.W_true[a]);
       es.x.push_back(p.t_s);
-      es.y.push_back(p.W_est[a]);
+      es.y.push_back(1e3 * p.W_est[a]);
     }
-    s.push_back(tr);
-    s.push_back(es);
+    panels.push_back({{tr, es}, std::string("elbow ") + axes[a] + " [mm]", {}, {}});
   }
-  PlotConfig pc;
-  pc.title = "Fig. 11 (ours), case " + std::to_string(k) + ": elbow, psi0 " +
-             fixed(pose.psi_deg, 0) + " deg, pitch " + fixed(pose.pitch_deg, 0) + " deg";
-  pc.x_label = "t [s]";
-  pc.y_label = "elbow position, world [m]";
-  writeImageAtomic(path, linePlot(s, pc));
+  panels[0].legend_extra = {{"true", {70, 70, 70}, LineStyle::solid},
+                            {"estimated", {70, 70, 70}, LineStyle::dashed}};
+  Series err;
+  err.label = "|estimated - true|";
+  err.colour = Colour{60, 60, 60};
+  for (const TrackPoint& p : track) {
+    err.x.push_back(p.t_s);
+    err.y.push_back(p.error_mm);
+  }
+  panels.push_back({{err}, "error [mm]", {}, {}});
+  PanelPlotConfig pc;
+  pc.plot.height_px = 1000;
+  pc.plot.title = "Fig. 11 (ours), case " + std::to_string(k) + ": elbow, psi0 " +
+                  fixed(pose.psi_deg, 0) + " deg, pitch " + fixed(pose.pitch_deg, 0) + " deg";
+  pc.plot.x_label = "t [s]";
+  pc.plot.caption = "True (solid) and estimated (dashed) elbow position in the world frame, "
+                    "one panel and scale per axis, while the interactive robot stretches the "
+                    "arm; the estimator sees only the hand (fitted Q). Bottom: the distance "
+                    "between the two.";
+  writeImageAtomic(path, panelPlot(panels, pc));
 }
 
 void writeErrorsFigure(const std::filesystem::path& out, const std::vector<CaseEval>& evals,
@@ -341,6 +353,8 @@ void writeErrorsFigure(const std::filesystem::path& out, const std::vector<CaseE
   pc.title = "Elbow estimation error over the stretch (fitted Q)";
   pc.x_label = "t [s]";
   pc.y_label = "|p_e - p_e_hat| [mm]";
+  pc.caption = "Distance between the estimated and the true elbow for each evaluated case, "
+               "Q fitted on pose 0; the estimator sees only the hand.";
   writeImageAtomic((out / "fig11_errors.png").string(), linePlot(err_series, pc));
 }
 

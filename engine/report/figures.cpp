@@ -217,7 +217,7 @@ std::vector<Tick> autoXTicks(const Axes& ax, double fs) {
 }
 
 std::vector<Tick> autoYTicks(const Axes& ax, double fs) {
-  const int target = std::max(2, ax.area.height / std::max(40, 3 * lineHeight(fs)));
+  const int target = std::max(3, ax.area.height / std::max(45, 2 * lineHeight(fs)));
   const auto t = niceTicks(ax.y0, ax.y1, target);
   const double step = t.size() > 1 ? t[1] - t[0] : 1.0;
   std::vector<Tick> ticks;
