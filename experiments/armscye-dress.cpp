@@ -5,7 +5,7 @@
 // DIR/geometry_{t,nodes,skeleton,ring,triangles}.npy (cloth nodes and true/estimated skeleton at
 // every sample, or every S seconds; engine/episode/geometry.md) unless --no-geometry, and, unless
 // --render none, DIR/start.png, DIR/elbow.png (when the ring reached the elbow), DIR/end.png and
-// DIR/filmstrip.png; --render video adds DIR/episode.avi (MJPG, 30 frames per simulated
+// DIR/filmstrip.png and DIR/timeseries.png (progress, psi and forces over time); --render video adds DIR/episode.avi (MJPG, 30 frames per simulated
 // second, 640 x 360 by default). Exit status: 0 when the episode ended with any label, 2 on a bad
 // scenario, 1 on an internal error.
 #include <cstdio>
@@ -131,6 +131,8 @@ class EpisodePictures {
       FilmstripConfig fc;
       fc.tile_width_px = 480;
       writeImageAtomic(path("filmstrip.png"), makeFilmstrip(strip_, labels_, fc));
+      if (episode_.result().samples.size() > 1)
+        writeImageAtomic(path("timeseries.png"), episodeTimeSeriesFigure(episode_.result()));
     }
     if (video_) {
       video_->write(renderEpisode(episode_, camera_, vc_));

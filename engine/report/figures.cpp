@@ -202,7 +202,7 @@ bool labelsOverlap(const std::vector<Tick>& ticks, const std::vector<int>& xs, d
 
 // Numeric x ticks, fewer until their labels do not overlap.
 std::vector<Tick> autoXTicks(const Axes& ax, double fs) {
-  for (int target = std::max(3, ax.area.width / 110);; --target) {
+  for (int target = std::max(3, ax.area.width / 80);; --target) {
     std::vector<Tick> ticks;
     std::vector<int> xs;
     const auto t = niceTicks(ax.x0, ax.x1, target);
@@ -647,6 +647,40 @@ void drawAnnotations(cv::Mat& view, const Axes& local, const std::vector<PointAn
   }
 }
 
+// Labels of the x markers inside the top panel's upper edge: right of their line (left of it
+// near the right edge), each in the first row where it touches no other label; image pixels.
+std::vector<std::pair<const XMarker*, cv::Rect>> markerLabels(const Axes& top,
+                                                              const std::vector<XMarker>& markers,
+                                                              double fs) {
+  const double ms = 0.85 * fs;
+  std::vector<std::pair<const XMarker*, cv::Rect>> out;
+  std::vector<std::vector<std::pair<int, int>>> rows;
+  for (const auto& m : markers) {
+    if (m.label.empty())
+      continue;
+    const int x = top.pt(m.x, top.y0).x;
+    const cv::Size ts = textSize(m.label, ms);
+    int left = x + 4;
+    if (left + ts.width + 4 > top.area.x + top.area.width)
+      left = x - 4 - ts.width;
+    const std::pair<int, int> span(left - 2, left + ts.width + 2);
+    std::size_t r = 0;
+    for (; r < rows.size(); ++r) {
+      bool clash = false;
+      for (const auto& o : rows[r])
+        clash = clash || (span.first < o.second + 6 && o.first < span.second + 6);
+      if (!clash)
+        break;
+    }
+    if (r == rows.size())
+      rows.emplace_back();
+    rows[r].push_back(span);
+    const int y = top.area.y + 4 + static_cast<int>(r) * (ts.height + 8);
+    out.emplace_back(&m, cv::Rect(span.first, y, span.second - span.first, ts.height + 6));
+  }
+  return out;
+}
+
 cv::Mat plotSeries(const std::vector<Series>& series, const std::vector<PointAnnotation>& points,
                    const PlotConfig& c, const char* fn) {
   requireLayout(c, fn);
@@ -870,8 +904,16 @@ cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& confi
   for (std::size_t p = 0; p < panels.size(); ++p) {
     if (legends[p].empty())
       continue;
-    boxes[p] = placeLegend(c.legend_position, axes[p].area, legendSize(legends[p], fs),
-                           seriesMask(axes[p], panels[p].series, {}));
+    cv::Mat mask = seriesMask(axes[p], panels[p].series, {});
+    if (p == 0) {
+      for (const auto& ml : markerLabels(axes[0], config.x_markers, fs)) {
+        cv::Rect r = ml.second;
+        r.x -= axes[0].area.x;
+        r.y -= axes[0].area.y;
+        cv::rectangle(mask, r, cv::Scalar(255), cv::FILLED);
+      }
+    }
+    boxes[p] = placeLegend(c.legend_position, axes[p].area, legendSize(legends[p], fs), mask);
     outside = outside || !boxes[p];
   }
   if (outside) {  // all legends beside their panels, so the panels keep one width
@@ -902,20 +944,9 @@ cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& confi
     }
     cv::rectangle(img, ax.area, kInk, 1);
   }
-  // Marker labels along the top panel's upper edge, in a second row where they would touch.
-  int last_right = -1 << 20;
-  bool lower = false;
-  for (const auto& m : config.x_markers) {
-    if (m.label.empty())
-      continue;
-    const Axes& top = axes.front();
-    const int x = top.pt(m.x, top.y0).x;
-    const cv::Size ts = textSize(m.label, 0.85 * fs);
-    lower = x + 4 < last_right + 8 ? !lower : false;
-    const int y = top.area.y + 4 + ts.height + (lower ? ts.height + 8 : 0);
-    cv::rectangle(img, {x + 2, y - ts.height - 3}, {x + 6 + ts.width, y + 3}, kWhite, cv::FILLED);
-    text(img, m.label, {x + 4, y}, 0.85 * fs, -1, -1, bgr(m.colour));
-    last_right = std::max(last_right, x + 6 + ts.width);
+  for (const auto& [m, rect] : markerLabels(axes.front(), config.x_markers, fs)) {
+    cv::rectangle(img, rect, kWhite, cv::FILLED);
+    text(img, m->label, {rect.x + 2, rect.y + rect.height - 3}, 0.85 * fs, -1, -1, bgr(m->colour));
   }
   for (std::size_t p = 0; p < panels.size(); ++p) {
     if (boxes[p])

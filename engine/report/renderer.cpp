@@ -248,8 +248,13 @@ class Rasteriser {
         const float key = w0 * a.key + w1 * b.key + w2 * c.key;
         if (!(key < drow[x]))
           continue;
-        drow[x] = key;
-        const Vector3f col = w0 * a.bgr + w1 * b.bgr + w2 * c.bgr;
+        Vector3f col = w0 * a.bgr + w1 * b.bgr + w2 * c.bgr;
+        if (alpha_ < 1.0f) {  // see-through: blend, leave the depth to what is behind
+          const cv::Vec3b& old = irow[x];
+          col = alpha_ * col + (1.0f - alpha_) * Vector3f(old[0], old[1], old[2]);
+        } else {
+          drow[x] = key;
+        }
         irow[x] = cv::Vec3b(cv::saturate_cast<uchar>(col.x()), cv::saturate_cast<uchar>(col.y()),
                             cv::saturate_cast<uchar>(col.z()));
       }
@@ -393,8 +398,11 @@ class Rasteriser {
   }
 
   cv::Mat& image() { return image_; }
+  /// Opacity of the shapes drawn next (1: opaque, writes depth).
+  void setAlpha(double a) { alpha_ = static_cast<float>(a); }
 
  private:
+  float alpha_ = 1.0f;
   const RenderConfig& cfg_;
   int w_, h_;
   Eigen::Matrix3d R_CW_;
@@ -426,6 +434,40 @@ std::string formatFixed(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
   return buf;
+}
+
+// The legend block in the bottom-left corner: a line sample or a dot, then the label.
+void drawOverlayLegend(cv::Mat& image, const std::vector<OverlayLegendItem>& items,
+                       double font_scale) {
+  if (items.empty())
+    return;
+  const int font = cv::FONT_HERSHEY_SIMPLEX;
+  const int thick = font_scale >= 0.8 ? 2 : 1;
+  int baseline = 0;
+  const int line_h =
+      cv::getTextSize("Ag", font, font_scale, thick, &baseline).height + baseline + 6;
+  int width = 0;
+  for (const auto& it : items)
+    width = std::max(width, cv::getTextSize(it.label, font, font_scale, thick, &baseline).width);
+  const int sample = 30;
+  const int h = line_h * static_cast<int>(items.size()) + 8;
+  const cv::Rect panel = cv::Rect(8, image.rows - h - 8, width + sample + 28, h) &
+                         cv::Rect(0, 0, image.cols, image.rows);
+  cv::Mat roi = image(panel);
+  cv::Mat white(roi.size(), roi.type(), cv::Scalar(255, 255, 255));
+  cv::addWeighted(roi, 0.3, white, 0.7, 0.0, roi);
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const int y = image.rows - h - 8 + 4 + line_h * static_cast<int>(i) + line_h / 2;
+    const cv::Scalar ink(items[i].colour.b, items[i].colour.g, items[i].colour.r);
+    if (items[i].line) {
+      cv::line(image, {16, y}, {16 + sample, y}, ink, 3, cv::LINE_AA);
+    } else {
+      cv::circle(image, {16 + sample / 2, y}, 6, ink, cv::FILLED, cv::LINE_AA);
+    }
+    const cv::Size ts = cv::getTextSize(items[i].label, font, font_scale, thick, &baseline);
+    cv::putText(image, items[i].label, {24 + sample, y + ts.height / 2}, font, font_scale,
+                cv::Scalar(20, 20, 20), thick, cv::LINE_AA);
+  }
 }
 
 }  // namespace
@@ -490,7 +532,10 @@ void drawOverlay(cv::Mat& image, const SceneOverlay& overlay, double font_scale)
     lines.push_back(overlay.outcome);
   for (const auto& l : overlay.extra_lines)
     lines.push_back(l);
-  if (lines.empty() || image.empty())
+  if (image.empty())
+    return;
+  drawOverlayLegend(image, overlay.legend, font_scale);
+  if (lines.empty())
     return;
 
   const int font = cv::FONT_HERSHEY_SIMPLEX;
@@ -543,40 +588,63 @@ cv::Mat renderScene(const RenderScene& scene, const Camera& camera, const Render
   const UnitSurface box = unitBox();
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
 
-  // Fixed order: meshes, spheres, capsules, boxes, cylinders, then lines on top of the z-buffer.
-  for (const auto& m : scene.meshes)
-    r.mesh(m);
-  for (const auto& s : scene.spheres) {
-    requireFinite(s.W_centre, "sphere centre");
-    requirePositive(s.radius_m, "sphere radius_m");
-    r.surface(sphere, I, s.W_centre, Vector3d::Constant(s.radius_m), s.colour);
-  }
-  for (const auto& c : scene.capsules) {
-    requireFinite(c.W_a, "capsule end");
-    requireFinite(c.W_b, "capsule end");
-    requirePositive(c.radius_m, "capsule radius_m");
-    const Vector3d axis = c.W_b - c.W_a;
-    const double len = axis.norm();
-    if (len > 1e-9) {
-      r.surface(tube, frameAlong(axis / len), 0.5 * (c.W_a + c.W_b),
-                Vector3d(c.radius_m, c.radius_m, len), c.colour);
+  // Fixed order: meshes, spheres, capsules, boxes, cylinders, opaque ones first, then the
+  // see-through ones over them, then lines on top of the z-buffer.
+  auto requireOpacity = [](double a) {
+    if (!(a >= 0.0 && a <= 1.0))
+      throw std::invalid_argument("renderScene: opacity must be in [0, 1]");
+  };
+  auto pass = [&](double a, bool translucent) {
+    requireOpacity(a);
+    if (a <= 0.0 || (a < 1.0) != translucent)
+      return false;
+    r.setAlpha(a);
+    return true;
+  };
+  for (bool translucent : {false, true}) {
+    for (const auto& m : scene.meshes) {
+      if (pass(m.opacity, translucent))
+        r.mesh(m);
     }
-    r.surface(sphere, I, c.W_a, Vector3d::Constant(c.radius_m), c.colour);
-    if (len > 1e-9)
-      r.surface(sphere, I, c.W_b, Vector3d::Constant(c.radius_m), c.colour);
+    for (const auto& s : scene.spheres) {
+      requireFinite(s.W_centre, "sphere centre");
+      requirePositive(s.radius_m, "sphere radius_m");
+      if (pass(s.opacity, translucent))
+        r.surface(sphere, I, s.W_centre, Vector3d::Constant(s.radius_m), s.colour);
+    }
+    for (const auto& c : scene.capsules) {
+      requireFinite(c.W_a, "capsule end");
+      requireFinite(c.W_b, "capsule end");
+      requirePositive(c.radius_m, "capsule radius_m");
+      if (!pass(c.opacity, translucent))
+        continue;
+      const Vector3d axis = c.W_b - c.W_a;
+      const double len = axis.norm();
+      if (len > 1e-9) {
+        r.surface(tube, frameAlong(axis / len), 0.5 * (c.W_a + c.W_b),
+                  Vector3d(c.radius_m, c.radius_m, len), c.colour);
+      }
+      r.surface(sphere, I, c.W_a, Vector3d::Constant(c.radius_m), c.colour);
+      if (len > 1e-9)
+        r.surface(sphere, I, c.W_b, Vector3d::Constant(c.radius_m), c.colour);
+    }
+    for (const auto& b : scene.boxes) {
+      requireFinitePose(b.W_T_B, "box");
+      requirePositive(b.size_m.minCoeff(), "box size_m");
+      if (pass(b.opacity, translucent))
+        r.surface(box, b.W_T_B.linear(), b.W_T_B.translation(), b.size_m, b.colour);
+    }
+    for (const auto& c : scene.cylinders) {
+      requireFinitePose(c.W_T_C, "cylinder");
+      requirePositive(c.radius_m, "cylinder radius_m");
+      requirePositive(c.length_m, "cylinder length_m");
+      if (pass(c.opacity, translucent)) {
+        r.surface(cylinder, c.W_T_C.linear(), c.W_T_C.translation(),
+                  Vector3d(c.radius_m, c.radius_m, c.length_m), c.colour);
+      }
+    }
   }
-  for (const auto& b : scene.boxes) {
-    requireFinitePose(b.W_T_B, "box");
-    requirePositive(b.size_m.minCoeff(), "box size_m");
-    r.surface(box, b.W_T_B.linear(), b.W_T_B.translation(), b.size_m, b.colour);
-  }
-  for (const auto& c : scene.cylinders) {
-    requireFinitePose(c.W_T_C, "cylinder");
-    requirePositive(c.radius_m, "cylinder radius_m");
-    requirePositive(c.length_m, "cylinder length_m");
-    r.surface(cylinder, c.W_T_C.linear(), c.W_T_C.translation(),
-              Vector3d(c.radius_m, c.radius_m, c.length_m), c.colour);
-  }
+  r.setAlpha(1.0);
   for (const auto& l : scene.polylines)
     r.polyline(l, ss);
 
@@ -587,7 +655,55 @@ cv::Mat renderScene(const RenderScene& scene, const Camera& camera, const Render
     out = r.image();
   }
   drawOverlay(out, scene.overlay, config.overlay_font_scale);
+  if (scene.overlay.scale_bar_m > 0.0) {
+    drawScaleBar(out, scene.overlay.scale_bar_m, pixelsPerMetre(camera, config.height_px),
+                 camera.projection != Projection::perspective ? ""
+                 : scene.overlay.scale_bar_note.empty()         ? " at the target depth"
+                                                                : scene.overlay.scale_bar_note,
+                 config.overlay_font_scale);
+  }
   return out;
+}
+
+double pixelsPerMetre(const Camera& camera, int height_px) {
+  if (camera.projection == Projection::orthographic) {
+    requirePositive(camera.ortho_height_m, "camera ortho_height_m");
+    return height_px / camera.ortho_height_m;
+  }
+  requirePositive(camera.vertical_fov_rad, "camera vertical_fov_rad");
+  const double d = (camera.W_eye - camera.W_target).norm();
+  requirePositive(d, "camera eye-target distance");
+  return 0.5 * height_px / (d * std::tan(0.5 * camera.vertical_fov_rad));
+}
+
+void drawScaleBar(cv::Mat& image, double length_m, double pixels_per_m, const std::string& suffix,
+                  double font_scale) {
+  if (!(std::isfinite(length_m) && length_m > 0.0 && std::isfinite(pixels_per_m) &&
+        pixels_per_m > 0.0)) {
+    throw std::invalid_argument("drawScaleBar: length and pixels per metre must be positive");
+  }
+  if (image.empty())
+    return;
+  const int font = cv::FONT_HERSHEY_SIMPLEX;
+  const int thick = font_scale >= 0.8 ? 2 : 1;
+  const int len = static_cast<int>(std::lround(length_m * pixels_per_m));
+  const std::string label = (length_m < 1.0 ? formatFixed(100.0 * length_m, 0) + " cm"
+                                            : formatFixed(length_m, 1) + " m") +
+                            suffix;
+  int baseline = 0;
+  const cv::Size ts = cv::getTextSize(label, font, font_scale, thick, &baseline);
+  const int w = std::max(len, ts.width) + 16, h = ts.height + baseline + 24;
+  const cv::Rect panel =
+      cv::Rect(image.cols - w - 8, image.rows - h - 8, w, h) & cv::Rect(0, 0, image.cols, image.rows);
+  cv::Mat roi = image(panel);
+  cv::Mat white(roi.size(), roi.type(), cv::Scalar(255, 255, 255));
+  cv::addWeighted(roi, 0.3, white, 0.7, 0.0, roi);
+  const int x1 = image.cols - 16, x0 = x1 - len, y = image.rows - 18;
+  const cv::Scalar ink(20, 20, 20);
+  cv::line(image, {x0, y}, {x1, y}, ink, 3);
+  cv::line(image, {x0, y - 6}, {x0, y + 4}, ink, 2);
+  cv::line(image, {x1, y - 6}, {x1, y + 4}, ink, 2);
+  cv::putText(image, label, {x1 - ts.width, y - 10}, font, font_scale, ink, thick, cv::LINE_AA);
 }
 
 // ---- Scene builders ---------------------------------------------------------------------------

@@ -10,7 +10,8 @@
 // colours interpolated across each triangle (Gouraud). Meshes are two-sided (cloth: the inside of
 // a sleeve is visible and drawn slightly darker); primitives are closed and back-face culled.
 // Triangles with a vertex behind the near plane are dropped, not clipped: place cameras outside
-// the scene.
+// the scene. Shapes with opacity < 1 are drawn after all opaque ones, depth-tested against them
+// but not hiding what lies behind (robots drawn see-through so that the arm shows).
 //
 // Frames: everything in the world frame W (z up) [m]. Camera frame C: x right, y up, looking
 // along -z. Images are 8-bit BGR (CV_8UC3), origin top left.
@@ -48,12 +49,14 @@ struct SceneMesh {
   Colour colour{90, 140, 210};                ///< uniform colour otherwise
   bool two_sided = true;                      ///< cloth: draw and light both sides
   bool smooth = true;                         ///< area-weighted vertex normals (else flat)
+  double opacity = 1.0;                       ///< 1 opaque; below 1 blended over what is behind
 };
 
 struct SceneSphere {
   Eigen::Vector3d W_centre = Eigen::Vector3d::Zero();  ///< [m]
   double radius_m = 0.05;
   Colour colour;
+  double opacity = 1.0;  ///< [0, 1]
 };
 
 /// Cylinder with hemispherical caps between two points.
@@ -62,6 +65,7 @@ struct SceneCapsule {
   Eigen::Vector3d W_b = Eigen::Vector3d::UnitX();  ///< second axis end [m]
   double radius_m = 0.04;
   Colour colour;
+  double opacity = 1.0;  ///< [0, 1]
 };
 
 /// Box centred at W_T_B's origin, edges along its axes.
@@ -69,6 +73,7 @@ struct SceneBox {
   Eigen::Isometry3d W_T_B = Eigen::Isometry3d::Identity();
   Eigen::Vector3d size_m = Eigen::Vector3d::Constant(0.1);  ///< full edge lengths x, y, z [m]
   Colour colour;
+  double opacity = 1.0;  ///< [0, 1]
 };
 
 /// Closed cylinder centred at W_T_C's origin, axis along its z (the URDF convention).
@@ -77,6 +82,7 @@ struct SceneCylinder {
   double radius_m = 0.05;
   double length_m = 0.1;
   Colour colour;
+  double opacity = 1.0;  ///< [0, 1]
 };
 
 /// A line through 3-D points, drawn after the triangles with a depth test (biased towards the
@@ -91,13 +97,27 @@ struct ScenePolyline {
   int marker_radius_px = 0;    ///< > 0: a filled dot at every point
 };
 
-/// Text block drawn in the top-left corner. Unset fields are left out.
+/// A legend entry of a rendered scene: a line sample (paths) or a dot (points, surfaces).
+struct OverlayLegendItem {
+  std::string label;
+  Colour colour;
+  bool line = true;
+};
+
+/// Text block drawn in the top-left corner, a legend in the bottom-left corner and a scale bar
+/// in the bottom-right corner. Unset fields are left out.
 struct SceneOverlay {
   std::optional<double> time_s;    ///< simulated time [s]
   std::optional<double> progress;  ///< dressing progress s [-]
   std::optional<double> psi_rad;   ///< elbow angle [rad] (shown in degrees)
   std::string outcome;             ///< e.g. "success", "stuck at elbow"
   std::vector<std::string> extra_lines;
+  std::vector<OverlayLegendItem> legend;
+  /// Length of the scale bar [m] (0: none). Exact for an orthographic camera; for a perspective
+  /// one it holds at the depth of the camera's target, and the label says so.
+  double scale_bar_m = 0.0;
+  /// Appended to a perspective camera's scale-bar label (default " at the target depth").
+  std::string scale_bar_note;
 };
 
 struct RenderScene {
@@ -164,8 +184,18 @@ struct RenderConfig {
 cv::Mat renderScene(const RenderScene& scene, const Camera& camera,
                     const RenderConfig& config = {});
 
-/// Draws the overlay block into `image` (renderScene() does this; exposed for filmstrips).
+/// Draws the overlay's text block and legend into `image` (renderScene() does this and the scale
+/// bar; exposed for filmstrips).
 void drawOverlay(cv::Mat& image, const SceneOverlay& overlay, double font_scale = 0.6);
+
+/// Draws a scale bar of `length_m` in the bottom-right corner for `pixels_per_m` [px/m];
+/// `suffix` follows the length in its label (e.g. " at the target").
+void drawScaleBar(cv::Mat& image, double length_m, double pixels_per_m, const std::string& suffix,
+                  double font_scale = 0.6);
+
+/// Pixels per metre of `camera` in an image `height_px` high: exact for an orthographic camera,
+/// at the target's depth for a perspective one.
+double pixelsPerMetre(const Camera& camera, int height_px);
 
 // ---- Scene builders ---------------------------------------------------------------------------
 
