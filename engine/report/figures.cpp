@@ -1003,10 +1003,9 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
     vr = paddedRange(vr.first, vr.second, 0.0);
 
   const double fs = c.font_scale;
+  // Colour bar, its tick labels and its label (vertical) right of the plot.
   const int bar_extra = static_cast<int>(120 * fs / 0.6) +
-                        (config.colour_bar_label.empty()
-                             ? 0
-                             : std::max(0, textSize(config.colour_bar_label, fs).width / 2 - 60));
+                        (config.colour_bar_label.empty() ? 0 : lineHeight(fs) + 4);
   const auto xr =
       config.smooth ? std::make_pair(grid.x.front(), grid.x.back()) : cellExtent(grid.x);
   const auto yr =
@@ -1078,9 +1077,12 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
     }
     if (!segs.empty()) {
       const auto& s = segs[segs.size() / 2];
-      const cv::Point p = local.pt(s[0].x, s[0].y);
       const std::string label = formatNumber(lv, step / 10.0);
       const cv::Size ts = textSize(label, 0.8 * fs);
+      // At the middle segment, kept inside the plot area.
+      cv::Point p = local.pt(s[0].x, s[0].y);
+      p.x = std::clamp(p.x, 3, std::max(3, view.cols - ts.width - 3));
+      p.y = std::clamp(p.y, ts.height + 3, std::max(ts.height + 3, view.rows - 4));
       cv::rectangle(view, {p.x - 2, p.y - ts.height - 2}, {p.x + ts.width + 2, p.y + 3}, kWhite,
                     cv::FILLED);
       text(view, label, p, 0.8 * fs, -1);
@@ -1166,10 +1168,12 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
     text(img, formatNumber(t, vstep), {bar.x + bar.width + 8, y}, 0.9 * fs, -1, 0);
   }
   if (!config.colour_bar_label.empty()) {
-    text(img, config.colour_bar_label,
-         {std::min(bar.x + bar.width / 2, img.cols - 4 - textSize(config.colour_bar_label, fs).width / 2),
-          bar.y - 8},
-         fs, 0);
+    int tick_w = 0;
+    for (double t : vt)
+      tick_w = std::max(tick_w, textSize(formatNumber(t, vstep), 0.9 * fs).width);
+    verticalText(img, config.colour_bar_label,
+                 {bar.x + bar.width + 8 + tick_w + 6 + lineHeight(fs) / 2, bar.y + bar.height / 2},
+                 fs, bar.height);
   }
   return img;
 }
