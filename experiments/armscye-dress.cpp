@@ -5,9 +5,9 @@
 // DIR/geometry_{t,nodes,skeleton,ring,triangles}.npy (cloth nodes and true/estimated skeleton at
 // every sample, or every S seconds; engine/episode/geometry.md) unless --no-geometry, and, unless
 // --render none, DIR/start.png, DIR/elbow.png (when the ring reached the elbow), DIR/end.png and
-// DIR/filmstrip.png and DIR/timeseries.png (progress, psi and forces over time); --render video adds DIR/episode.avi (MJPG, 30 frames per simulated
-// second, 640 x 360 by default). Exit status: 0 when the episode ended with any label, 2 on a bad
-// scenario, 1 on an internal error.
+// DIR/filmstrip.png and DIR/timeseries.png (progress, psi and forces over time); --render video
+// adds DIR/episode.avi (MJPG, 30 frames per simulated second, 640 x 360 by default). Exit status: 0
+// when the episode ended with any label, 2 on a bad scenario, 1 on an internal error.
 #include <cstdio>
 #include <filesystem>
 #include <memory>

@@ -427,9 +427,10 @@ void writeFig10(const std::filesystem::path& out, const std::vector<Demonstratio
   pc.legend_extra = {{"arm: hand-elbow-shoulder", {70, 70, 70}, LineStyle::solid},
                      {"gripper path", {70, 70, 70}, LineStyle::dashed},
                      {"transition point", {70, 70, 70}, LineStyle::none, Marker::cross}};
-  pc.caption = "Each demonstration (colour: its elbow angle psi) on its arm plane, the elbow at "
-               "the origin. Numbers: the transition point's signed distance from the elbow [m] "
-               "(+ the inner side, - the outer side).";
+  pc.caption =
+      "Each demonstration (colour: its elbow angle psi) on its arm plane, the elbow at "
+      "the origin. Numbers: the transition point's signed distance from the elbow [m] "
+      "(+ the inner side, - the outer side).";
   writeImageAtomic((out / "fig10_paths.png").string(), pathPlot(series, points, pc));
 }
 

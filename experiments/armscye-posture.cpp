@@ -328,10 +328,11 @@ void writeFig11(const std::string& path, std::size_t k, const Pose& pose,
   pc.plot.title = "Fig. 11 (ours), case " + std::to_string(k) + ": elbow, psi0 " +
                   fixed(pose.psi_deg, 0) + " deg, pitch " + fixed(pose.pitch_deg, 0) + " deg";
   pc.plot.x_label = "t [s]";
-  pc.plot.caption = "True (solid) and estimated (dashed) elbow position in the world frame, "
-                    "one panel and scale per axis, while the interactive robot stretches the "
-                    "arm; the estimator sees only the hand (fitted Q). Bottom: the distance "
-                    "between the two.";
+  pc.plot.caption =
+      "True (solid) and estimated (dashed) elbow position in the world frame, "
+      "one panel and scale per axis, while the interactive robot stretches the "
+      "arm; the estimator sees only the hand (fitted Q). Bottom: the distance "
+      "between the two.";
   writeImageAtomic(path, panelPlot(panels, pc));
 }
 
@@ -353,8 +354,9 @@ void writeErrorsFigure(const std::filesystem::path& out, const std::vector<CaseE
   pc.title = "Elbow estimation error over the stretch (fitted Q)";
   pc.x_label = "t [s]";
   pc.y_label = "|p_e - p_e_hat| [mm]";
-  pc.caption = "Distance between the estimated and the true elbow for each evaluated case, "
-               "Q fitted on pose 0; the estimator sees only the hand.";
+  pc.caption =
+      "Distance between the estimated and the true elbow for each evaluated case, "
+      "Q fitted on pose 0; the estimator sees only the hand.";
   writeImageAtomic((out / "fig11_errors.png").string(), linePlot(err_series, pc));
 }
 

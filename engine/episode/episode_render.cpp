@@ -180,8 +180,8 @@ cv::Mat renderEpisode(const Episode& episode, const Camera& camera, const Render
   return renderScene(episodeRenderScene(episode, style), camera, config);
 }
 
-cv::Mat episodeTimeSeriesFigure(const EpisodeResult& result, const std::string& title,
-                                int width_px, int height_px) {
+cv::Mat episodeTimeSeriesFigure(const EpisodeResult& result, const std::string& title, int width_px,
+                                int height_px) {
   const auto& samples = result.samples;
   if (samples.size() < 2) {
     throw std::invalid_argument("episodeTimeSeriesFigure: " + std::to_string(samples.size()) +
@@ -222,6 +222,7 @@ cv::Mat episodeTimeSeriesFigure(const EpisodeResult& result, const std::string& 
   PanelPlotConfig pc;
   pc.plot.width_px = width_px;
   pc.plot.height_px = height_px;
+  pc.plot.font_scale = 0.6 * std::clamp(width_px / 1000.0, 0.6, 1.5);  // text follows the size
   pc.plot.title = title.empty() ? "Episode: " + outcomeName(result.outcome) : title;
   pc.plot.x_label = "t [s]";
   pc.plot.caption =
@@ -233,10 +234,9 @@ cv::Mat episodeTimeSeriesFigure(const EpisodeResult& result, const std::string& 
     if (seen.insert(e.type).second && std::isfinite(e.t))
       pc.x_markers.push_back({e.t, e.type, {110, 110, 110}});
   }
-  const std::vector<Panel> panels = {
-      {{ring, ring_min, ring_max, policy}, "progress s [-]", {}, {}},
-      {{psi, psi_est}, "elbow angle psi [deg]", {}, {}},
-      {{pull, on_arm}, "force magnitude [N]", {}, {}}};
+  const std::vector<Panel> panels = {{{ring, ring_min, ring_max, policy}, "progress s [-]", {}, {}},
+                                     {{psi, psi_est}, "elbow angle psi [deg]", {}, {}},
+                                     {{pull, on_arm}, "force magnitude [N]", {}, {}}};
   return panelPlot(panels, pc);
 }
 

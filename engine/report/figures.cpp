@@ -243,8 +243,8 @@ bool needsStagger(const Axes& ax, const std::vector<Tick>& ticks, double fs) {
 }
 
 // Ticks, grid and labels under the plot area; `stagger` alternates two label rows.
-void drawXAxis(cv::Mat& img, const Axes& ax, const std::vector<Tick>& ticks, double fs,
-               bool grid, bool labels, bool stagger) {
+void drawXAxis(cv::Mat& img, const Axes& ax, const std::vector<Tick>& ticks, double fs, bool grid,
+               bool labels, bool stagger) {
   const int bottom = ax.area.y + ax.area.height;
   const int row = lineHeight(fs);
   for (std::size_t i = 0; i < ticks.size(); ++i) {
@@ -277,8 +277,8 @@ void drawYLabel(cv::Mat& img, const Axes& ax, const std::string& label, int wide
     return;
   const double ls = 1.15 * fs;
   const int half = (textSize("Ag", ls).height + 12) / 2;
-  verticalText(img, label, {std::max(half + 2, ax.area.x - widest - 16 - half),
-                            ax.area.y + ax.area.height / 2},
+  verticalText(img, label,
+               {std::max(half + 2, ax.area.x - widest - 16 - half), ax.area.y + ax.area.height / 2},
                ls, ax.area.height);
 }
 
@@ -287,8 +287,8 @@ void drawLabels(cv::Mat& img, const cv::Rect& area, const PlotConfig& c, bool st
   const double fs = c.font_scale, ls = 1.15 * fs;
   const int bottom = area.y + area.height + (stagger ? lineHeight(fs) : 0);
   if (!c.x_label.empty()) {
-    text(img, c.x_label, {area.x + area.width / 2, bottom + 22 + 2 * textSize("0", ls).height},
-         ls, 0);
+    text(img, c.x_label, {area.x + area.width / 2, bottom + 22 + 2 * textSize("0", ls).height}, ls,
+         0);
   }
   if (!c.title.empty())
     text(img, c.title, {img.cols / 2, std::max(24, area.y - 18)}, 1.4 * fs, 0);
@@ -515,6 +515,30 @@ std::optional<cv::Rect> placeLegend(LegendPosition p, const cv::Rect& area, cv::
   return std::nullopt;
 }
 
+// The inside corner whose legend box covers the fewest data pixels (a legend too wide to go
+// beside a small figure).
+cv::Rect leastCoveredCorner(const cv::Rect& area, cv::Size size, const cv::Mat& mask) {
+  cv::Rect best = cornerBox(area, size, LegendPosition::top_right);
+  int fewest = -1;
+  for (LegendPosition corner : {LegendPosition::top_right, LegendPosition::top_left,
+                                LegendPosition::bottom_right, LegendPosition::bottom_left}) {
+    const cv::Rect box = cornerBox(area, size, corner);
+    const cv::Rect local = cv::Rect(box.x - area.x, box.y - area.y, box.width, box.height) &
+                           cv::Rect(0, 0, mask.cols, mask.rows);
+    const int n = cv::countNonZero(mask(local));
+    if (fewest < 0 || n < fewest) {
+      fewest = n;
+      best = box;
+    }
+  }
+  return best;
+}
+
+// Whether a legend this wide may go beside the plot area: it leaves the plot 60 % of the width.
+bool fitsBeside(cv::Size legend, int width_px) {
+  return legend.width + 18 <= 0.4 * width_px;
+}
+
 // Beside the plot area, top aligned with `top`.
 cv::Rect outsideBox(const cv::Rect& area, cv::Size size, int top) {
   return {area.x + area.width + 14, top, size.width, size.height};
@@ -612,11 +636,14 @@ void drawAnnotations(cv::Mat& view, const Axes& local, const std::vector<PointAn
     cv::Rect best;
     for (int ring = 1; ring <= 6; ++ring) {
       const int d = p.marker_size_px + 4 + (ring - 1) * (ts.height + 8);
-      const std::array<cv::Point, 8> origins = {
-          cv::Point(q.x + d, q.y - d - ts.height),         cv::Point(q.x + d, q.y + d),
-          cv::Point(q.x - d - ts.width, q.y - d - ts.height), cv::Point(q.x - d - ts.width, q.y + d),
-          cv::Point(q.x - ts.width / 2, q.y - d - ts.height), cv::Point(q.x - ts.width / 2, q.y + d),
-          cv::Point(q.x + d, q.y - ts.height / 2),         cv::Point(q.x - d - ts.width, q.y - ts.height / 2)};
+      const std::array<cv::Point, 8> origins = {cv::Point(q.x + d, q.y - d - ts.height),
+                                                cv::Point(q.x + d, q.y + d),
+                                                cv::Point(q.x - d - ts.width, q.y - d - ts.height),
+                                                cv::Point(q.x - d - ts.width, q.y + d),
+                                                cv::Point(q.x - ts.width / 2, q.y - d - ts.height),
+                                                cv::Point(q.x - ts.width / 2, q.y + d),
+                                                cv::Point(q.x + d, q.y - ts.height / 2),
+                                                cv::Point(q.x - d - ts.width, q.y - ts.height / 2)};
       for (const auto& o : origins) {
         const cv::Rect rect(o.x - pad, o.y - pad, ts.width + 2 * pad, ts.height + 2 * pad);
         if ((rect & bounds) != rect)
@@ -662,7 +689,7 @@ std::vector<std::pair<const XMarker*, cv::Rect>> markerLabels(const Axes& top,
     const cv::Size ts = textSize(m.label, ms);
     int left = x + 4;
     if (left + ts.width + 4 > top.area.x + top.area.width)
-      left = x - 4 - ts.width;
+      left = std::max(top.area.x + 2, x - 4 - ts.width);
     const std::pair<int, int> span(left - 2, left + ts.width + 2);
     std::size_t r = 0;
     for (; r < rows.size(); ++r) {
@@ -702,10 +729,12 @@ cv::Mat plotSeries(const std::vector<Series>& series, const std::vector<PointAnn
   Axes ax = layoutAxes(c, 0, xr, yr);
   std::optional<cv::Rect> box;
   if (!legend.empty()) {
-    box = placeLegend(c.legend_position, ax.area, lsz, seriesMask(ax, series, points));
-    if (!box) {
+    const cv::Mat mask = seriesMask(ax, series, points);
+    box = placeLegend(c.legend_position, ax.area, lsz, mask);
+    if (!box && !fitsBeside(lsz, c.width_px))
+      box = leastCoveredCorner(ax.area, lsz, mask);
+    if (!box)
       ax = layoutAxes(c, outsideWidth(lsz), xr, yr);
-    }
   }
   cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
   const double fs = c.font_scale;
@@ -913,7 +942,10 @@ cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& confi
         cv::rectangle(mask, r, cv::Scalar(255), cv::FILLED);
       }
     }
-    boxes[p] = placeLegend(c.legend_position, axes[p].area, legendSize(legends[p], fs), mask);
+    const cv::Size size = legendSize(legends[p], fs);
+    boxes[p] = placeLegend(c.legend_position, axes[p].area, size, mask);
+    if (!boxes[p] && !fitsBeside({widest_legend, 0}, c.width_px))
+      boxes[p] = leastCoveredCorner(axes[p].area, size, mask);
     outside = outside || !boxes[p];
   }
   if (outside) {  // all legends beside their panels, so the panels keep one width
@@ -1004,8 +1036,8 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
 
   const double fs = c.font_scale;
   // Colour bar, its tick labels and its label (vertical) right of the plot.
-  const int bar_extra = static_cast<int>(120 * fs / 0.6) +
-                        (config.colour_bar_label.empty() ? 0 : lineHeight(fs) + 4);
+  const int bar_extra =
+      static_cast<int>(120 * fs / 0.6) + (config.colour_bar_label.empty() ? 0 : lineHeight(fs) + 4);
   const auto xr =
       config.smooth ? std::make_pair(grid.x.front(), grid.x.back()) : cellExtent(grid.x);
   const auto yr =
@@ -1015,9 +1047,8 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
   for (const auto& name : config.y_categories)
     left_min = std::max(left_min, textSize(name, fs).width + 30 + lineHeight(1.15 * fs));
   Axes ax = layoutAxes(c, bar_extra, c.x_range.value_or(xr), c.y_range.value_or(yr), 0, left_min);
-  const std::vector<Tick> xt = config.x_categories.empty()
-                                   ? autoXTicks(ax, fs)
-                                   : categoryTicks(grid.x, config.x_categories);
+  const std::vector<Tick> xt =
+      config.x_categories.empty() ? autoXTicks(ax, fs) : categoryTicks(grid.x, config.x_categories);
   const bool stagger = !config.x_categories.empty() && needsStagger(ax, xt, fs);
   if (stagger) {
     ax = layoutAxes(c, bar_extra, c.x_range.value_or(xr), c.y_range.value_or(yr), lineHeight(fs),
@@ -1139,9 +1170,8 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
     }
   }
   drawXAxis(img, ax, xt, fs, false, true, stagger);
-  const std::vector<Tick> yt = config.y_categories.empty()
-                                   ? autoYTicks(ax, fs)
-                                   : categoryTicks(grid.y, config.y_categories);
+  const std::vector<Tick> yt =
+      config.y_categories.empty() ? autoYTicks(ax, fs) : categoryTicks(grid.y, config.y_categories);
   const int widest = drawYAxis(img, ax, yt, fs, false);
   cv::rectangle(img, ax.area, kInk, 1);
   drawYLabel(img, ax, c.y_label, widest, fs);
@@ -1280,6 +1310,8 @@ cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
                     cv::FILLED);
     }
     box = placeLegend(c.legend_position, ax.area, lsz, mask);
+    if (!box && !fitsBeside(lsz, c.width_px))
+      box = leastCoveredCorner(ax.area, lsz, mask);
     if (!box)
       std::tie(ax, stagger) = layout(outsideWidth(lsz));
   }

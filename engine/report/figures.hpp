@@ -100,7 +100,7 @@ cv::Mat pathPlot(const std::vector<Series>& paths, const std::vector<PointAnnota
 /// One panel of a panelPlot: its series on its own y axis.
 struct Panel {
   std::vector<Series> series;
-  std::string y_label;  ///< with the unit, e.g. "psi [deg]"
+  std::string y_label;                               ///< with the unit, e.g. "psi [deg]"
   std::optional<std::pair<double, double>> y_range;  ///< default: data range with a margin
   std::vector<LegendItem> legend_extra;
 };

@@ -658,8 +658,8 @@ cv::Mat renderScene(const RenderScene& scene, const Camera& camera, const Render
   if (scene.overlay.scale_bar_m > 0.0) {
     drawScaleBar(out, scene.overlay.scale_bar_m, pixelsPerMetre(camera, config.height_px),
                  camera.projection != Projection::perspective ? ""
-                 : scene.overlay.scale_bar_note.empty()         ? " at the target depth"
-                                                                : scene.overlay.scale_bar_note,
+                 : scene.overlay.scale_bar_note.empty()       ? " at the target depth"
+                                                              : scene.overlay.scale_bar_note,
                  config.overlay_font_scale);
   }
   return out;
@@ -693,8 +693,8 @@ void drawScaleBar(cv::Mat& image, double length_m, double pixels_per_m, const st
   int baseline = 0;
   const cv::Size ts = cv::getTextSize(label, font, font_scale, thick, &baseline);
   const int w = std::max(len, ts.width) + 16, h = ts.height + baseline + 24;
-  const cv::Rect panel =
-      cv::Rect(image.cols - w - 8, image.rows - h - 8, w, h) & cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect panel = cv::Rect(image.cols - w - 8, image.rows - h - 8, w, h) &
+                         cv::Rect(0, 0, image.cols, image.rows);
   cv::Mat roi = image(panel);
   cv::Mat white(roi.size(), roi.type(), cv::Scalar(255, 255, 255));
   cv::addWeighted(roi, 0.3, white, 0.7, 0.0, roi);

@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <set>
 
 #include <opencv2/imgproc.hpp>
+
+#include "test/engine/report/golden_image.hpp"
 
 namespace armscye {
 namespace {
@@ -48,6 +52,56 @@ TEST(EpisodeRender, PandaFromCollisionPrimitivesIsDrawn) {
   const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test_output" / "episode_render_test";
   fs::create_directories(dir);
   writeImageAtomic((dir / "panda_side.png").string(), image);
+}
+
+// A synthetic episode: 4 s at 100 Hz, the ring advancing, psi opening, the pull rising.
+EpisodeResult syntheticResult() {
+  EpisodeResult r;
+  r.outcome = Outcome::success;
+  for (int i = 0; i <= 400; ++i) {
+    EpisodeSample s;
+    s.t = 0.01 * i;
+    s.s_policy = std::min(1.0, s.t / 3.0);
+    s.s_ring = 0.9 * (1.0 - std::exp(-s.t));
+    s.s_ring_min = s.s_ring - 0.1;
+    s.s_ring_max = s.s_ring + 0.1;
+    s.psi = 1.75 + 0.3 * (1.0 - std::exp(-2.0 * s.t));
+    s.psi_estimate = s.psi + 0.05 * std::sin(s.t);
+    s.pull = 2.0 * s.t / 4.0 + 0.2 * std::sin(5.0 * s.t);
+    s.force_on_arm = 0.8 * s.pull;
+    r.samples.push_back(s);
+  }
+  r.events = {{0.3, "dressing_start", "", 0.0},
+              {2.1, "elbow_passage", "", 0.0},
+              {2.15, "lookahead_veto", "", 0.0},
+              {2.6, "lookahead_veto", "", 0.0},
+              {3.9, "end", "", 0.0}};
+  return r;
+}
+
+TEST(EpisodeRender, LegendNamesEveryPathWithItsOwnColour) {
+  const auto legend = episodeLegend();
+  ASSERT_EQ(legend.size(), 5u);
+  std::set<std::tuple<int, int, int>> colours;
+  for (const auto& item : legend) {
+    EXPECT_FALSE(item.label.empty());
+    colours.insert({item.colour.r, item.colour.g, item.colour.b});
+  }
+  EXPECT_EQ(colours.size(), legend.size());
+}
+
+TEST(EpisodeRender, TimeSeriesFigureNeedsTwoSamples) {
+  EpisodeResult r;
+  EXPECT_THROW(episodeTimeSeriesFigure(r), std::invalid_argument);
+  r.samples.resize(1);
+  EXPECT_THROW(episodeTimeSeriesFigure(r), std::invalid_argument);
+}
+
+// Progress, psi and forces over time, the first event of each type marked (the second veto
+// is not).
+TEST(EpisodeRenderGolden, TimeSeriesFigure) {
+  EXPECT_TRUE(golden::matchesGolden(episodeTimeSeriesFigure(syntheticResult(), "", 640, 560),
+                                    "episode_time_series"));
 }
 
 }  // namespace

@@ -195,7 +195,6 @@ TEST(Figures, NiceTicksAreRoundAndCoverTheRange) {
   EXPECT_THROW(niceTicks(1.0, 1.0), std::invalid_argument);
 }
 
-
 // ---- Layout -----------------------------------------------------------------------------------
 
 // Data in every corner but the bottom left: the legend goes there and covers none of it.
@@ -277,8 +276,8 @@ TEST(Figures, PanelsGiveEachAxisItsOwnScale) {
   const Series a = trace(0.219, red), b = trace(0.220, blue), z = trace(1.0, green);
   auto meanRow = [](const cv::Mat& img, const Colour& c) {
     cv::Mat mask;
-    cv::inRange(img, cv::Scalar(c.b - 20, c.g - 20, c.r - 20), cv::Scalar(c.b + 20, c.g + 20, c.r + 20),
-                mask);
+    cv::inRange(img, cv::Scalar(c.b - 20, c.g - 20, c.r - 20),
+                cv::Scalar(c.b + 20, c.g + 20, c.r + 20), mask);
     return cv::moments(mask, true).m01 / std::max(1.0, cv::moments(mask, true).m00);
   };
   PlotConfig one;
@@ -297,8 +296,9 @@ TEST(Figures, CaptionIsDrawnUnderTheAxes) {
   PlotConfig cfg;
   cfg.legend = false;
   const cv::Mat plain = linePlot(elbowSeries(), cfg);
-  cfg.caption = "A caption long enough to need two lines when it is wrapped at the width of the "
-                "figure, so that the wrapping is exercised too: x is the time, y the position.";
+  cfg.caption =
+      "A caption long enough to need two lines when it is wrapped at the width of the "
+      "figure, so that the wrapping is exercised too: x is the time, y the position.";
   const cv::Mat captioned = linePlot(elbowSeries(), cfg);
   const cv::Rect bottom(0, 684, 1000, 16);
   EXPECT_EQ(countNonWhite(plain(bottom)), 0);
@@ -364,8 +364,8 @@ TEST(FiguresGolden, PathPlotWithCrowdedAnnotations) {
       p.y.push_back(t * std::sin(0.4 * k));
     }
     paths.push_back(p);
-    points.push_back({"0.0" + std::to_string(k + 1), 0.01 * k, 0.005 * k, paletteColour(k),
-                      Marker::cross, 6});
+    points.push_back(
+        {"0.0" + std::to_string(k + 1), 0.01 * k, 0.005 * k, paletteColour(k), Marker::cross, 6});
   }
   EXPECT_TRUE(golden::matchesGolden(pathPlot(paths, points, c), "figures_path_plot"));
 }
@@ -389,9 +389,8 @@ TEST(FiguresGolden, PanelPlot) {
     psi.y.push_back(100.0 + 20.0 * (1.0 - std::exp(-t)));
     f.y.push_back(std::abs(std::sin(2.0 * t)));
   }
-  const std::vector<Panel> panels = {{{s}, "s [-]", {}, {}},
-                                     {{psi}, "psi [deg]", {}, {}},
-                                     {{f}, "force [N]", {}, {}}};
+  const std::vector<Panel> panels = {
+      {{s}, "s [-]", {}, {}}, {{psi}, "psi [deg]", {}, {}}, {{f}, "force [N]", {}, {}}};
   EXPECT_TRUE(golden::matchesGolden(panelPlot(panels, pc), "figures_panel_plot"));
 }
 
@@ -444,9 +443,8 @@ TEST(FiguresGolden, BarChart) {
   cfg.plot.y_label = "episodes";
   cfg.plot.caption = "Synthetic: stacked failure counts.";
   cfg.stack_labels = {"stuck at hand", "stuck at elbow", "slipped"};
-  const std::vector<Bar> bars = {{"GMR", {1, 1, 0}, {}},
-                                 {"TP-GMM", {4, 3, 2}, {{7.0, 11.0}}},
-                                 {"inner only", {2, 0, 1}, {}}};
+  const std::vector<Bar> bars = {
+      {"GMR", {1, 1, 0}, {}}, {"TP-GMM", {4, 3, 2}, {{7.0, 11.0}}}, {"inner only", {2, 0, 1}, {}}};
   EXPECT_TRUE(golden::matchesGolden(barChart(bars, cfg), "figures_bar_chart"));
 }
 

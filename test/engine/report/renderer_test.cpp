@@ -11,6 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "test/engine/report/golden_image.hpp"
+
 namespace armscye {
 namespace {
 
@@ -357,6 +359,71 @@ TEST(Psnr, IdenticalIsInfiniteAndNoiseIsFinite) {
   b.at<cv::Vec3b>(3, 3) = cv::Vec3b(110, 100, 100);
   EXPECT_GT(psnr(a, b), 40.0);
   EXPECT_THROW(psnr(a, cv::Mat(10, 10, CV_8UC3)), std::invalid_argument);
+}
+
+// A see-through box in front of a red sphere lets the sphere show; an opaque one hides it; a
+// see-through box behind an opaque shape does not paint over it.
+TEST(Renderer, TranslucentShapesShowWhatIsBehindThem) {
+  const Camera cam = presetCamera(CameraPreset::front, Vector3d::Zero(), 1.0);
+  auto scene = [](double opacity) {
+    RenderScene s;
+    s.spheres.push_back({Vector3d::Zero(), 0.2, {230, 20, 20}});
+    Eigen::Isometry3d box = Eigen::Isometry3d::Identity();
+    box.translation() = Vector3d(0.5, 0.0, 0.0);  // between the camera (+x) and the sphere
+    s.boxes.push_back({box, Vector3d(0.05, 0.8, 0.8), {240, 240, 240}, opacity});
+    return s;
+  };
+  auto reddish = [](const cv::Mat& img) {
+    cv::Mat c[3], mask;
+    cv::split(img, c);  // BGR
+    mask = (c[2] > c[1] + 40) & (c[2] > c[0] + 40);
+    return cv::countNonZero(mask);
+  };
+  EXPECT_EQ(reddish(renderScene(scene(1.0), cam, smallConfig())), 0);
+  EXPECT_GT(reddish(renderScene(scene(0.3), cam, smallConfig())), 3000);
+  RenderScene behind = scene(0.3);
+  behind.boxes[0].W_T_B.translation() = Vector3d(-0.5, 0.0, 0.0);
+  RenderScene none = behind;
+  none.boxes.clear();
+  const cv::Rect centre(150, 110, 20, 20);
+  EXPECT_EQ(cv::norm(renderScene(behind, cam, smallConfig())(centre),
+                     renderScene(none, cam, smallConfig())(centre), cv::NORM_INF),
+            0.0);
+  RenderScene bad = scene(1.5);
+  EXPECT_THROW(renderScene(bad, cam, smallConfig()), std::invalid_argument);
+}
+
+// The scale: exact for an orthographic camera; at the target's depth a sphere of known radius
+// spans the diameter the scale predicts in a perspective view.
+TEST(Renderer, PixelsPerMetreMatchesTheDrawnSize) {
+  Camera ortho = presetCamera(CameraPreset::front, Vector3d::Zero(), 1.2);
+  EXPECT_NEAR(pixelsPerMetre(ortho, 240), 200.0, 1e-9);
+  const Camera persp =
+      presetCamera(CameraPreset::front, Vector3d::Zero(), 1.2, Projection::perspective, 3.0);
+  RenderScene s;
+  s.spheres.push_back({Vector3d::Zero(), 0.1, {30, 30, 30}});
+  RenderConfig cfg = smallConfig();
+  cfg.sphere_segments = 64;
+  const cv::Rect box = cv::boundingRect(nonBackgroundMask(renderScene(s, persp, cfg)));
+  // A near sphere's outline is a little wider than its diameter at the centre's depth.
+  EXPECT_NEAR(box.width, 0.2 * pixelsPerMetre(persp, cfg.height_px), 3.0);
+  EXPECT_THROW(
+      pixelsPerMetre(Camera{Projection::perspective, Vector3d::Zero(), Vector3d::Zero()}, 240),
+      std::invalid_argument);
+}
+
+// Legend (bottom left), scale bar (bottom right) and a see-through cylinder over the scene.
+TEST(RendererGolden, OverlayLegendScaleBarAndTranslucency) {
+  RenderScene scene = goldenScene();
+  scene.cylinders.back().opacity = 0.35;
+  scene.overlay.legend = {{"executed path", {200, 30, 30}, true},
+                          {"ring", {250, 215, 0}, true},
+                          {"estimate", {40, 160, 60}, false}};
+  scene.overlay.scale_bar_m = 0.1;
+  RenderConfig cfg = smallConfig();
+  cfg.supersample = 2;
+  cfg.overlay_font_scale = 0.4;
+  EXPECT_TRUE(golden::matchesGolden(renderScene(scene, goldenCamera(), cfg), "render_overlay"));
 }
 
 }  // namespace
