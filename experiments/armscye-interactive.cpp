@@ -307,8 +307,11 @@ void writeRateFigure(const std::filesystem::path& file, const std::vector<Bar>& 
                      const std::string& title, int width_px = 0) {
   BarChartConfig bc;
   bc.plot.title = title;
-  bc.plot.y_label = "success rate";
+  bc.plot.y_label = "success rate [-]";
   bc.plot.y_range = std::make_pair(0.0, 1.05);
+  bc.plot.caption =
+      "Fraction of each group's trials labelled success; error bars: 95% Wilson "
+      "intervals.";
   if (width_px > 0)
     bc.plot.width_px = width_px;
   writeImageAtomic(file.string(), barChart(bars, bc));
@@ -333,8 +336,9 @@ void writeFigures(const std::filesystem::path& out, const Analysis& a) {
   }
   BarChartConfig fc;
   fc.plot.title = "Outcomes per human mode (fraction of trials)";
-  fc.plot.y_label = "fraction";
+  fc.plot.y_label = "fraction of trials [-]";
   fc.plot.y_range = std::make_pair(0.0, 1.05);
+  fc.plot.caption = "Stacked: the fraction of each human mode's trials per outcome label.";
   fc.stack_labels = a.labels;
   writeImageAtomic((out / "fig15_failures.png").string(), barChart(fbars, fc));
 

@@ -268,8 +268,11 @@ void writeFigure(const std::filesystem::path& out, const std::vector<Method>& me
   }
   BarChartConfig bc;
   bc.plot.title = "Table IV (ours): outcomes per method; error bar = success 95% Wilson";
-  bc.plot.y_label = "fraction of trials";
+  bc.plot.y_label = "fraction of trials [-]";
   bc.plot.y_range = std::make_pair(0.0, 1.05);
+  bc.plot.caption =
+      "Stacked: the fraction of each method's trials per outcome label; error bar: "
+      "the 95% Wilson interval of its success rate.";
   bc.stack_labels = labels;
   writeImageAtomic((out / "table_IV.png").string(), barChart(bars, bc));
 }
