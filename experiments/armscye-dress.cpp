@@ -5,11 +5,12 @@
 // DIR/geometry_{t,nodes,skeleton,ring,triangles}.npy (cloth nodes and true/estimated skeleton at
 // every sample, or every S seconds; engine/episode/geometry.md) unless --no-geometry, and, unless
 // --render none, DIR/start.png, DIR/elbow.png (when the ring reached the elbow), DIR/end.png and
-// DIR/filmstrip.png; --render video adds DIR/episode.avi (MJPG, 30 frames per simulated
-// second, 640 x 360 by default). --seed replaces the scenario's seed, --set a dotted scenario key
-// (validated like the file's). What an earlier run left in DIR under these names is removed
-// first. Exit status: 0 when the episode ended with any label, 2 on a bad scenario, 3 when a
-// valid scenario's scene cannot be built, 1 on an internal error.
+// DIR/filmstrip.png and DIR/timeseries.png (progress, psi and forces over time); --render video
+// adds DIR/episode.avi (MJPG, 30 frames per simulated second, 640 x 360 by default). --seed
+// replaces the scenario's seed, --set a dotted scenario key (validated like the file's). What an
+// earlier run left in DIR under these names is removed first. Exit status: 0 when the episode
+// ended with any label, 2 on a bad scenario, 3 when a valid scenario's scene cannot be built, 1
+// on an internal error.
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -54,7 +55,7 @@ struct DressConfig {
 // Every name armscye-dress writes into its folder (a used folder is cleared of these first).
 const std::vector<std::string> kDressOutputs = {"results.json",  "timeseries.csv", "geometry_*.npy",
                                                 "start.png",     "elbow.png",      "end.png",
-                                                "filmstrip.png", "episode.avi"};
+                                                "filmstrip.png", "timeseries.png", "episode.avi"};
 
 void addOptions(CLI::App& app, DressConfig& c) {
   app.add_option("--scenario", c.scenario_path, "scenario YAML")->required();
@@ -154,6 +155,8 @@ class EpisodePictures {
       FilmstripConfig fc;
       fc.tile_width_px = 480;
       writeImageAtomic(path("filmstrip.png"), makeFilmstrip(strip_, labels_, fc));
+      if (episode_.result().samples.size() > 1)
+        writeImageAtomic(path("timeseries.png"), episodeTimeSeriesFigure(episode_.result()));
     }
     if (video_) {
       video_->write(renderEpisode(episode_, camera_, vc_));
