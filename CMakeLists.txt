@@ -41,7 +41,8 @@ if(ARMSCYE_BUILD_FUZZERS)
   add_subdirectory(test/fuzz)
 endif()
 
-# Exported package: find_package(armscye) gives armscye::controllers (Eigen only).
+# Exported package: find_package(armscye [COMPONENTS controllers io engine]); the io and engine
+# export sets are installed by engine/CMakeLists.txt.
 install(EXPORT armscyeTargets NAMESPACE armscye:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armscye)
 configure_package_config_file(cmake/armscyeConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/armscyeConfig.cmake

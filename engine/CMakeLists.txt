@@ -12,18 +12,41 @@
 find_package(nlohmann_json 3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
+# A layer is installed with its headers (include/armscye/engine/<layer>/) into an export set:
+# armscyeIoTargets (component io: io, batch) or armscyeEngineTargets (component engine).
 function(armscye_add_layer name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "EXPORT" "LIBS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.hpp)
   add_library(armscye_${name} ${sources})
   add_library(armscye::${name} ALIAS armscye_${name})
-  target_include_directories(armscye_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  set_target_properties(armscye_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(armscye_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armscye>)
   target_link_libraries(armscye_${name} PUBLIC ${ARG_LIBS})
   armscye_target_defaults(armscye_${name})
+  install(TARGETS armscye_${name} EXPORT ${ARG_EXPORT}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/armscye/engine/${name})
 endfunction()
 
-armscye_add_layer(io LIBS armscye::controllers nlohmann_json::nlohmann_json yaml-cpp)
-armscye_add_layer(batch LIBS armscye::io)
+armscye_add_layer(io EXPORT armscyeIoTargets
+                  LIBS armscye::controllers nlohmann_json::nlohmann_json yaml-cpp)
+armscye_add_layer(batch EXPORT armscyeIoTargets LIBS armscye::io)
+install(EXPORT armscyeIoTargets NAMESPACE armscye::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armscye)
+
+# The assets are found at run time (engine/io/asset_dir.hpp): relative to the running program
+# (bin/../share/armscye/assets), else the configured prefix. The build tree gets the same layout
+# as a link to the source's assets, so its programs and tests find them the same way.
+file(RELATIVE_PATH armscye_assets_from_bin ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/armscye/assets)
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/asset_dir.cpp APPEND PROPERTY
+  COMPILE_DEFINITIONS ARMSCYE_ASSETS_FROM_BIN="${armscye_assets_from_bin}"
+  ARMSCYE_INSTALL_ASSET_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armscye/assets")
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/armscye)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/assets ${PROJECT_BINARY_DIR}/share/armscye/assets SYMBOLIC)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armscye/assets)
 
 if(NOT ARMSCYE_BUILD_ENGINE)
   return()
@@ -37,16 +60,21 @@ find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
-armscye_add_layer(report LIBS armscye::io armscye::controllers ${OpenCV_LIBS})
-armscye_add_layer(sim LIBS armscye::batch armscye::io armscye::controllers PkgConfig::BULLET
+armscye_add_layer(report EXPORT armscyeEngineTargets
+                  LIBS armscye::io armscye::controllers ${OpenCV_LIBS})
+armscye_add_layer(sim EXPORT armscyeEngineTargets
+                  LIBS armscye::batch armscye::io armscye::controllers PkgConfig::BULLET
                   assimp::assimp fcl ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} yaml-cpp)
 target_include_directories(armscye_sim SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS}
                            ${urdfdom_INCLUDE_DIRS})
-# The shipped assets (URDF, garments, policies) are found in the source tree.
-target_compile_definitions(armscye_sim PUBLIC ARMSCYE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armscye_add_layer(episode LIBS armscye::sim armscye::report armscye::batch armscye::io)
+armscye_add_layer(episode EXPORT armscyeEngineTargets
+                  LIBS armscye::sim armscye::report armscye::batch armscye::io)
 
 # The whole twin in one name, for programs and tests that use every layer.
 add_library(armscye_engine INTERFACE)
 add_library(armscye::engine ALIAS armscye_engine)
+set_target_properties(armscye_engine PROPERTIES EXPORT_NAME engine)
 target_link_libraries(armscye_engine INTERFACE armscye::episode)
+install(TARGETS armscye_engine EXPORT armscyeEngineTargets)
+install(EXPORT armscyeEngineTargets NAMESPACE armscye::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armscye)

@@ -8,6 +8,10 @@
 // DIR/filmstrip.png; --render video adds DIR/episode.avi (MJPG, 30 frames per simulated
 // second, 640 x 360 by default). Exit status: 0 when the episode ended with any label, 2 on a bad
 // scenario, 1 on an internal error.
+//   armscye-dress --check S1.yaml [S2.yaml ...]
+// validates each scenario as a run would (the file, its keys, the files it names, the policy)
+// without building a scene, prints one JSON line per file ({"scenario", "valid", "error"}) and
+// exits 2 when any is invalid: armscye-sweep checks every job this way before it runs any.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -23,6 +27,8 @@
 #include "engine/episode/scenario.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/report/figures.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -42,10 +48,13 @@ struct DressConfig {
   /// Geometry export (geometry_*.npy): on by default for one episode; sweeps pass --no-geometry.
   bool geometry = true;
   double geometry_interval_s = 0.0;  ///< between geometry samples [s]; 0 = every sample
+  std::vector<std::string> check;    ///< --check: scenario files to validate; nothing runs
 };
 
 void addOptions(CLI::App& app, DressConfig& c) {
-  app.add_option("--scenario", c.scenario_path, "scenario YAML")->required();
+  app.add_option("--scenario", c.scenario_path, "scenario YAML (required unless --check)");
+  app.add_option("--check", c.check,
+                 "validate these scenario files, print one JSON line each, run nothing");
   app.add_option("--out", c.out, "output folder")->capture_default_str();
   app.add_option("--render", c.render, "none | snapshots | video")
       ->check(CLI::IsMember({"none", "snapshots", "video"}))
@@ -170,7 +179,31 @@ void printSummary(const std::string& out, const EpisodeResult& r) {
       r.metrics.peak_pull_N, r.metrics.sim_time_s, r.metrics.wall_time_s);
 }
 
+// --check: each file as buildEpisode reads it, without the scene; one JSON line per file.
+int check(const std::vector<std::string>& files) {
+  int status = 0;
+  for (const std::string& f : files) {
+    nlohmann::json line = {{"scenario", f}, {"valid", true}};
+    try {
+      const Scenario scenario = loadScenario(f);
+      (void)makePolicy(scenario);
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      line["valid"] = false;
+      line["error"] = what.rfind(f, 0) == 0 ? what : f + ": " + what;
+      status = kExitBadInput;
+    }
+    std::printf("%s\n", line.dump().c_str());
+  }
+  std::fflush(stdout);
+  return status;
+}
+
 int run(const DressConfig& c) {
+  if (!c.check.empty())
+    return check(c.check);
+  if (c.scenario_path.empty())
+    throw InputError("--scenario is required (or --check FILE...)");
   Scenario scenario;
   GeometryConfig geometry;
   geometry.enabled = c.geometry;

@@ -75,6 +75,11 @@ armscye_target_defaults(armscye_fake_episode)
 target_compile_definitions(tools_armscye_sweep_test PRIVATE
   ARMSCYE_FAKE_EPISODE="$<TARGET_FILE:armscye_fake_episode>")
 add_dependencies(tools_armscye_sweep_test armscye_fake_episode armscye-sweep)
+if(TARGET armscye-dress)  # the real episode program's --check, in the sweep's tests
+  target_compile_definitions(tools_armscye_sweep_test PRIVATE
+    ARMSCYE_DRESS="$<TARGET_FILE:armscye-dress>")
+  add_dependencies(tools_armscye_sweep_test armscye-dress)
+endif()
 
 # A real single-node Slurm on localhost (root only; skipped with status 77 otherwise).
 add_test(NAME tools.slurm_sweep

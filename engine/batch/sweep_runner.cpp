@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "engine/batch/child_process.hpp"
 #include "engine/batch/job_labels.hpp"
 #include "engine/io/csv_table.hpp"
+#include "engine/io/errors.hpp"
 
 namespace armscye {
 namespace {
@@ -80,10 +82,12 @@ std::string formatDuration(double s) {
 
 /// The outcome line of a reaped job: the runner's label (job_labels.hpp) when the episode did not
 /// end cleanly, else the label, metrics and wall time of its results.json.
-json outcome(const SweepJob& job, const Shard& shard, const fs::path& job_dir,
-             const ChildEnd& end) {
+json outcome(const SweepJob& job, const JobInputs& inputs, const Shard& shard,
+             const fs::path& job_dir, const ChildEnd& end) {
   json line;
   line["job_id"] = job.id;
+  line["inputs_hash"] = inputs.hash;
+  line["inputs"] = inputs.toJson();
   line["index"] = job.index;
   json params = json::object();
   for (const auto& [k, v] : job.params)
@@ -114,6 +118,196 @@ json outcome(const SweepJob& job, const Shard& shard, const fs::path& job_dir,
   }
   line["label"] = label;
   return line;
+}
+
+std::string describeJob(const SweepJob& job) {
+  std::string p;
+  for (const auto& [k, v] : job.params)
+    p += (p.empty() ? "" : ", ") + k + "=" + v;
+  return "job " + job.id + " (" + (p.empty() ? "no axes" : p) + ", seed " +
+         std::to_string(job.seed) + ")";
+}
+
+std::string emitYaml(const YAML::Node& node) {
+  YAML::Emitter em;
+  em << node;
+  return std::string(em.c_str()) + "\n";
+}
+
+/// The episode program's message without the scratch file's name and line (they mean nothing to
+/// the user): "/tmp/.../3f.yaml:4:3: posture.x: unknown key" -> "posture.x: unknown key".
+std::string stripScratchPath(std::string msg, const std::string& path) {
+  if (msg.rfind(path + ":", 0) != 0)
+    return msg;
+  msg.erase(0, path.size() + 1);
+  for (int field = 0; field < 2; ++field) {  // ":line" and ":column" when present
+    std::size_t i = 0;
+    while (i < msg.size() && std::isdigit(static_cast<unsigned char>(msg[i])))
+      ++i;
+    if (i == 0 || i >= msg.size() || msg[i] != ':')
+      break;
+    msg.erase(0, i + 1);
+  }
+  while (!msg.empty() && msg.front() == ' ')
+    msg.erase(0, 1);
+  return msg;
+}
+
+/// One scenario file for the episode program's check and what it said.
+struct CheckItem {
+  fs::path file;
+  bool answered = false;
+  bool valid = false;
+  std::string error;
+};
+
+/// Runs `EPISODE --check FILE...` over `items` in batches (up to `workers` processes at once) and
+/// records each file's verdict. A batch that gives no verdict for a file (a program without
+/// --check, a crash) is an InputError naming the program and its output.
+void checkScenarios(const fs::path& episode, std::vector<CheckItem>& items, int workers,
+                    double timeout_s, const fs::path& scratch) {
+  constexpr std::size_t kBatch = 200;  // files per process: start-up (~0.2 s) is the cost
+  std::vector<std::pair<std::size_t, std::size_t>> batches;
+  for (std::size_t b = 0; b < items.size(); b += kBatch)
+    batches.emplace_back(b, std::min(items.size(), b + kBatch));
+  std::map<std::string, CheckItem*> by_path;
+  for (auto& it : items)
+    by_path[it.file.string()] = &it;
+
+  std::vector<Child> running;
+  std::map<pid_t, std::size_t> batch_of;
+  std::size_t next = 0;
+  const auto read = [&](const ChildEnd& end) {
+    const std::size_t b = batch_of.at(end.pid);
+    const fs::path log = scratch / ("check-" + std::to_string(b) + ".log");
+    std::ifstream in(log);
+    std::string line, other;
+    while (std::getline(in, line)) {
+      const json j = line.empty() || line[0] != '{' ? json() : json::parse(line, nullptr, false);
+      if (!j.is_object() || !j.contains("scenario") || !j["scenario"].is_string()) {
+        if (other.size() < 2000)
+          other += line + "\n";
+        continue;
+      }
+      const auto it = by_path.find(j["scenario"].get<std::string>());
+      if (it == by_path.end())
+        continue;
+      it->second->answered = true;
+      it->second->valid = j.value("valid", false);
+      it->second->error = j.value("error", std::string("rejected (no reason given)"));
+    }
+    for (std::size_t i = batches[b].first; i < batches[b].second; ++i) {
+      if (!items[i].answered) {
+        const std::string how = end.timed_out ? "ran past " + std::to_string(timeout_s) + " s"
+                                : end.signal != 0
+                                    ? "was killed by signal " + std::to_string(end.signal)
+                                    : "exited with status " + std::to_string(end.exit_code);
+        throw InputError("episode program " + episode.string() + ": `--check` gave no verdict on " +
+                         "the job scenarios (it " + how + "); the sweep checks every scenario " +
+                         "with it before running any (see README, Sweeps). Its output:\n" + other);
+      }
+    }
+  };
+  while (next < batches.size() || !running.empty()) {
+    while (static_cast<int>(running.size()) < workers && next < batches.size()) {
+      std::vector<std::string> argv = {episode.string(), "--check"};
+      for (std::size_t i = batches[next].first; i < batches[next].second; ++i)
+        argv.push_back(items[i].file.string());
+      ChildOptions options;
+      options.wall_limit_s = timeout_s;
+      options.log_file = scratch / ("check-" + std::to_string(next) + ".log");
+      options.null_stdin = true;
+      const Child c = startCommand(argv, options);
+      running.push_back(c);
+      batch_of[c.pid] = next++;
+    }
+    if (const std::optional<ChildEnd> end = waitAny(running, 0.05))
+      read(*end);
+  }
+}
+
+/// A scratch folder for the check's scenario files, removed with this object.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    static int counter = 0;
+    path_ = fs::temp_directory_path() /
+            ("armscye-sweep-check-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+/// Checks the base alone, each axis value of the shard alone and every shard job; throws the
+/// first rejection: the base's, else the first rejected job's, naming the first of its axis
+/// values that is rejected on its own (else the combination).
+void validateShard(const SweepSpec& spec, const YAML::Node& base, const std::vector<SweepJob>& jobs,
+                   const SweepRunConfig& config, double timeout_s, SweepPlan& plan) {
+  const auto t0 = Clock::now();
+  ScratchDir scratch;
+  std::vector<CheckItem> items;
+  const auto add = [&](const std::string& name, const std::string& text) {
+    const fs::path f = scratch.path() / name;
+    std::ofstream(f) << text;
+    items.push_back(CheckItem{f, false, false, {}});
+    return items.size() - 1;
+  };
+  SweepJob base_job;
+  base_job.seed = spec.seed;
+  const std::size_t base_item = add("base.yaml", emitYaml(jobScenario(spec, base, base_job)));
+  std::map<std::pair<std::string, std::string>, std::size_t> value_item;
+  for (const std::size_t j : plan.shard) {
+    for (const auto& kv : jobs[j].params) {
+      if (value_item.count(kv))
+        continue;
+      SweepJob one = base_job;
+      one.params = {kv};
+      value_item[kv] = add("value-" + std::to_string(value_item.size()) + ".yaml",
+                           emitYaml(jobScenario(spec, base, one)));
+    }
+  }
+  std::vector<std::size_t> job_item;
+  for (const std::size_t j : plan.shard)
+    job_item.push_back(add(jobs[j].id + ".yaml", plan.scenario_yaml[j]));
+
+  const int workers =
+      config.workers > 0 ? config.workers : static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN));
+  checkScenarios(config.episode, items, std::max(1, workers), timeout_s, scratch.path());
+  plan.checked = items.size();
+  plan.check_s = secondsSince(t0);
+
+  const std::string who = spec.spec_path.string() + ": ";
+  const auto why = [&](std::size_t i) {
+    return stripScratchPath(items[i].error, items[i].file.string());
+  };
+  if (!items[base_item].valid)
+    throw InputError(who + "base: " + spec.base_scenario.string() +
+                     " (with the spec's fixed keys and seed) is rejected by the episode program: " +
+                     why(base_item));
+  for (std::size_t k = 0; k < plan.shard.size(); ++k) {
+    if (items[job_item[k]].valid)
+      continue;
+    const SweepJob& job = jobs[plan.shard[k]];
+    for (const auto& kv : job.params) {
+      const std::size_t v = value_item.at(kv);
+      if (!items[v].valid)
+        throw InputError(who + "axis '" + kv.first + "', value '" + kv.second +
+                         "': the job scenarios are rejected by the episode program: " + why(v));
+    }
+    throw InputError(
+        who + describeJob(job) +
+        ": this combination of values is rejected by the episode program: " + why(job_item[k]));
+  }
 }
 
 }  // namespace
@@ -173,21 +367,133 @@ std::vector<json> readSweepResults(const fs::path& dir) {
   return out;
 }
 
-void writeSweepManifest(const fs::path& dir, const SweepSpec& spec, std::size_t job_count) {
+std::vector<json> readCurrentResults(const fs::path& dir, std::size_t* ignored) {
+  std::ifstream in(dir / "sweep.json");
+  const json m = in ? json::parse(in, nullptr, false) : json();
+  if (ignored)
+    *ignored = 0;
+  if (!m.is_object() || !m.contains("inputs") || !m["inputs"].is_object())
+    return readSweepResults(dir);  // a folder written before inputs were recorded: all count
+  const json& want = m["inputs"];
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file() && n.rfind("results", 0) == 0 && e.path().extension() == ".jsonl")
+      files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  // Per job the first row on the current inputs; a stale row before it does not hide it.
+  std::vector<json> out;
+  std::set<std::string> seen;
+  for (const auto& f : files) {
+    for (auto& r : readResultsFile(f)) {
+      const std::string id = r["job_id"].get<std::string>();
+      const bool current =
+          want.contains(id) && r.contains("inputs_hash") && r["inputs_hash"] == want[id];
+      if (!current) {
+        if (ignored)
+          ++*ignored;
+      } else if (seen.insert(id).second) {
+        out.push_back(std::move(r));
+      }
+    }
+  }
+  return out;
+}
+
+void writeSweepManifest(const fs::path& dir, const SweepSpec& spec, std::size_t job_count,
+                        const SweepPlan* plan, const std::vector<SweepJob>* jobs) {
   json m;
   m["format_version"] = 1;
   m["name"] = spec.name;
   m["spec"] = spec.spec_path.string();
   m["base_scenario"] = spec.base_scenario.string();
   m["seed_key"] = spec.seed_key;
+  m["seed"] = spec.seed;
+  m["seed_source"] = spec.seed_source;
   m["repeats"] = spec.repeats;
   m["jobs"] = job_count;
   json axes = json::array();
   for (const auto& a : spec.axes)
     axes.push_back({{"key", a.key}, {"values", a.values}, {"zip_group", a.zip_group}});
   m["axes"] = axes;
+  if (plan && jobs && plan->inputs.size() == jobs->size()) {
+    json inputs = json::object();
+    for (std::size_t i = 0; i < jobs->size(); ++i)
+      inputs[(*jobs)[i].id] = plan->inputs[i].hash;
+    if (!plan->inputs.empty())
+      m["program_hash"] = plan->inputs.front().program;
+    m["inputs"] = inputs;
+  }
   fs::create_directories(dir);
   writeAtomic(dir / "sweep.json", m.dump(2) + "\n");
+}
+
+SweepPlan planSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
+                    const SweepRunConfig& config) {
+  SweepPlan plan;
+  const YAML::Node base = loadBaseScenario(spec);
+  const std::string program = fileContentHash(config.episode);
+  FileHashCache files;
+  plan.scenario_yaml.reserve(jobs.size());
+  plan.inputs.reserve(jobs.size());
+  for (const auto& job : jobs) {
+    const YAML::Node scenario = jobScenario(spec, base, job);
+    plan.scenario_yaml.push_back(emitYaml(scenario));
+    plan.inputs.push_back(jobInputs(plan.scenario_yaml.back(), scenario, program, files));
+  }
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    if (static_cast<int>(jobs[i].index % static_cast<std::size_t>(config.shard.count)) ==
+        config.shard.index)
+      plan.shard.push_back(i);
+  }
+  const double timeout_s =
+      config.episode_timeout_s > 0.0 ? config.episode_timeout_s : spec.episode_timeout_s;
+  validateShard(spec, base, jobs, config, timeout_s, plan);
+
+  // Results already in the folder: current (same ID, same inputs), stale or of other jobs.
+  std::map<std::string, std::size_t> index_of;
+  for (std::size_t i = 0; i < jobs.size(); ++i)
+    index_of[jobs[i].id] = i;
+  std::map<std::string, json> stale_inputs;  // job ID -> the inputs of one stale row
+  const fs::path dir = fs::absolute(config.out_dir);
+  std::vector<fs::path> result_files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file() && n.rfind("results", 0) == 0 && e.path().extension() == ".jsonl")
+      result_files.push_back(e.path());
+  }
+  std::sort(result_files.begin(), result_files.end());
+  for (const auto& f : result_files) {
+    for (const auto& r : readResultsFile(f)) {
+      const std::string id = r["job_id"].get<std::string>();
+      const auto it = index_of.find(id);
+      if (it == index_of.end()) {
+        ++plan.foreign_rows;
+        continue;
+      }
+      if (r.contains("inputs_hash") && r["inputs_hash"] == plan.inputs[it->second].hash)
+        plan.finished.insert(id);
+      else
+        stale_inputs.emplace(id, r.contains("inputs") ? r["inputs"] : json());
+    }
+  }
+  for (const std::size_t i : plan.shard) {
+    const auto it = stale_inputs.find(jobs[i].id);
+    if (it != stale_inputs.end() && !plan.finished.count(jobs[i].id))
+      plan.stale.push_back(describeJob(jobs[i]) + ": " +
+                           inputsDifference(it->second, plan.inputs[i]));
+  }
+  if (!plan.stale.empty() && !config.rerun_stale) {
+    throw InputError(dir.string() + ": " + std::to_string(plan.stale.size()) +
+                     " finished job(s) of this shard ran on other inputs, so their results are " +
+                     "stale; first: " + plan.stale.front() +
+                     ". Run again with --rerun-stale to run them anew (the stale rows stay in " +
+                     "the files but no longer count), or give another --out");
+  }
+  return plan;
 }
 
 fs::path findExecutable(const std::string& name_or_path) {
@@ -210,26 +516,36 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
                        const SweepRunConfig& config) {
   const auto t0 = Clock::now();
   SweepRunStats stats;
+  // Everything is checked before the folder is touched: scenarios, inputs, stale results.
+  const SweepPlan plan = planSweep(spec, jobs, config);
+  if (config.log) {
+    std::fprintf(config.log, "armscye-sweep: checked %zu scenarios with %s in %.2f s\n",
+                 plan.checked, config.episode.filename().c_str(), plan.check_s);
+    if (plan.foreign_rows)
+      std::fprintf(config.log,
+                   "armscye-sweep: note: %zu result rows belong to no job of this spec; they "
+                   "are not counted\n",
+                   plan.foreign_rows);
+    if (!plan.stale.empty())
+      std::fprintf(config.log, "armscye-sweep: running %zu stale job(s) again; first: %s\n",
+                   plan.stale.size(), plan.stale.front().c_str());
+  }
   const fs::path dir = fs::absolute(config.out_dir);
   fs::create_directories(dir / "jobs");
-  writeSweepManifest(dir, spec, jobs.size());
+  writeSweepManifest(dir, spec, jobs.size(), &plan, &jobs);
 
-  // Resume: every job any results file of this folder records as finished is skipped.
+  // Resume: jobs with a result on the same inputs are skipped.
   const fs::path results_path = dir / resultsFileName(config.shard);
   cutTornTail(results_path);
-  std::set<std::string> finished;
-  for (const auto& j : readSweepResults(dir))
-    finished.insert(j["job_id"].get<std::string>());
-
-  const std::vector<SweepJob> mine = shardJobs(jobs, config.shard);
-  std::deque<const SweepJob*> pending;
-  for (const auto& j : mine) {
-    if (finished.count(j.id))
+  std::deque<std::size_t> pending;  // indices into jobs
+  for (const std::size_t i : plan.shard) {
+    if (plan.finished.count(jobs[i].id))
       ++stats.skipped;
     else
-      pending.push_back(&j);
+      pending.push_back(i);
   }
-  stats.jobs_in_shard = mine.size();
+  stats.rerun_stale = plan.stale.size();
+  stats.jobs_in_shard = plan.shard.size();
   int workers =
       config.workers > 0 ? config.workers : static_cast<int>(::sysconf(_SC_NPROCESSORS_ONLN));
   workers = std::max(1, workers);
@@ -237,11 +553,6 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
   const double timeout_s =
       config.episode_timeout_s > 0.0 ? config.episode_timeout_s : spec.episode_timeout_s;
 
-  const YAML::Node base = loadBaseScenario(spec);
-  // Every job sets the same keys: one scenario shows a clash with the base (InputError) before
-  // any episode starts.
-  if (!pending.empty())
-    jobScenario(spec, base, *pending.front());
   const int results_fd =
       ::open(results_path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
   if (results_fd < 0)
@@ -260,8 +571,8 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
   ::sigaction(SIGTERM, &sa, &old_term);
 
   std::vector<Child> running;
-  std::map<pid_t, const SweepJob*> job_of;
-  const std::size_t total = mine.size();
+  std::map<pid_t, std::size_t> job_of;  // index into jobs
+  const std::size_t total = plan.shard.size();
   std::size_t done = stats.skipped;
   auto last_draw = Clock::now() - std::chrono::seconds(10);
 
@@ -288,15 +599,12 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
     std::fflush(config.log);
   };
 
-  const auto start = [&](const SweepJob* job) {
+  const auto start = [&](std::size_t i) {
+    const SweepJob* job = &jobs[i];
     const fs::path job_dir = dir / "jobs" / job->id;
-    fs::remove_all(job_dir);  // a killed earlier attempt's leftovers
+    fs::remove_all(job_dir);  // a killed earlier attempt's (or a stale run's) leftovers
     fs::create_directories(job_dir);
-    {
-      YAML::Emitter em;
-      em << jobScenario(spec, base, *job);
-      std::ofstream(job_dir / "scenario.yaml") << em.c_str() << "\n";
-    }
+    std::ofstream(job_dir / "scenario.yaml") << plan.scenario_yaml[i];
     ChildOptions options;
     options.wall_limit_s = timeout_s;
     options.log_file = job_dir / "episode.log";
@@ -306,15 +614,16 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
                                   "--out", job_dir.string(), "--render", render, "--no-geometry"},
                                  options);
     running.push_back(c);
-    job_of[c.pid] = job;
+    job_of[c.pid] = i;
   };
 
   const auto finish = [&](const ChildEnd& end) {
     const auto it = job_of.find(end.pid);
-    const SweepJob* job = it->second;
+    const std::size_t i = it->second;
+    const SweepJob* job = &jobs[i];
     job_of.erase(it);
     const double process_s = end.wall_s;
-    const json line = outcome(*job, config.shard, dir / "jobs" / job->id, end);
+    const json line = outcome(*job, plan.inputs[i], config.shard, dir / "jobs" / job->id, end);
     const std::string text = line.dump() + "\n";
     // One write per line (O_APPEND) and an fsync: a finished job survives a kill or power cut.
     if (::write(results_fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
@@ -380,7 +689,7 @@ std::size_t mergeResults(const std::vector<fs::path>& inputs, const fs::path& ou
   for (const auto& in : inputs) {
     std::vector<json> rows;
     if (fs::is_directory(in))
-      rows = readSweepResults(in);
+      rows = readCurrentResults(in);
     else if (fs::exists(in))
       rows = readResultsFile(in);
     else

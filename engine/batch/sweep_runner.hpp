@@ -4,8 +4,18 @@
 // file (write + fsync), so a killed sweep loses at most the jobs that were running; running the
 // same sweep into the same folder resumes: finished jobs are skipped, a torn last line is cut.
 //
+// Before anything launches, every job's scenario goes through the episode program's check
+// (`EPISODE --check S1.yaml S2.yaml ...`: one JSON line per file, {"scenario", "valid",
+// "error"}; armscye-dress parses each and loads the files it names), so a typo'd axis key or a
+// broken policy file stops the sweep with exit 2 and the axis named, not a folder of
+// bad_scenario rows. A job's result is matched on its ID (the parameters) *and* its inputs
+// (engine/io/job_inputs.hpp: the resolved scenario, the files it names, the episode program):
+// results recorded on other inputs are stale and the run refuses them (exit 2, saying what
+// changed) unless told to run those jobs again; readers count only rows whose inputs match
+// sweep.json.
+//
 // Folder layout (DIR):
-//   sweep.json                       axes, values and job count (summarize reads it)
+//   sweep.json                       axes, values, job count, each job's inputs hash
 //   results.jsonl                    one line per finished job (shard I/N of N > 1:
 //                                    results.shard-I-of-N.jsonl; merge combines them)
 //   jobs/<id>/scenario.yaml          the episode's scenario
@@ -31,6 +41,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/io/job_inputs.hpp"
 #include "engine/io/sweep_spec.hpp"
 
 namespace armscye {
@@ -44,11 +55,25 @@ struct SweepRunConfig {
   Shard shard;
   bool progress_bar = false;  ///< true: a redrawn bar (terminal); false: one line per job
   std::FILE* log = stderr;    ///< progress and the final line
+  bool rerun_stale = false;   ///< run jobs whose recorded results have other inputs again
+};
+
+/// What planSweep found before launching anything.
+struct SweepPlan {
+  std::vector<std::string> scenario_yaml;  ///< per job of `jobs` (expansion order)
+  std::vector<JobInputs> inputs;           ///< per job of `jobs`
+  std::vector<std::size_t> shard;          ///< indices of this shard's jobs
+  std::set<std::string> finished;          ///< shard job IDs with a result on the same inputs
+  std::vector<std::string> stale;          ///< shard jobs with only stale results, described
+  std::size_t foreign_rows = 0;            ///< result rows of no job of this spec (ignored)
+  std::size_t checked = 0;                 ///< scenarios the episode program checked
+  double check_s = 0.0;                    ///< wall time of the checks [s]
 };
 
 struct SweepRunStats {
   std::size_t jobs_in_shard = 0;
-  std::size_t skipped = 0;  ///< finished before (resume)
+  std::size_t rerun_stale = 0;  ///< of `ran`: jobs whose earlier results were stale
+  std::size_t skipped = 0;      ///< finished before (resume)
   std::size_t ran = 0;
   std::map<std::string, std::size_t> labels;  ///< outcome counts of the jobs run now
   int workers = 0;
@@ -72,12 +97,29 @@ std::vector<nlohmann::json> readResultsFile(const std::filesystem::path& path,
 /// kept.
 std::vector<nlohmann::json> readSweepResults(const std::filesystem::path& dir);
 
-/// Writes DIR/sweep.json (name, spec path, base scenario, seed key, axes and values, job count).
-void writeSweepManifest(const std::filesystem::path& dir, const SweepSpec& spec,
-                        std::size_t job_count);
+/// Results of every results*.jsonl in `dir` that are current: when DIR/sweep.json records the
+/// jobs' inputs, only rows whose job ID and inputs hash match it (stale rows and rows of jobs
+/// the spec no longer has are left out; `ignored` counts them).
+std::vector<nlohmann::json> readCurrentResults(const std::filesystem::path& dir,
+                                               std::size_t* ignored = nullptr);
 
-/// Runs the shard's jobs not yet finished in `config.out_dir`. Throws std::runtime_error when the
-/// folder cannot be written or the episode program cannot be started at all.
+/// Writes DIR/sweep.json (name, spec path, base scenario, seed and its source, axes and values,
+/// job count and, with `plan`, the episode program and each job's inputs hash).
+void writeSweepManifest(const std::filesystem::path& dir, const SweepSpec& spec,
+                        std::size_t job_count, const SweepPlan* plan = nullptr,
+                        const std::vector<SweepJob>* jobs = nullptr);
+
+/// Emits every job's scenario, hashes its inputs, checks the shard's scenarios (and, to name
+/// the culprit, the base alone and each axis value alone) with `config.episode --check`, and
+/// compares the inputs with the results already in config.out_dir (read only: nothing is
+/// written). Throws InputError on the first scenario the episode program rejects (naming the
+/// axis and value) and, unless config.rerun_stale, when a shard job has only stale results.
+SweepPlan planSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
+                    const SweepRunConfig& config);
+
+/// Plans (planSweep), then runs the shard's jobs not yet finished on the same inputs in
+/// `config.out_dir`. Throws std::runtime_error when the folder cannot be written or the episode
+/// program cannot be started at all.
 SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
                        const SweepRunConfig& config);
 

@@ -15,6 +15,7 @@
 
 #include "engine/batch/process_pool.hpp"
 #include "engine/episode/episode_report.hpp"
+#include "engine/io/asset_dir.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/number_text.hpp"
 
@@ -77,7 +78,8 @@ void printProgress(int finished, std::size_t total, const EpisodeSummary& s) {
 }  // namespace
 
 std::string sourceTreePath(const std::string& relative) {
-  return (std::filesystem::path(ARMSCYE_SOURCE_DIR) / relative).lexically_normal().string();
+  const std::string prefix = "assets/";
+  return assetPath(relative.rfind(prefix, 0) == 0 ? relative.substr(prefix.size()) : relative);
 }
 
 Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& overrides) {

@@ -29,7 +29,8 @@
 
 namespace armscye {
 
-/// `relative` resolved against the source tree (ARMSCYE_SOURCE_DIR): the shipped defaults.
+/// A shipped default, `relative` starting with "assets/" (e.g. "assets/policies/x.json"), in the
+/// asset folder found at run time (engine/io/asset_dir.hpp): an installation's or the source's.
 std::string sourceTreePath(const std::string& relative);
 
 /// What an experiment replaces in its base scenario file before it is validated.

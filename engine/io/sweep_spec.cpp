@@ -165,6 +165,7 @@ SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
   spec.repeats = top.integer("repeats", spec.repeats, 1, 100000);
   if (top.has("seed")) {
     // an int64 written as an integer; beyond 2^53 a double would round it
+    spec.seed_source = "spec";
     try {
       spec.seed = root["seed"].as<std::int64_t>();
     } catch (const YAML::Exception&) {
@@ -243,8 +244,43 @@ SweepSpec loadSweepSpec(const fs::path& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   SweepSpec spec = parseSweepSpec(ss.str(), path);
-  loadBaseScenario(spec);  // fail early with the spec's name in view
+  applyBaseSeed(spec, loadBaseScenario(spec));  // fails early with the spec's name in view
   return spec;
+}
+
+std::optional<std::string> dottedScalar(const YAML::Node& root, const std::string& dotted_key) {
+  YAML::Node node = root;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = dotted_key.find('.', start);
+    if (!node.IsMap())
+      return std::nullopt;
+    const YAML::Node child = node[dotted_key.substr(start, dot - start)];
+    if (!child)
+      return std::nullopt;
+    if (dot == std::string::npos)
+      return child.IsScalar() ? std::optional<std::string>(child.Scalar()) : std::nullopt;
+    node.reset(child);
+    start = dot + 1;
+  }
+}
+
+void applyBaseSeed(SweepSpec& spec, const YAML::Node& base) {
+  spec.base_seed.reset();
+  if (const auto text = dottedScalar(base, spec.seed_key)) {
+    YAML::Node n(*text);
+    try {
+      spec.base_seed = n.as<std::int64_t>();
+    } catch (const YAML::Exception&) {
+      throw InputError(spec.base_scenario.string() + ": " + spec.seed_key +
+                       ": expected an integer seed (the sweep's repeats count up from it), got '" +
+                       *text + "'");
+    }
+  }
+  if (spec.seed_source != "spec") {
+    spec.seed = spec.base_seed.value_or(1);
+    spec.seed_source = spec.base_seed ? "base" : "default";
+  }
 }
 
 YAML::Node loadBaseScenario(const SweepSpec& spec) {

@@ -6,7 +6,8 @@
 //   description: ...                 # optional free text
 //   base: ../scenarios/default.yaml  # relative to the spec's folder unless absolute
 //   repeats: 3                       # seeds per parameter set (default 1)
-//   seed: 1                          # first seed; repeat r gets seed + r (default 1)
+//   seed: 1                          # first seed; repeat r gets seed + r (default: the base
+//                                    # scenario's own seed, else 1); also seeds `random` axes
 //   seed_key: seed                   # scenario key that receives the seed (default "seed")
 //   episode_timeout_s: 600           # wall-time limit of one episode (default 600)
 //   render: none                     # --render of the episode (default none)
@@ -28,6 +29,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -48,8 +50,13 @@ struct SweepSpec {
   std::string name;                     ///< default: spec file stem
   std::filesystem::path base_scenario;  ///< absolute
   int repeats = 1;
-  std::int64_t seed = 1;          ///< seed of repeat 0; repeat r gets seed + r
-  std::string seed_key = "seed";  ///< scenario key receiving the seed
+  /// Seed of repeat 0; repeat r gets seed + r. The spec's `seed` when it gives one, else the
+  /// base scenario's own value at seed_key (loadSweepSpec reads it), else 1. A spec that gives
+  /// no seed never replaces the base's. `random` axes draw with the spec's seed (1 when absent).
+  std::int64_t seed = 1;
+  std::string seed_source = "default";    ///< where `seed` came from: "spec", "base", "default"
+  std::optional<std::int64_t> base_seed;  ///< the base scenario's own seed, when it has one
+  std::string seed_key = "seed";          ///< scenario key receiving the seed
   double episode_timeout_s = 600.0;
   std::string render = "none";
   std::vector<std::pair<std::string, std::string>> fixed;  ///< key, scalar text
@@ -66,8 +73,17 @@ struct SweepJob {
 };
 
 /// Parses a spec; throws InputError naming the file, the line and the key on bad input. The base
-/// scenario must exist and be a YAML map.
+/// scenario must exist and be a YAML map; without a `seed` in the spec the jobs' seeds start
+/// from the base's own (applyBaseSeed).
 SweepSpec loadSweepSpec(const std::filesystem::path& path);
+
+/// Records the base scenario's seed (its value at seed_key) and, when the spec gives none, makes
+/// it the jobs' first seed. Throws InputError naming the base file when that value is not an
+/// integer.
+void applyBaseSeed(SweepSpec& spec, const YAML::Node& base);
+
+/// The scalar text at a dotted key of a YAML map; nullopt when absent or not a scalar.
+std::optional<std::string> dottedScalar(const YAML::Node& root, const std::string& dotted_key);
 
 /// Parses spec text as if read from `path` (tests).
 SweepSpec parseSweepSpec(const std::string& yaml_text, const std::filesystem::path& path);

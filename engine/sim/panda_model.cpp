@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "engine/io/asset_dir.hpp"
+
 namespace armscye {
 namespace {
 
@@ -103,7 +105,7 @@ void appendCollisionShapes(const urdf::Link& link, int frame, const std::string&
 }  // namespace
 
 std::string defaultPandaUrdfPath() {
-  return std::string(ARMSCYE_SOURCE_DIR) + "/assets/robots/panda.urdf";
+  return assetPath("robots/panda.urdf");
 }
 
 PandaModel::PandaModel(const std::string& urdf_path, const std::string& base_link,

@@ -14,6 +14,7 @@ function(armscye_add_fuzzer name)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   armscye_target_defaults(${name})
+  target_compile_definitions(${name} PRIVATE ARMSCYE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(armscye_fuzzers ${name})
 endfunction()
 

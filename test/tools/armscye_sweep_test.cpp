@@ -40,7 +40,7 @@ fs::path makeSweep(const std::string& name, const std::string& axes_yaml,
   fs::path d = test::toolTmpDir("sweep") / name;
   fs::remove_all(d);
   fs::create_directories(d);
-  std::ofstream(d / "base.yaml") << "seed: 0\nfake:\n  log_file: " << (d / "runs.log").string()
+  std::ofstream(d / "base.yaml") << "seed: 0\nfake:\n  run_log: " << (d / "runs.log").string()
                                  << "\n"
                                  << fake;
   std::ofstream(d / "spec.yaml") << "base: base.yaml\n" << extra_spec << "axes:\n" << axes_yaml;
@@ -279,6 +279,163 @@ TEST(ArmscyeSweep, BadInputExitsTwoWithFileAndKey) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_EQ(runTool("armscye-sweep").status, 2);
   EXPECT_EQ(runTool("armscye-sweep summarize " + (d / "nothing").string()).status, 2);
+}
+
+std::string readAll(const fs::path& f) {
+  std::stringstream ss;
+  ss << std::ifstream(f).rdbuf();
+  return ss.str();
+}
+
+// Issue: a fixed policy file or base scenario used to resume on the old results ("ran 0,
+// skipped 2") and summarise them as current.
+TEST(ArmscyeSweep, ResultsOnOtherInputsAreStaleRefusedAndRunAgainOnRequest) {
+  const fs::path d = makeSweep("stale", "  - {key: a, values: [1, 2]}\n");
+  std::ofstream(d / "policy.json") << "{\"version\": 1}\n";
+  std::ofstream(d / "base.yaml", std::ios::app) << "policy: {file: policy.json}\n";
+  ASSERT_EQ(runTool(sweepCmd(d, "--workers 2")).status, 0);
+  ASSERT_EQ(lines(d / "out" / "results.jsonl").size(), 2u);
+
+  // The file the base names changes: refused, nothing runs, the file is named.
+  std::ofstream(d / "policy.json", std::ios::trunc) << "{\"version\": 2}\n";
+  ToolRun r = runTool(sweepCmd(d));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("2 finished job(s) of this shard ran on other inputs"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find((d / "policy.json").string() + " changed"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("--rerun-stale"), std::string::npos) << r.output;
+  r = runTool(sweepCmd(d, "--check"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  for (const auto& [id, n] : startsPerJob(d))
+    EXPECT_EQ(n, 1) << id;
+
+  // --rerun-stale runs both again; only the new rows count.
+  r = runTool(sweepCmd(d, "--rerun-stale"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ran 2, skipped 0"), std::string::npos) << r.output;
+  EXPECT_EQ(lines(d / "out" / "results.jsonl").size(), 4u);
+  r = runTool("armscye-sweep summarize " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("jobs 2  success 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ignored 2 result rows"), std::string::npos) << r.output;
+  r = runTool(sweepCmd(d));
+  EXPECT_NE(r.output.find("ran 0, skipped 2"), std::string::npos) << r.output;
+
+  // The base scenario itself changes (a fixed material, k_x, ...): stale again, and said so.
+  std::ofstream(d / "base.yaml", std::ios::app) << "interactive: {k_x: 300}\n";
+  r = runTool(sweepCmd(d));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("the scenario changed"), std::string::npos) << r.output;
+}
+
+TEST(ArmscyeSweep, AnotherEpisodeProgramMakesResultsStale) {
+  const fs::path d = makeSweep("stale_program", "  - {key: a, values: [1]}\n");
+  const fs::path ep = d / "episode";
+  fs::copy_file(kEpisode, ep);
+  const std::string cmd = "armscye-sweep run --spec " + (d / "spec.yaml").string() + " --out " +
+                          (d / "out").string() + " --episode " + ep.string();
+  ASSERT_EQ(runTool(cmd).status, 0);
+  EXPECT_NE(readAll(d / "out" / "sweep.json").find("\"program_hash\""), std::string::npos);
+  std::ofstream(ep, std::ios::app | std::ios::binary) << "rebuilt";  // still runs, other bytes
+  const ToolRun r = runTool(cmd);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("the episode program changed"), std::string::npos) << r.output;
+}
+
+// Issue: a typo'd axis key ran every job as bad_scenario and exited 0.
+TEST(ArmscyeSweep, EveryScenarioIsCheckedBeforeAnyLaunchAndTheAxisIsNamed) {
+  const fs::path d = makeSweep("typo",
+                               "  - {key: a, values: [1, 2]}\n  - {key: fake.lable, "
+                               "values: [x, y]}\n");
+  const auto expectRefused = [&](const ToolRun& r) {
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("spec.yaml: axis 'fake.lable', value 'x': the job scenarios are "
+                            "rejected by the episode program: fake.lable: unknown key"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(d / "runs.log"));  // no episode started
+    EXPECT_FALSE(fs::exists(d / "out"));       // nothing written
+  };
+  expectRefused(runTool(sweepCmd(d)));
+  expectRefused(runTool(sweepCmd(d, "--check")));
+  expectRefused(runTool("armscye-sweep submit --dry-run --tasks 2 --spec " +
+                        (d / "spec.yaml").string() + " --out " + (d / "out").string() +
+                        " --episode " + kEpisode));
+
+  // A base the episode program rejects is the base's fault, not an axis's.
+  std::ofstream(d / "spec.yaml", std::ios::trunc)
+      << "base: base.yaml\nfixed: {fake.reject: broken policy}\naxes: [{key: a, values: [1]}]\n";
+  ToolRun r = runTool(sweepCmd(d, "--check"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("base: " + (d / "base.yaml").string() +
+                          " (with the spec's fixed keys and seed) is rejected by the episode "
+                          "program: fake.reject: broken policy"),
+            std::string::npos)
+      << r.output;
+
+  // All valid: --check says so and writes nothing.
+  std::ofstream(d / "spec.yaml", std::ios::trunc)
+      << "base: base.yaml\naxes: [{key: a, values: [1, 2, 3]}]\n";
+  r = runTool(sweepCmd(d, "--check"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("3 jobs in shard valid; 0 finished, 0 stale, 3 to run"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+#ifdef ARMSCYE_DRESS
+// The same with the real episode program and the issue's typo in the shipped default scenario.
+TEST(ArmscyeSweep, ArmscyeDressRejectsATypodScenarioKeyBeforeTheSweepRuns) {
+  const fs::path d = test::toolTmpDir("sweep") / "dress_typo";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::ofstream(d / "spec.yaml") << "base: " << ARMSCYE_SOURCE_DIR
+                                 << "/assets/scenarios/default.yaml\n"
+                                    "axes: [{key: posture.elbow_angel_deg, values: [90, 120]}]\n";
+  const ToolRun r = runTool("armscye-sweep run --check --spec " + (d / "spec.yaml").string() +
+                            " --out " + (d / "out").string() + " --episode " + ARMSCYE_DRESS);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("axis 'posture.elbow_angel_deg', value '90': the job scenarios are "
+                          "rejected by the episode program: posture.elbow_angel_deg: unknown key"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+#endif
+
+// Issue: the spec's default `seed: 1` silently replaced the base scenario's own seed.
+TEST(ArmscyeSweep, SeedsStartFromTheBasesOwnUnlessTheSpecGivesOne) {
+  const fs::path d = makeSweep("seeds", "  - {key: a, values: [1]}\n", "repeats: 2\n");
+  std::string base = readAll(d / "base.yaml");
+  base.replace(base.find("seed: 0"), 7, "seed: 7");
+  std::ofstream(d / "base.yaml", std::ios::trunc) << base;
+  ToolRun r = runTool(sweepCmd(d));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("seeds 7 + repeat (the base scenario's seed)"), std::string::npos)
+      << r.output;
+  std::set<double> seeds;
+  for (const auto& x : lines(d / "out" / "results.jsonl")) {
+    EXPECT_EQ(x["seed"].get<double>(), x["metrics"]["seed_echo"].get<double>());
+    seeds.insert(x["seed"].get<double>());
+  }
+  EXPECT_EQ(seeds, (std::set<double>{7, 8}));
+
+  // A seed in the spec wins, and the run says whose seed it replaces.
+  fs::remove_all(d / "out");
+  std::ofstream(d / "spec.yaml", std::ios::trunc)
+      << "base: base.yaml\nseed: 3\nrepeats: 2\naxes: [{key: a, values: [1]}]\n";
+  r = runTool(sweepCmd(d));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("seeds 3 + repeat (the spec's seed, replacing the base scenario's seed "
+                          "7)"),
+            std::string::npos)
+      << r.output;
+  seeds.clear();
+  for (const auto& x : lines(d / "out" / "results.jsonl"))
+    seeds.insert(x["metrics"]["seed_echo"].get<double>());
+  EXPECT_EQ(seeds, (std::set<double>{3, 4}));
 }
 
 }  // namespace

@@ -8,10 +8,15 @@
 //   fake.exit_code  exit with this code without writing results (0: no results.json, 2: a bad
 //                   scenario, 3: a valid scenario that cannot be built;
 //                   engine/batch/job_labels.hpp)
-//   fake.log_file   append "<out dir>\n" here when starting (tests count runs per job)
+//   fake.run_log    append "<out dir>\n" here when starting (tests count runs per job; not
+//                   "*file": the sweep hashes the files such keys name as inputs)
 //   fake.fail_above {key: dotted.key, max: X}: label "stuck_at_elbow" when that key > X
+//   fake.reject     a message: `--check` rejects the scenario with it
 // Usage: armscye_fake_episode --scenario S.yaml --out DIR [--render none|snapshots|video]
 //        [--no-geometry] (other options are ignored)
+//        armscye_fake_episode --check S1.yaml [S2.yaml ...]: armscye-dress's check contract,
+//        one JSON line per file ({"scenario", "valid", "error"}); an unknown key under `fake`
+//        or fake.reject is invalid; exit 2 when any is.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -45,7 +50,55 @@ YAML::Node dotted(const YAML::Node& root, const std::string& key) {
   }
 }
 
+/// The check of one scenario: empty when valid, else why not.
+std::string checkOne(const std::string& path) {
+  YAML::Node s;
+  try {
+    s = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    return path + ": " + e.what();
+  }
+  if (!s.IsMap())
+    return path + ": expected a map";
+  const YAML::Node fake = s["fake"];
+  if (!fake)
+    return "";
+  if (!fake.IsMap())
+    return path + ":1:1: fake: expected a map";
+  for (const auto& kv : fake) {
+    const std::string k = kv.first.as<std::string>();
+    if (k == "reject")
+      return path + ":" + std::to_string(kv.first.Mark().line + 1) +
+             ":1: fake.reject: " + kv.second.as<std::string>();
+    static const char* const known[] = {"label", "sleep_s",   "busy_s",  "crash",
+                                        "hang",  "exit_code", "run_log", "fail_above"};
+    bool ok = false;
+    for (const char* n : known)
+      ok = ok || k == n;
+    if (!ok)
+      return path + ":" + std::to_string(kv.first.Mark().line + 1) + ":3: fake." + k +
+             ": unknown key";
+  }
+  return "";
+}
+
+int check(int argc, char** argv) {
+  int status = 0;
+  for (int i = 2; i < argc; ++i) {
+    const std::string error = checkOne(argv[i]);
+    nlohmann::json line = {{"scenario", argv[i]}, {"valid", error.empty()}};
+    if (!error.empty()) {
+      line["error"] = error;
+      status = 2;
+    }
+    std::printf("%s\n", line.dump().c_str());
+  }
+  return status;
+}
+
 int run(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "--check")
+    return check(argc, argv);
   const auto t0 = std::chrono::steady_clock::now();
   std::string scenario, out;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -69,7 +122,7 @@ int run(int argc, char** argv) {
   const YAML::Node fake = s["fake"];
   const auto get = [&](const char* k) { return fake ? fake[k] : YAML::Node(); };
 
-  if (const YAML::Node log = get("log_file")) {
+  if (const YAML::Node log = get("run_log")) {
     const std::string line = out + "\n";
     const int fd = ::open(log.as<std::string>().c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
     if (fd >= 0) {

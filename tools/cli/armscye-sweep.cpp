@@ -1,15 +1,19 @@
 // armscye-sweep: ablation sweeps over scenario keys, run locally or as a Slurm array.
 //   armscye-sweep run --spec SWEEP.yaml --out DIR [--workers N] [--shard I/N] [--episode PATH]
-//                     [--timeout S]
+//                     [--timeout S] [--check] [--rerun-stale]
 //   armscye-sweep summarize DIR [--out DIR/summary] [--success-label success]
 //   armscye-sweep submit --spec SWEEP.yaml --out DIR --tasks N [--dry-run] [--partition P]
 //                        [--time HH:MM:SS] [--cpus-per-task C] [--episode PATH]
 //   armscye-sweep merge DIR [MORE_DIRS_OR_JSONL...]
-// `run` on an existing DIR resumes. Under a Slurm array job, `run` without --shard takes its
-// slice from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT. Bad input exits with status 2; an
-// interrupted run (SIGINT/SIGTERM) exits with 130. A job's label is its episode's, or the runner's
-// (engine/batch/job_labels.hpp): crashed, wall_timeout, bad_scenario (exit 2), setup_failure
-// (exit 3), invalid_result.
+// `run` and `submit` first check every job's scenario with the episode program (`--check`; exit 2
+// on the first rejection, naming the axis and value); `run --check` stops there. `run` on an
+// existing DIR resumes: a job is finished when a result with its ID *and* its inputs (resolved
+// scenario, the files it names, the episode program) is there; results on other inputs are stale
+// and refused (exit 2, saying what changed) unless --rerun-stale. Under a Slurm array job, `run`
+// without --shard takes its slice from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT. Bad input
+// exits with status 2; an interrupted run (SIGINT/SIGTERM) exits with 130. A job's label is its
+// episode's, or the runner's (engine/batch/job_labels.hpp): crashed, wall_timeout, bad_scenario
+// (exit 2), setup_failure (exit 3), invalid_result.
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
@@ -34,8 +38,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace armscye;
 
-/// --episode, else armscye-dress of this build (../experiments/ from this program's folder),
-/// else armscye-dress on PATH.
+/// --episode, else armscye-dress in this program's own folder (an installation's bin/), else
+/// that of this build (../experiments/ from this program's folder), else armscye-dress on PATH.
 fs::path resolveEpisode(const std::string& option) {
   if (!option.empty()) {
     fs::path p = findExecutable(option);
@@ -46,9 +50,12 @@ fs::path resolveEpisode(const std::string& option) {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    fs::path sibling = self.parent_path().parent_path() / "experiments" / "armscye-dress";
-    if (::access(sibling.c_str(), X_OK) == 0)
-      return sibling;
+    for (const fs::path& sibling :
+         {self.parent_path() / "armscye-dress",
+          self.parent_path().parent_path() / "experiments" / "armscye-dress"}) {
+      if (::access(sibling.c_str(), X_OK) == 0 && fs::is_regular_file(sibling))
+        return sibling;
+    }
   }
   fs::path on_path = findExecutable("armscye-dress");
   if (on_path.empty())
@@ -92,8 +99,22 @@ std::string shellQuote(const std::string& s) {
   return q + "'";
 }
 
+/// Where the jobs' seeds come from, said once: a spec seed that replaces the base's own is never
+/// silent.
+void printSeed(const SweepSpec& spec) {
+  std::string from = spec.seed_source == "spec"   ? "the spec's seed"
+                     : spec.seed_source == "base" ? "the base scenario's " + spec.seed_key
+                                                  : "no seed in spec or base: 1";
+  if (spec.seed_source == "spec" && spec.base_seed && *spec.base_seed != spec.seed)
+    from +=
+        ", replacing the base scenario's " + spec.seed_key + " " + std::to_string(*spec.base_seed);
+  std::fprintf(stderr, "armscye-sweep: seeds %lld + repeat (%s)\n",
+               static_cast<long long>(spec.seed), from.c_str());
+}
+
 int runCommand(const std::string& spec_path, const std::string& out, int workers,
-               const std::string& shard_text, const std::string& episode, double timeout_s) {
+               const std::string& shard_text, const std::string& episode, double timeout_s,
+               bool check_only, bool rerun_stale) {
   const SweepSpec spec = loadSweepSpec(spec_path);
   const std::vector<SweepJob> jobs = expandJobs(spec);
   SweepRunConfig config;
@@ -103,8 +124,21 @@ int runCommand(const std::string& spec_path, const std::string& out, int workers
   config.workers = workers > 0 ? workers : envInt("SLURM_CPUS_PER_TASK", 0);
   config.episode_timeout_s = timeout_s;
   config.progress_bar = ::isatty(2) != 0;
+  config.rerun_stale = rerun_stale;
   std::fprintf(stderr, "armscye-sweep: %s: %zu jobs, shard %d/%d -> %s\n", spec.name.c_str(),
                jobs.size(), config.shard.index, config.shard.count, out.c_str());
+  printSeed(spec);
+  if (check_only) {
+    const SweepPlan plan = planSweep(spec, jobs, config);
+    std::printf(
+        "checked %zu scenarios with %s in %.2f s: %zu jobs in shard valid; %zu finished, %zu "
+        "stale, %zu to run\n",
+        plan.checked, config.episode.c_str(), plan.check_s, plan.shard.size(), plan.finished.size(),
+        plan.stale.size(), plan.shard.size() - plan.finished.size());
+    for (const auto& s : plan.stale)
+      std::printf("stale: %s\n", s.c_str());
+    return 0;
+  }
   const SweepRunStats st = runSweep(spec, jobs, config);
 
   // Timing line: the overhead is what the sweep adds beyond the episodes' own wall time
@@ -141,9 +175,15 @@ int runCommand(const std::string& spec_path, const std::string& out, int workers
 int summarizeCommand(const std::string& dir, std::string out, const std::string& success_label) {
   if (!fs::is_directory(dir))
     throw InputError(dir + ": not a sweep folder");
-  const auto results = readSweepResults(dir);
+  std::size_t ignored = 0;
+  const auto results = readCurrentResults(dir, &ignored);
+  if (ignored)
+    std::printf(
+        "ignored %zu result rows that do not match the sweep's current jobs and inputs "
+        "(sweep.json): stale or of another spec\n",
+        ignored);
   if (results.empty())
-    throw InputError(dir + ": no finished jobs (results*.jsonl)");
+    throw InputError(dir + ": no finished jobs (results*.jsonl) on the sweep's current inputs");
   const auto axes = sweepAxes(dir, results);
   const SweepSummary s = summarizeResults(results, axes, success_label);
   if (out.empty())
@@ -170,9 +210,10 @@ int summarizeCommand(const std::string& dir, std::string out, const std::string&
 
 int submitCommand(const std::string& spec_path, const std::string& out, int tasks, bool dry_run,
                   const std::string& partition, const std::string& time_limit, int cpus,
-                  const std::string& episode) {
+                  const std::string& episode, bool rerun_stale) {
   const SweepSpec spec = loadSweepSpec(spec_path);
-  const std::size_t n_jobs = expandJobs(spec).size();
+  const std::vector<SweepJob> jobs = expandJobs(spec);
+  const std::size_t n_jobs = jobs.size();
   if (tasks < 1)
     throw InputError("--tasks: expected a positive number");
   const fs::path dir = fs::absolute(out);
@@ -181,8 +222,18 @@ int submitCommand(const std::string& spec_path, const std::string& out, int task
   fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec)
     throw std::runtime_error("cannot resolve this program's path (/proc/self/exe)");
+  // Every job is checked before an array is submitted: a bad axis wastes no allocation.
+  printSeed(spec);
+  SweepRunConfig config;
+  config.out_dir = dir;
+  config.episode = ep;
+  config.workers = cpus;
+  config.rerun_stale = rerun_stale;
+  const SweepPlan plan = planSweep(spec, jobs, config);
+  std::printf("checked %zu scenarios with %s: %zu jobs valid, %zu finished, %zu stale\n",
+              plan.checked, ep.filename().c_str(), n_jobs, plan.finished.size(), plan.stale.size());
   fs::create_directories(dir / "slurm");
-  writeSweepManifest(dir, spec, n_jobs);
+  writeSweepManifest(dir, spec, n_jobs, &plan, &jobs);
 
   std::string script = "#!/bin/bash\n";
   script += "#SBATCH --job-name=armscye-sweep-" + fileSafeKey(spec.name) + "\n";
@@ -200,7 +251,8 @@ int submitCommand(const std::string& spec_path, const std::string& out, int task
       "# with --cpus-per-task workers. Afterwards: armscye-sweep merge " + dir.string() + "\n";
   script += "exec " + shellQuote(self.string()) + " run --spec " +
             shellQuote(spec.spec_path.string()) + " --out " + shellQuote(dir.string()) +
-            " --episode " + shellQuote(ep.string()) + " --workers " + std::to_string(cpus) + "\n";
+            " --episode " + shellQuote(ep.string()) + " --workers " + std::to_string(cpus) +
+            (rerun_stale ? " --rerun-stale" : "") + "\n";
   const fs::path script_path = dir / "sweep.sbatch";
   writeFileAtomic(script_path.string(), script);
   fs::permissions(script_path, fs::perms::owner_exec, fs::perm_options::add);
@@ -262,7 +314,7 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   std::string partition, time_limit;
   int workers = 0, tasks = 0, cpus = 1;
   double timeout_s = 0.0;
-  bool dry_run = false;
+  bool dry_run = false, check_only = false, rerun_stale = false;
   std::vector<std::string> more;
 
   CLI::App* run = app.add_subcommand("run", "run (or resume) a sweep locally");
@@ -274,6 +326,10 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   run->add_option("--episode", episode, "episode program (default: armscye-dress)");
   run->add_option("--timeout", timeout_s, "episode wall-time limit [s] (default: the spec's)")
       ->check(CLI::NonNegativeNumber);
+  run->add_flag("--check", check_only,
+                "check every job's scenario and the folder's results, run nothing, write nothing");
+  run->add_flag("--rerun-stale", rerun_stale,
+                "run again the jobs whose results were recorded on other inputs");
 
   CLI::App* summarize = app.add_subcommand("summarize", "CSV tables of a sweep's results");
   summarize->add_option("dir", dir, "sweep folder")->required();
@@ -290,6 +346,8 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   submit->add_option("--cpus-per-task", cpus, "CPUs (= workers) per task")
       ->check(CLI::PositiveNumber);
   submit->add_option("--episode", episode, "episode program (default: armscye-dress)");
+  submit->add_flag("--rerun-stale", rerun_stale,
+                   "the tasks run again the jobs whose results were recorded on other inputs");
 
   CLI::App* merge = app.add_subcommand("merge", "merge shard results into DIR/results.jsonl");
   merge->add_option("dir", dir, "sweep folder")->required();
@@ -297,11 +355,12 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
 
   return runCli(app, argc, argv, [&]() -> int {
     if (*run)
-      return runCommand(spec, out, workers, shard, episode, timeout_s);
+      return runCommand(spec, out, workers, shard, episode, timeout_s, check_only, rerun_stale);
     if (*summarize)
       return summarizeCommand(dir, summary_out, success_label);
     if (*submit)
-      return submitCommand(spec, out, tasks, dry_run, partition, time_limit, cpus, episode);
+      return submitCommand(spec, out, tasks, dry_run, partition, time_limit, cpus, episode,
+                           rerun_stale);
     return mergeCommand(dir, more);
   });
 }

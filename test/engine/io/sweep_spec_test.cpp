@@ -216,5 +216,39 @@ TEST(SweepSpec, ShippedSweepsLoadAndHaveTheirDocumentedSizes) {
   EXPECT_EQ(n_specs, 10);
 }
 
+TEST(SweepSpec, JobSeedsStartFromTheBaseScenarioUnlessTheSpecGivesOne) {
+  const std::string axes = "base: b.yaml\nrepeats: 2\naxes: [{key: a, values: [1]}]\n";
+  SweepSpec spec = parseSweepSpec(axes, kSpec);
+  applyBaseSeed(spec, YAML::Load("seed: 7\n"));
+  EXPECT_EQ(spec.seed_source, "base");
+  std::vector<SweepJob> jobs = expandJobs(spec);
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(jobs[0].seed, 7);
+  EXPECT_EQ(jobs[1].seed, 8);
+  EXPECT_EQ(jobScenario(spec, YAML::Load("seed: 7\n"), jobs[1])["seed"].as<int>(), 8);
+
+  spec = parseSweepSpec(axes, kSpec);
+  applyBaseSeed(spec, YAML::Load("arm: {preset: human1}\n"));  // no seed anywhere: 1
+  EXPECT_EQ(spec.seed_source, "default");
+  EXPECT_EQ(expandJobs(spec)[0].seed, 1);
+
+  spec = parseSweepSpec("seed: 3\n" + axes, kSpec);  // the spec's own seed wins, base recorded
+  applyBaseSeed(spec, YAML::Load("seed: 7\n"));
+  EXPECT_EQ(spec.seed_source, "spec");
+  EXPECT_EQ(spec.base_seed, 7);
+  EXPECT_EQ(expandJobs(spec)[0].seed, 3);
+
+  spec = parseSweepSpec("seed_key: noise.seed\n" + axes, kSpec);
+  applyBaseSeed(spec, YAML::Load("noise: {seed: 40}\n"));
+  EXPECT_EQ(expandJobs(spec)[1].seed, 41);
+  try {
+    applyBaseSeed(spec, YAML::Load("noise: {seed: 1.5}\n"));
+    ADD_FAILURE() << "a fractional seed was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("noise.seed: expected an integer seed"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace armscye
