@@ -9,9 +9,10 @@
 // second, 640 x 360 by default). Exit status: 0 when the episode ended with any label, 2 on a bad
 // scenario, 1 on an internal error.
 //   armscye-dress --check S1.yaml [S2.yaml ...]
-// validates each scenario as a run would (the file, its keys, the files it names, the policy)
-// without building a scene, prints one JSON line per file ({"scenario", "valid", "error"}) and
-// exits 2 when any is invalid: armscye-sweep checks every job this way before it runs any.
+// validates each scenario as a run would (the file, its keys, the files it names: the policy,
+// the garment mesh with its size warnings) without building a scene, prints one JSON line per file
+// ({"scenario", "valid", "error"}) and exits 2 when any is invalid: armscye-sweep checks every job
+// this way before it runs any.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -27,6 +28,7 @@
 #include "engine/episode/scenario.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/report/figures.hpp"
+#include "engine/sim/garment_frame.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -187,6 +189,15 @@ int check(const std::vector<std::string>& files) {
     try {
       const Scenario scenario = loadScenario(f);
       (void)makePolicy(scenario);
+      if (!scenario.scene.garment_file.empty()) {  // a mesh that loads, and looks like a sleeve
+        std::vector<std::string> warnings;
+        MeshLoadOptions options;
+        options.grasp_point = scenario.scene.armscye_point;
+        (void)loadGarmentFile(scenario.scene.garment_file, options, scenario.scene.garment_frame,
+                              &warnings);
+        if (!warnings.empty())
+          line["warnings"] = warnings;
+      }
     } catch (const std::exception& e) {
       const std::string what = e.what();
       line["valid"] = false;

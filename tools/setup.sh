@@ -67,6 +67,7 @@ case "$mode" in
     cmake -S test/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
     cmake --build build/consumer -j "$jobs"
     ./build/consumer/armscye-consumer
+    bash test/consumer/installed_programs_test.sh build/install
     echo "== all checks passed"
     ;;
   tidy)

@@ -159,6 +159,7 @@ struct CheckItem {
   bool answered = false;
   bool valid = false;
   std::string error;
+  std::vector<std::string> warnings;
 };
 
 /// Runs `EPISODE --check FILE...` over `items` in batches (up to `workers` processes at once) and
@@ -195,6 +196,10 @@ void checkScenarios(const fs::path& episode, std::vector<CheckItem>& items, int 
       it->second->answered = true;
       it->second->valid = j.value("valid", false);
       it->second->error = j.value("error", std::string("rejected (no reason given)"));
+      if (j.contains("warnings") && j["warnings"].is_array())
+        for (const auto& w : j["warnings"])
+          if (w.is_string())
+            it->second->warnings.push_back(w.get<std::string>());
     }
     for (std::size_t i = batches[b].first; i < batches[b].second; ++i) {
       if (!items[i].answered) {
@@ -259,7 +264,7 @@ void validateShard(const SweepSpec& spec, const YAML::Node& base, const std::vec
   const auto add = [&](const std::string& name, const std::string& text) {
     const fs::path f = scratch.path() / name;
     std::ofstream(f) << text;
-    items.push_back(CheckItem{f, false, false, {}});
+    items.push_back(CheckItem{f, false, false, {}, {}});
     return items.size() - 1;
   };
   SweepJob base_job;
@@ -285,6 +290,11 @@ void validateShard(const SweepSpec& spec, const YAML::Node& base, const std::vec
   checkScenarios(config.episode, items, std::max(1, workers), timeout_s, scratch.path());
   plan.checked = items.size();
   plan.check_s = secondsSince(t0);
+  std::set<std::string> seen;
+  for (const auto& it : items)
+    for (const auto& w : it.warnings)
+      if (seen.insert(w).second)
+        plan.warnings.push_back(w);
 
   const std::string who = spec.spec_path.string() + ": ";
   const auto why = [&](std::size_t i) {
@@ -521,6 +531,8 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
   if (config.log) {
     std::fprintf(config.log, "armscye-sweep: checked %zu scenarios with %s in %.2f s\n",
                  plan.checked, config.episode.filename().c_str(), plan.check_s);
+    for (const auto& w : plan.warnings)
+      std::fprintf(config.log, "armscye-sweep: warning: %s\n", w.c_str());
     if (plan.foreign_rows)
       std::fprintf(config.log,
                    "armscye-sweep: note: %zu result rows belong to no job of this spec; they "

@@ -68,6 +68,7 @@ struct SweepPlan {
   std::size_t foreign_rows = 0;            ///< result rows of no job of this spec (ignored)
   std::size_t checked = 0;                 ///< scenarios the episode program checked
   double check_s = 0.0;                    ///< wall time of the checks [s]
+  std::vector<std::string> warnings;       ///< the check's warnings (garment sizes), each once
 };
 
 struct SweepRunStats {

@@ -170,6 +170,16 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     c.garment = garmentPresetFromName(preset);
     c.material = materialPreset(c.garment);
     c.garment_file = s.path("file", base_dir);
+    // How the file is written: its unit (or metres per file unit) and the sleeve's axis.
+    if (s.has("unit") && s.has("scale"))
+      s.fail("scale", "give garment.unit or garment.scale, not both");
+    for (const char* k : {"unit", "scale", "axis"}) {
+      if (s.has(k) && c.garment_file.empty())
+        s.fail(k, "only for a garment.file (the presets are in metres along +x)");
+    }
+    c.garment_frame.scale = garmentUnitScale(s.choice("unit", "m", {"m", "cm", "mm"}));
+    c.garment_frame.scale = s.number("scale", c.garment_frame.scale, 1e-6, 1e3);
+    c.garment_frame.axis = s.choice("axis", "x", {"x", "y", "z", "-x", "-y", "-z"});
     c.target_nodes = s.integer("nodes", c.target_nodes, 100, 20000);
     c.ring_offset = s.number("ring_offset_m", c.ring_offset, -0.2, 0.2);
     c.armscye_point = s.vec3("armscye_point_m", c.armscye_point);

@@ -17,6 +17,7 @@
 //   dressing: {base_m: [x, y, z], base_yaw_deg: 90, translational_stiffness: ..,
 //              rotational_stiffness: ..}
 //   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1000,
+//             unit: m|cm|mm (or scale: metres per file unit), axis: x|y|z|-x|-y|-z (file only),
 //             armscye_point_m: [0, 0, 0]}   # untagged meshes: the loop nearest this point
 //   material: {stretch, bend, damping, mu_static, mu_kinetic, mass_kg, margin_m}  # overrides
 //   torso: {enabled: true, stature_m: 0}   # trunk and girdle proxies; 0: from the upper arm

@@ -155,12 +155,23 @@ std::string YamlSection::path(const std::string& name, const std::string& base_d
   if (p.empty())
     return p;
   std::filesystem::path fp(p);
-  if (fp.is_relative())
+  const bool relative = fp.is_relative();
+  if (relative)
     fp = std::filesystem::path(base_dir) / fp;
-  fp = fp.lexically_normal();
+  // Absolute, so the message and every later use name the file the program actually looked for
+  // (a copied scenario's "../policies/x.json" is otherwise relative to an unknown folder).
+  fp = std::filesystem::absolute(fp).lexically_normal();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(fp, ec))
-    fail(name, "file not found: " + fp.string());
+  if (!std::filesystem::is_regular_file(fp, ec)) {
+    std::string where;
+    if (relative) {
+      std::filesystem::path dir = std::filesystem::absolute(base_dir).lexically_normal();
+      if (dir.filename().empty())  // "/a/b/." normalises to "/a/b/"
+        dir = dir.parent_path();
+      where = " (the value '" + p + "' is relative to the file's folder " + dir.string() + ")";
+    }
+    fail(name, "file not found: " + fp.string() + where);
+  }
   return fp.string();
 }
 

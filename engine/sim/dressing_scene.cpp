@@ -214,7 +214,7 @@ std::shared_ptr<const SceneModel> buildSceneModel(const DressingSceneConfig& con
     } else {
       MeshLoadOptions options;
       options.grasp_point = c.armscye_point;  // used only when no loop is tagged
-      mesh = loadGarmentMesh(c.garment_file, options);
+      mesh = loadGarmentFile(c.garment_file, options, c.garment_frame);
     }
     // Top of the armscye ring (garment +z), where D grasps
     const Eigen::Vector3d G_c = loopCentroid(mesh, mesh.armscye());

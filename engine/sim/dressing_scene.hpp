@@ -59,6 +59,7 @@
 #include "controllers/robot_state.hpp"
 #include "engine/sim/anthropometry.hpp"
 #include "engine/sim/cloth_world.hpp"
+#include "engine/sim/garment_frame.hpp"
 #include "engine/sim/garment_material.hpp"
 #include "engine/sim/garment_mesh.hpp"
 #include "engine/sim/human_arm.hpp"
@@ -147,6 +148,7 @@ struct DressingSceneConfig {
   /// generate `garment` with target_nodes. Its armscye is the tagged loop (mesh or material
   /// "armscye", as the shipped files), else the boundary loop nearest armscye_point.
   std::string garment_file;
+  GarmentFileFrame garment_frame;  ///< how garment_file is written: unit and sleeve axis
   /// Fallback armscye locator for untagged meshes (STL, plain PLY) [m], garment frame.
   Eigen::Vector3d armscye_point{0.0, 0.0, 0.0};
   GarmentPreset garment = GarmentPreset::long_rigid_sleeve;

@@ -137,6 +137,8 @@ int runCommand(const std::string& spec_path, const std::string& out, int workers
         plan.stale.size(), plan.shard.size() - plan.finished.size());
     for (const auto& s : plan.stale)
       std::printf("stale: %s\n", s.c_str());
+    for (const auto& w : plan.warnings)
+      std::printf("warning: %s\n", w.c_str());
     return 0;
   }
   const SweepRunStats st = runSweep(spec, jobs, config);

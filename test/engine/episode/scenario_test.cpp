@@ -175,5 +175,39 @@ TEST(Scenario, RelativePathsResolveAgainstTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue: a copied scenario said "file not found: ../policies/..." without where it looked.
+TEST(Scenario, AMissingFileNamesItsKeyTheResolvedPathAndTheValue) {
+  const std::string e = errorOf("policy: {type: dressing-coordinate, file: ../policies/dc.json}\n");
+  const std::string resolved =
+      (std::filesystem::current_path().parent_path() / "policies/dc.json").string();
+  EXPECT_NE(e.find("policy.file: file not found: " + resolved +
+                   " (the value "
+                   "'../policies/dc.json' is relative to the file's folder " +
+                   std::filesystem::current_path().string() + ")"),
+            std::string::npos)
+      << e;
+}
+
+TEST(Scenario, GarmentFilesTakeAUnitOrScaleAndAnAxis) {
+  const std::string mesh =
+      std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/long_rigid_sleeve.obj";
+  Scenario s = parse("garment: {file: " + mesh + ", unit: mm, axis: -z}\n" + kKnots);
+  EXPECT_DOUBLE_EQ(s.scene.garment_frame.scale, 0.001);
+  EXPECT_EQ(s.scene.garment_frame.axis, "-z");
+  s = parse("garment: {file: " + mesh + ", scale: 0.0254}\n" + kKnots);
+  EXPECT_DOUBLE_EQ(s.scene.garment_frame.scale, 0.0254);
+  EXPECT_EQ(s.scene.garment_frame.axis, "x");
+  std::string e = errorOf("garment: {file: " + mesh + ", unit: inch}\n" + kKnots);
+  EXPECT_NE(e.find("garment.unit: expected one of m, cm, mm, got 'inch'"), std::string::npos) << e;
+  e = errorOf("garment: {file: " + mesh + ", axis: up}\n" + kKnots);
+  EXPECT_NE(e.find("garment.axis: expected one of x, y, z, -x, -y, -z"), std::string::npos) << e;
+  e = errorOf("garment: {file: " + mesh + ", unit: mm, scale: 0.001}\n" + kKnots);
+  EXPECT_NE(e.find("garment.scale: give garment.unit or garment.scale, not both"),
+            std::string::npos)
+      << e;
+  e = errorOf("garment: {preset: long_soft_sleeve, unit: mm}\n" + kKnots);
+  EXPECT_NE(e.find("garment.unit: only for a garment.file"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace armscye

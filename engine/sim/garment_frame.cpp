@@ -1,0 +1,116 @@
+#include "engine/sim/garment_frame.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace armscye {
+namespace {
+
+std::string metres(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v << " m";
+  return os.str();
+}
+
+}  // namespace
+
+double garmentUnitScale(const std::string& unit) {
+  if (unit == "m")
+    return 1.0;
+  if (unit == "cm")
+    return 0.01;
+  if (unit == "mm")
+    return 0.001;
+  throw std::invalid_argument("garment unit '" + unit + "': expected m, cm or mm");
+}
+
+Eigen::Matrix3d garmentAxisRotation(const std::string& axis) {
+  const bool negative = !axis.empty() && axis.front() == '-';
+  const std::string a = negative ? axis.substr(1) : axis;
+  // Rows: which file axis each garment axis reads.
+  Eigen::Matrix3d G_R_F;
+  if (a == "x")
+    G_R_F << 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  else if (a == "y")
+    G_R_F << 0, 1, 0, 0, 0, 1, 1, 0, 0;
+  else if (a == "z")
+    G_R_F << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  else
+    throw std::invalid_argument("garment axis '" + axis + "': expected x, y, z, -x, -y or -z");
+  if (negative)  // a half turn about the garment's z: +x points from the armscye to the cuff
+    G_R_F.topRows<2>() *= -1.0;
+  return G_R_F;
+}
+
+Eigen::Vector3d toGarmentFrame(const GarmentFileFrame& frame, const Eigen::Vector3d& F_p) {
+  return frame.scale * (garmentAxisRotation(frame.axis) * F_p);
+}
+
+Eigen::Vector3d toFileFrame(const GarmentFileFrame& frame, const Eigen::Vector3d& G_p) {
+  return garmentAxisRotation(frame.axis).transpose() * G_p / frame.scale;
+}
+
+std::vector<std::string> garmentSizeWarnings(const GarmentMesh& mesh, const std::string& source) {
+  std::vector<std::string> out;
+  if (mesh.vertices.empty())
+    return out;
+  Eigen::Vector3d lo = mesh.vertices.front(), hi = lo;
+  for (const auto& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const Eigen::Vector3d extent = hi - lo;
+  const double length = extent.x();
+  const double across = std::max(extent.y(), extent.z());
+  const std::string units =
+      " (a sleeve is 0.1 to 2 m long): is the file in other units? set garment.unit (m, cm, mm) "
+      "or garment.scale (metres per file unit)";
+  if (length > 2.0)
+    out.push_back(source + ": the sleeve is " + metres(length) + " long along its axis" + units);
+  else if (length < 0.1)
+    out.push_back(source + ": the sleeve is " + metres(length) + " long along its axis" + units);
+  if (across > length)
+    out.push_back(source + ": the mesh is " + metres(across) + " across but " + metres(length) +
+                  " along the sleeve axis (+x in the garment frame): is the sleeve along another "
+                  "axis of the file? set garment.axis (x, y, z, -x, -y, -z: armscye to cuff)");
+  if (mesh.armscye_loop >= 0) {
+    const Eigen::Vector3d c = loopCentroid(mesh, mesh.armscye());
+    if (c.norm() > 0.05) {
+      std::ostringstream os;
+      os.precision(3);
+      os << source << ": the armscye ring's centre is at (" << c.x() << ", " << c.y() << ", "
+         << c.z() << ") m in the garment frame, " << metres(c.norm())
+         << " from its origin; the scene puts the origin at the hand, so the ring is expected "
+            "at x = 0 around the sleeve axis (check garment.unit and garment.axis, or move the "
+            "mesh)";
+      out.push_back(os.str());
+    }
+  }
+  return out;
+}
+
+GarmentMesh loadGarmentFile(const std::string& path, const MeshLoadOptions& options,
+                            const GarmentFileFrame& frame, std::vector<std::string>* warnings) {
+  if (!(frame.scale > 0.0) || !std::isfinite(frame.scale))
+    throw std::invalid_argument(path + ": garment scale must be a positive number");
+  MeshLoadOptions file_options = options;
+  file_options.weld_tolerance = options.weld_tolerance / frame.scale;
+  if (options.grasp_point)
+    file_options.grasp_point = toFileFrame(frame, *options.grasp_point);
+  GarmentMesh mesh = loadGarmentMesh(path, file_options);
+  const Eigen::Matrix3d G_R_F = garmentAxisRotation(frame.axis);
+  for (auto& v : mesh.vertices)
+    v = frame.scale * (G_R_F * v);
+  const std::vector<std::string> found = garmentSizeWarnings(mesh, path);
+  if (warnings)
+    warnings->insert(warnings->end(), found.begin(), found.end());
+  else
+    for (const auto& w : found)
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
+  return mesh;
+}
+
+}  // namespace armscye
