@@ -76,8 +76,8 @@ std::vector<std::string> garmentSizeWarnings(const GarmentMesh& mesh, const std:
     out.push_back(source + ": the mesh is " + metres(across) + " across but " + metres(length) +
                   " along the sleeve axis (+x in the garment frame): is the sleeve along another "
                   "axis of the file? set garment.axis (x, y, z, -x, -y, -z: armscye to cuff)");
-  if (mesh.armscye_loop >= 0) {
-    const Eigen::Vector3d c = loopCentroid(mesh, mesh.armscye());
+  if (!mesh.seam.empty()) {
+    const Eigen::Vector3d c = loopCentroid(mesh, mesh.seam);
     if (c.norm() > 0.05) {
       std::ostringstream os;
       os.precision(3);

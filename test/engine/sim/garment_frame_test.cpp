@@ -84,9 +84,18 @@ TEST(GarmentFrame, AMillimetreSleeveAlongZLoadsAsTheMetreSleeveWithItsUnitAndAxi
       << lo.transpose() << " / " << hi.transpose();
   EXPECT_NEAR((hi - lo).x(), p.length, 1e-6);
   EXPECT_LT(
-      (loopCentroid(loaded, loaded.armscye()) - loopCentroid(metres, metres.armscye())).norm(),
+      (loopCentroid(loaded, loaded.seamRing()) - loopCentroid(metres, metres.seamRing())).norm(),
       1e-6);
   fs::remove(file);
+}
+
+TEST(GarmentFrame, TheShippedGarmentsRaiseNoWarning) {
+  for (const char* name : {"short_rigid_sleeve", "long_rigid_sleeve", "long_soft_sleeve"}) {
+    const std::string file = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/" + name + ".obj";
+    std::vector<std::string> warnings;
+    (void)loadGarmentFile(file, {}, GarmentFileFrame{}, &warnings);
+    EXPECT_TRUE(warnings.empty()) << ::testing::PrintToString(warnings);
+  }
 }
 
 TEST(GarmentFrame, ASleeveShorterThanTenCentimetresOrOffTheOriginIsWarnedAbout) {
