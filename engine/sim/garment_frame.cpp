@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+
 namespace armscye {
 namespace {
 
@@ -62,20 +64,31 @@ std::vector<std::string> garmentSizeWarnings(const GarmentMesh& mesh, const std:
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
   }
-  const Eigen::Vector3d extent = hi - lo;
-  const double length = extent.x();
-  const double across = std::max(extent.y(), extent.z());
+  const double length = (hi - lo).x();
   const std::string units =
       " (a sleeve is 0.1 to 2 m long): is the file in other units? set garment.unit (m, cm, mm) "
       "or garment.scale (metres per file unit)";
-  if (length > 2.0)
+  if (length > 2.0 || length < 0.1)
     out.push_back(source + ": the sleeve is " + metres(length) + " long along its axis" + units);
-  else if (length < 0.1)
-    out.push_back(source + ": the sleeve is " + metres(length) + " long along its axis" + units);
-  if (across > length)
-    out.push_back(source + ": the mesh is " + metres(across) + " across but " + metres(length) +
-                  " along the sleeve axis (+x in the garment frame): is the sleeve along another "
-                  "axis of the file? set garment.axis (x, y, z, -x, -y, -z: armscye to cuff)");
+  // The seam ring lies across the sleeve: its normal (Newell's) is the sleeve's axis.
+  if (mesh.seam.size() >= 3) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < mesh.seam.size(); ++i) {
+      const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(mesh.seam[i])];
+      const Eigen::Vector3d& b =
+          mesh.vertices[static_cast<std::size_t>(mesh.seam[(i + 1) % mesh.seam.size()])];
+      n += a.cross(b);
+    }
+    if (n.norm() > 0.0 && std::abs(n.normalized().x()) < 0.7) {
+      std::ostringstream os;
+      os.precision(2);
+      const Eigen::Vector3d u = n.normalized();
+      os << source << ": the armscye seam faces (" << u.x() << ", " << u.y() << ", " << u.z()
+         << ") in the garment frame, not the sleeve axis +x: is the sleeve along another axis "
+            "of the file? set garment.axis (x, y, z, -x, -y, -z: armscye to cuff)";
+      out.push_back(os.str());
+    }
+  }
   if (!mesh.seam.empty()) {
     const Eigen::Vector3d c = loopCentroid(mesh, mesh.seam);
     if (c.norm() > 0.05) {

@@ -35,9 +35,9 @@ Eigen::Vector3d toGarmentFrame(const GarmentFileFrame& frame, const Eigen::Vecto
 Eigen::Vector3d toFileFrame(const GarmentFileFrame& frame, const Eigen::Vector3d& G_p);
 
 /// Warnings for a garment (garment frame) that does not look like a sleeve: longer than 2 m or
-/// shorter than 10 cm along its axis, wider than long, or its armscye ring's centre more than
-/// 5 cm from the origin; each names `source`, what was found, what was expected and the scenario
-/// key that fixes it. Empty for a plausible sleeve.
+/// shorter than 10 cm along its axis, its armscye seam not facing +x (the sleeve along another
+/// axis), or the seam's centre more than 5 cm from the origin; each names `source`, what was found,
+/// what was expected and the scenario key that fixes it. Empty for a plausible sleeve.
 std::vector<std::string> garmentSizeWarnings(const GarmentMesh& mesh, const std::string& source);
 
 /// loadGarmentMesh() of a file written in `frame`: the weld tolerance and the armscye fallback

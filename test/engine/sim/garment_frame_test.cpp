@@ -103,7 +103,7 @@ TEST(GarmentFrame, ASleeveShorterThanTenCentimetresOrOffTheOriginIsWarnedAbout) 
   p.length = 0.05;
   p.r_armscye = 0.02;
   p.r_cuff = 0.015;
-  p.flange_width = 0.005;
+  p.body_width = 0.005;
   p.target_nodes = 200;
   GarmentMesh tiny = makeSleeve(p, "tiny");
   EXPECT_TRUE(mentions(garmentSizeWarnings(tiny, "tiny.obj"), "tiny.obj: the sleeve is 0.05 m"));
