@@ -11,6 +11,11 @@
 // earlier run left in DIR under these names is removed first. Exit status: 0 when the episode
 // ended with any label, 2 on a bad scenario, 3 when a valid scenario's scene cannot be built, 1
 // on an internal error.
+//   armscye-dress --check S1.yaml [S2.yaml ...]
+// validates each scenario as a run would (the file, its keys, the files it names: the policy,
+// the garment mesh with its size warnings) without building a scene, prints one JSON line per file
+// ({"scenario", "valid", "error"}) and exits 2 when any is invalid: armscye-sweep checks every job
+// this way before it runs any.
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +34,9 @@
 #include "engine/io/cli_support.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
+#include "engine/sim/garment_frame.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -50,6 +58,7 @@ struct DressConfig {
   double geometry_interval_s = 0.0;   ///< between geometry samples [s]; 0 = every sample
   std::optional<std::uint64_t> seed;  ///< replaces the scenario's seed
   std::vector<std::string> set;       ///< "dotted.key=value" scenario overrides
+  std::vector<std::string> check;     ///< --check: scenario files to validate; nothing runs
 };
 
 // Every name armscye-dress writes into its folder (a used folder is cleared of these first).
@@ -58,7 +67,9 @@ const std::vector<std::string> kDressOutputs = {"results.json",  "timeseries.csv
                                                 "filmstrip.png", "timeseries.png", "episode.avi"};
 
 void addOptions(CLI::App& app, DressConfig& c) {
-  app.add_option("--scenario", c.scenario_path, "scenario YAML")->required();
+  app.add_option("--scenario", c.scenario_path, "scenario YAML (required unless --check)");
+  app.add_option("--check", c.check,
+                 "validate these scenario files, print one JSON line each, run nothing");
   app.add_option("--out", c.out, "output folder")->capture_default_str();
   app.add_option("--render", c.render, "none | snapshots | video")
       ->check(CLI::IsMember({"none", "snapshots", "video"}))
@@ -196,7 +207,40 @@ void printSummary(const std::string& out, const EpisodeResult& r) {
       r.metrics.peak_pull_N, r.metrics.sim_time_s, r.metrics.wall_time_s);
 }
 
+// --check: each file as buildEpisode reads it, without the scene; one JSON line per file.
+int check(const std::vector<std::string>& files) {
+  int status = 0;
+  for (const std::string& f : files) {
+    nlohmann::json line = {{"scenario", f}, {"valid", true}};
+    try {
+      const Scenario scenario = loadScenario(f);
+      (void)makePolicy(scenario);
+      if (!scenario.scene.garment_file.empty()) {  // a mesh that loads, and looks like a sleeve
+        std::vector<std::string> warnings;
+        MeshLoadOptions options;
+        options.grasp_point = scenario.scene.armscye_point;
+        (void)loadGarmentFile(scenario.scene.garment_file, options, scenario.scene.garment_frame,
+                              &warnings);
+        if (!warnings.empty())
+          line["warnings"] = warnings;
+      }
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      line["valid"] = false;
+      line["error"] = what.rfind(f, 0) == 0 ? what : f + ": " + what;
+      status = kExitBadInput;
+    }
+    std::printf("%s\n", line.dump().c_str());
+  }
+  std::fflush(stdout);
+  return status;
+}
+
 int run(const DressConfig& c) {
+  if (!c.check.empty())
+    return check(c.check);
+  if (c.scenario_path.empty())
+    throw InputError("--scenario is required (or --check FILE...)");
   Scenario scenario;
   GeometryConfig geometry;
   geometry.enabled = c.geometry;

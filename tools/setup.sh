@@ -68,6 +68,7 @@ case "$mode" in
     cmake -S test/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
     cmake --build build/consumer -j "$jobs"
     ./build/consumer/armscye-consumer
+    bash test/consumer/installed_programs_test.sh build/install
     if [ -d build/install/lib/python3/dist-packages/armscye ]; then
       echo "== installed Python package imports"
       PYTHONPATH="$PWD/build/install/lib/python3/dist-packages" /usr/bin/python3 -c \
