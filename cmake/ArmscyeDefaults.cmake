@@ -4,6 +4,12 @@ function(armscye_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
   if(ARMSCYE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+    # GCC 12's -Wmaybe-uninitialized misreads std::string members with default initialisers
+    # when a struct holding them is value-initialised and inlined (a known false positive): kept as a
+    # warning, not an error, so a real one still shows in the log.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+    endif()
   endif()
 endfunction()
 

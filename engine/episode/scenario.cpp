@@ -13,6 +13,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "controllers/posture_estimator.hpp"
+#include "engine/io/asset_dir.hpp"
 #include "engine/io/model_json.hpp"
 #include "engine/io/yaml_reader.hpp"
 #include "engine/sim/anthropometry.hpp"
@@ -115,7 +116,7 @@ void readPolicy(YamlSection s, const std::string& base_dir, PolicySpec& p) {
 
 std::string defaultPolicyFile(PolicyType type) {
   const char* name = type == PolicyType::tpgmm ? "tpgmm.json" : "dressing_coordinate.json";
-  return std::string(ARMSCYE_SOURCE_DIR) + "/assets/policies/" + name;
+  return assetPath(std::string("policies/") + name);
 }
 
 std::string policyTypeName(PolicyType type) {

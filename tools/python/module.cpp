@@ -2,6 +2,7 @@
 // __init__.py re-exports it beside the pure-Python environment (env.py).
 #include <pybind11/pybind11.h>
 
+#include "engine/io/asset_dir.hpp"
 #include "engine/io/errors.hpp"
 #include "tools/python/bindings.hpp"
 
@@ -15,6 +16,15 @@ PYBIND11_MODULE(_armscye, m) {
   // The source tree the module was built from: its assets/ (scenarios, policies) are found there,
   // as the C++ programs find them.
   m.attr("SOURCE_DIR") = ARMSCYE_SOURCE_DIR;
+  // The C++ side finds its assets as the programs do (ARMSCYE_ASSET_DIR, an installation beside
+  // the running program); the interpreter is no armscye program, so fall back to the source's.
+  try {
+    (void)armscye::assetDir();
+  } catch (const armscye::InputError&) {
+    armscye::setAssetDir(std::string(ARMSCYE_SOURCE_DIR) + "/assets");
+  }
+  m.def("asset_dir", [] { return armscye::assetDir().string(); },
+        "the shipped assets' folder the C++ side uses");
   armscye::python::bindControllers(m);
   armscye::python::bindModels(m);
   armscye::python::bindEpisode(m);

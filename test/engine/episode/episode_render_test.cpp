@@ -71,11 +71,11 @@ EpisodeResult syntheticResult() {
     s.force_on_arm = 0.8 * s.pull;
     r.samples.push_back(s);
   }
-  r.events = {{0.3, "dressing_start", "", 0.0},
-              {2.1, "elbow_passage", "", 0.0},
-              {2.15, "lookahead_veto", "", 0.0},
-              {2.6, "lookahead_veto", "", 0.0},
-              {3.9, "end", "", 0.0}};
+  r.events = {{0.3, "dressing_start", "", 0.0, ""},
+              {2.1, "elbow_passage", "", 0.0, ""},
+              {2.15, "lookahead_veto", "", 0.0, ""},
+              {2.6, "lookahead_veto", "", 0.0, ""},
+              {3.9, "end", "", 0.0, ""}};
   return r;
 }
 

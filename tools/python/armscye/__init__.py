@@ -29,8 +29,9 @@ _SOURCE_ASSETS = _os.path.join(SOURCE_DIR, "assets")  # noqa: F405
 
 
 def _assets_dir():
-    """The assets folder: $ARMSCYE_ASSETS, else the one the module was built from."""
-    return _os.environ.get("ARMSCYE_ASSETS", _SOURCE_ASSETS)
+    """The assets folder: the one the C++ side uses ($ARMSCYE_ASSET_DIR, an installation's,
+    else the source tree the module was built from)."""
+    return asset_dir()  # noqa: F405
 
 
 def _yaml_scalar(key, value):
