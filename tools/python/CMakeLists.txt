@@ -32,6 +32,8 @@ set_target_properties(armscye_python PROPERTIES OUTPUT_NAME _armscye CXX_VISIBIL
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armscye)
 target_link_libraries(armscye_python PRIVATE armscye_python_core)
 armscye_target_defaults(armscye_python)
+# The source tree: its assets are the fallback when no installation holds them.
+target_compile_definitions(armscye_python PRIVATE ARMSCYE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The pure-Python files beside the module, so build/python is an importable package.
 file(GLOB ARMSCYE_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/armscye/*.py)
