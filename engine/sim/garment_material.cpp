@@ -45,7 +45,7 @@ GarmentMaterial materialPreset(GarmentPreset preset) {
     // mass is the areal density times the area of sleeve and shirt body.
     case GarmentPreset::short_rigid_sleeve:  // woven cotton shirting, 175 g/m^2
       m.stretch = 1.0;
-      m.bend = 0.3516;
+      m.bend = 0.3281;
       m.mass = 0.0412;
       break;
     case GarmentPreset::long_rigid_sleeve:  // woven cotton shirting, 175 g/m^2

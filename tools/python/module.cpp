@@ -23,8 +23,9 @@ PYBIND11_MODULE(_armscye, m) {
   } catch (const armscye::InputError&) {
     armscye::setAssetDir(std::string(ARMSCYE_SOURCE_DIR) + "/assets");
   }
-  m.def("asset_dir", [] { return armscye::assetDir().string(); },
-        "the shipped assets' folder the C++ side uses");
+  m.def(
+      "asset_dir", [] { return armscye::assetDir().string(); },
+      "the shipped assets' folder the C++ side uses");
   armscye::python::bindControllers(m);
   armscye::python::bindModels(m);
   armscye::python::bindEpisode(m);

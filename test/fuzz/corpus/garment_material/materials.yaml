@@ -37,10 +37,11 @@ short_rigid_sleeve:
     areal_density_kg_m2: 0.175
     emt: 0.0914
     bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
-  # Calibrated: EMT 10.9 % with stretch at its top (the finer 1000-node short sleeve is softer),
-  # bending length 1.62 cm (target 1.81 cm).
+  # Calibrated at the scene's 1250 nodes (14 mm grid): EMT 11.9 % with stretch at its top (the
+  # finer short sleeve is softer than the fabric, 30 % over its EMT), bending length 1.71 cm
+  # (target 1.81 cm).
   stretch: 1.0
-  bend: 0.3516
+  bend: 0.3281
   bending_distance: 2
   damping: 0.02
   mu_static: 0.31
