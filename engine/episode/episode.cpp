@@ -11,7 +11,6 @@
 namespace armscye {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 double wallSeconds() {
   using namespace std::chrono;
