@@ -11,7 +11,6 @@
 namespace armscye {
 namespace {
 
-
 double wallSeconds() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
