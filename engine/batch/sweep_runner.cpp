@@ -357,7 +357,8 @@ std::vector<json> readResultsFile(const fs::path& path, std::size_t* bad_lines) 
   return out;
 }
 
-std::vector<json> readSweepResults(const fs::path& dir) {
+// The folder's results*.jsonl files, sorted (results.jsonl, a merge or an unsharded run, first).
+std::vector<fs::path> resultFiles(const fs::path& dir) {
   std::vector<fs::path> files;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -366,7 +367,11 @@ std::vector<json> readSweepResults(const fs::path& dir) {
       files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  // results.jsonl (a merge, or an unsharded run) sorts first among "results*".
+  return files;
+}
+
+std::vector<json> readSweepResults(const fs::path& dir) {
+  const std::vector<fs::path> files = resultFiles(dir);
   std::vector<json> out;
   std::set<std::string> seen;
   for (const auto& f : files) {
@@ -386,14 +391,7 @@ std::vector<json> readCurrentResults(const fs::path& dir, std::size_t* ignored) 
   if (!m.is_object() || !m.contains("inputs") || !m["inputs"].is_object())
     return readSweepResults(dir);  // a folder written before inputs were recorded: all count
   const json& want = m["inputs"];
-  std::vector<fs::path> files;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string n = e.path().filename().string();
-    if (e.is_regular_file() && n.rfind("results", 0) == 0 && e.path().extension() == ".jsonl")
-      files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
+  const std::vector<fs::path> files = resultFiles(dir);
   // Per job the first row on the current inputs; a stale row before it does not hide it.
   std::vector<json> out;
   std::set<std::string> seen;
