@@ -70,6 +70,11 @@ struct ConvergenceConfig {
   std::vector<int> nodes = {400, 750, 1250, 2000, 3000, 4000};  ///< long-sleeve nodes
   std::vector<double> rates_hz = {200.0, 400.0, 800.0};         ///< cloth steps per second
   std::vector<int> iterations = {5, 10, 20};                    ///< position iterations
+  /// --joint: every node count at every iteration count (at the base step) instead of one knob
+  /// at a time; each iteration count is a nodes axis, each node count an iterations axis, and
+  /// the pick is the cheapest setting within the tolerance of the finest setting at which
+  /// every garment holds its fabric.
+  bool joint = false;
   double garment_psi_deg = 100.0;  ///< the other garments' episodes [deg]
   double static_psi_deg = 85.0;    ///< the static arm's episode [deg]
   double bare_cloth_s = 1.0;       ///< simulated time of the bare-cloth timing [s]
@@ -127,6 +132,7 @@ struct Calibration {
   double c_reached_m = 0.0;
   bool stretch_saturated = false;
   bool bend_saturated = false;
+  bool fit_converged = false;  ///< the last pass moved neither stretch nor bend
   bool ok = false;
   std::string error;
 };
@@ -232,6 +238,46 @@ void makeSettings(const ConvergenceConfig& c, const Setting& base, std::vector<S
     settings.push_back(s);
     return settings.size() - 1;
   };
+  if (c.joint && !c.o.quick) {
+    std::vector<int> its = c.iterations;
+    std::sort(its.begin(), its.end());
+    for (int i : its)  // every grid point once, node counts inner
+      for (int v : c.nodes) {
+        Setting s = base;
+        s.nodes = v;
+        s.iterations = i;
+        index(s);
+      }
+    for (int i : its) {
+      Axis a{"nodes_i" + std::to_string(i),
+             "long-sleeve nodes at " + std::to_string(i) + " iterations [-]",
+             {},
+             {}};
+      for (int v : c.nodes) {
+        Setting s = base;
+        s.nodes = v;
+        s.iterations = i;
+        a.settings.push_back(index(s));
+        a.values.push_back(v);
+      }
+      axes.push_back(a);
+    }
+    for (int v : c.nodes) {
+      Axis a{"iterations_n" + std::to_string(v),
+             "position iterations at " + std::to_string(v) + " nodes [-]",
+             {},
+             {}};
+      for (int i : its) {
+        Setting s = base;
+        s.nodes = v;
+        s.iterations = i;
+        a.settings.push_back(index(s));
+        a.values.push_back(i);
+      }
+      axes.push_back(a);
+    }
+    return;
+  }
   Axis n{"nodes", "long-sleeve nodes [-]", {}, {}};
   for (int v : c.o.quick ? c.quick_nodes : c.nodes) {
     Setting s = base;
@@ -280,6 +326,7 @@ nlohmann::json calibrateInChild(GarmentPreset g, const Setting& s, const Garment
                       {"c_reached_m", r.response.bending_length_m},
                       {"stretch_saturated", r.stretch_saturated},
                       {"bend_saturated", r.bend_saturated},
+                      {"fit_converged", r.converged},
                       {"emt_reached", nullptr}};
   for (const TensilePoint& p : r.response.tensile)
     if (std::abs(p.line_load - kEmtLineLoad) < 1e-9 && p.reached)
@@ -307,6 +354,7 @@ Calibration calibrationFromChild(const GarmentMaterial& start, const ChildJob& j
   cal.c_reached_m = j.at("c_reached_m").get<double>();
   cal.stretch_saturated = j.at("stretch_saturated").get<bool>();
   cal.bend_saturated = j.at("bend_saturated").get<bool>();
+  cal.fit_converged = j.at("fit_converged").get<bool>();
   cal.ok = true;
   return cal;
 }
@@ -428,6 +476,11 @@ struct Study {
   std::vector<AxisVerdict> verdicts;                  // [axis]: every episode together
   std::vector<std::vector<AxisVerdict>> per_episode;  // [axis][episode]: each alone
   Setting base_setting;  ///< the base scenario's (on every axis unless the values leave it out)
+  // --joint: every setting against the finest one that holds every garment's fabric
+  std::optional<std::size_t> corner;              // the reference: finest holding every fabric
+  std::vector<bool> fabric_held;                  // [setting]: no garment's fit at a limit
+  std::vector<ConvergenceDeviation> from_corner;  // [setting]
+  std::optional<std::size_t> pick;                // the cheapest within the tolerance
 };
 
 // Total CPU over total simulated time of a setting's episodes; NaN when one did not run.
@@ -513,15 +566,17 @@ void writeCsvs(const std::filesystem::path& out, const Study& st) {
                                              num(c.c_target_m),
                                              num(c.c_reached_m),
                                              c.stretch_saturated ? "true" : "false",
-                                             c.bend_saturated ? "true" : "false"};
+                                             c.bend_saturated ? "true" : "false",
+                                             c.fit_converged ? "true" : "false"};
       row.insert(row.end(), more.begin(), more.end());
       rows.push_back(row);
     }
-  writeTextCsvAtomic((out / "calibration.csv").string(),
-                     header({"garment", "garment_nodes", "spacing_m", "stretch", "bend", "mass_kg",
-                             "emt_target", "emt_reached", "bending_length_target_m",
-                             "bending_length_m", "stretch_saturated", "bend_saturated"}),
-                     rows);
+  writeTextCsvAtomic(
+      (out / "calibration.csv").string(),
+      header({"garment", "garment_nodes", "spacing_m", "stretch", "bend", "mass_kg", "emt_target",
+              "emt_reached", "bending_length_target_m", "bending_length_m", "stretch_saturated",
+              "bend_saturated", "fit_converged"}),
+      rows);
   rows.clear();
   for (std::size_t ai = 0; ai < st.axes.size(); ++ai) {
     const Axis& a = st.axes[ai];
@@ -731,6 +786,56 @@ std::string convergedText(const Axis& a, const AxisVerdict& v) {
   return value;
 }
 
+// --joint: the grid of iterations (rows) x node counts (columns), each cell its worst deviation
+// from the reference over the tolerance (<= 1: within) and the main episode's cost.
+std::string jointSection(const Study& st, const ConvergenceConfig& c) {
+  std::vector<int> its;
+  for (const Setting& s : st.settings)
+    if (std::find(its.begin(), its.end(), s.iterations) == its.end())
+      its.push_back(s.iterations);
+  std::vector<std::string> h = {"iterations \\ nodes"};
+  for (int n : c.nodes)
+    h.push_back(std::to_string(n));
+  std::vector<std::vector<std::string>> rows;
+  for (int i : its) {
+    std::vector<std::string> row = {std::to_string(i)};
+    for (int n : c.nodes) {
+      std::string cell = "-";
+      for (std::size_t si = 0; si < st.settings.size(); ++si) {
+        if (st.settings[si].nodes != n || st.settings[si].iterations != i)
+          continue;
+        const double w = worstRelativeDeviation(st.from_corner[si], c.tolerance);
+        cell = std::isnan(w) ? "not run" : fixed(w, 2);
+        cell += " (" + fixed(st.main_cpu[si].median(), 3) + ")";
+        if (!st.fabric_held[si])
+          cell += " fabric not held";
+        if (st.pick && *st.pick == si)
+          cell = "**" + cell + " pick**";
+        if (*st.corner == si)
+          cell += " reference";
+      }
+      row.push_back(cell);
+    }
+    rows.push_back(row);
+  }
+  std::string md = "## The joint grid against the finest setting that holds every fabric\n\n";
+  md +=
+      "Every node count at every iteration count, at the base step. The reference is the "
+      "finest setting (most nodes, then most iterations) at which no garment's fit ends with "
+      "stretch or bend at Bullet's limit: a grid whose cloth cannot be fitted to its fabric is "
+      "another fabric, not a finer answer (\"fabric not held\"). Each cell: the worst "
+      "deviation from " +
+      st.settings[*st.corner].text() +
+      " over its tolerance (at most 1: within every tolerance), and in brackets the main "
+      "episode's CPU s per simulated s.\n\n";
+  md += markdownTable(h, rows);
+  md += "\nThe cheapest setting within the tolerance of the reference: " +
+        (st.pick ? "**" + st.settings[*st.pick].text() + "**" : std::string("none")) +
+        ". Within the tolerance of the reference is not converged unless the cells between "
+        "agree as well: read the per-axis tables above.\n\n";
+  return md;
+}
+
 std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Scenario& base,
                            double wall_s, const std::string& load0, const std::string& load1) {
   std::string md = "# Convergence in the cloth's discretisation\n\n";
@@ -738,8 +843,13 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
     md += "**SMOKE TEST (--quick): a tiny subset (main job only, " +
           std::to_string(c.quick_nodes.size()) + " node counts, time limit " +
           fixed(c.quick_duration_s, 0) + " s). These numbers are not the study's.**\n\n";
-  md += "Base setting: " + st.base_setting.text() + " (" + c.scenario_path +
-        "). Each axis varies one knob; the others stay at the base setting. At every setting "
+  md += "Base setting: " + st.base_setting.text() + " (" + c.scenario_path + ")." +
+        std::string(st.corner ? " Joint grid: every node count at every iteration count (the "
+                                "base step); each axis varies one knob at one value of the "
+                                "other."
+                              : " Each axis varies one knob; the others stay at the base "
+                                "setting.") +
+        " At every setting "
         "each garment preset is re-fitted to its measured fabric (" +
         c.materials_path +
         ": areal density, EMT, bending length), and the episodes run with that material. The "
@@ -788,7 +898,11 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
   for (std::size_t i = 0; i < picks.size(); ++i)
     md += (i ? "; " : "") + picks[i];
   md += ". ";
-  md += "The axes were varied one at a time: the combination is not itself tested.\n\n";
+  if (!st.corner) {
+    md += "The axes were varied one at a time: the combination is not itself tested.\n\n";
+  } else {
+    md += "\n\n" + jointSection(st, c);
+  }
   md += "## Calibration per setting (reached / target)\n\n";
   rows.clear();
   for (std::size_t si = 0; si < st.settings.size(); ++si)
@@ -797,7 +911,8 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
       rows.push_back({st.settings[si].text(), garmentPresetName(st.garments[gi]),
                       std::to_string(cal.mesh_nodes), fixed(1e3 * cal.spacing_m, 1),
                       fixed(cal.material.stretch, 4) + (cal.stretch_saturated ? " (top)" : ""),
-                      fixed(cal.material.bend, 4) + (cal.bend_saturated ? " (top)" : ""),
+                      fixed(cal.material.bend, 4) + (cal.bend_saturated ? " (top)" : "") +
+                          (cal.fit_converged ? "" : " (fit not converged)"),
                       std::isnan(cal.emt_reached)
                           ? "not held"
                           : percent(cal.emt_reached, 1) + " / " + percent(cal.emt_target, 2),
@@ -847,6 +962,10 @@ void addOptions(CLI::App& app, ConvergenceConfig& c) {
       ->capture_default_str();
   addListOption(app, "--iterations", c.iterations, "position iteration counts")
       ->capture_default_str();
+  app.add_flag("--joint", c.joint,
+               "every node count at every iteration count (at the scenario's step; --rates "
+               "unused), and the cheapest setting within the tolerance of the finest one that "
+               "holds every fabric");
   app.add_option("--timing-repeats", c.timing_repeats,
                  "runs of the main episode and the bare cloth per setting (--quick: 1)")
       ->capture_default_str();
@@ -1047,6 +1166,48 @@ int run(ConvergenceConfig c) {
     }
   }
 
+  if (c.joint && !c.o.quick) {  // 5. The joint grid against its reference.
+    // The converged answer is the finest setting at which every garment still holds its
+    // fabric (no parameter at Bullet's limit): a finer grid whose cloth cannot be fitted is
+    // another fabric, not a finer answer. Finest: most nodes, then most iterations. If no
+    // setting holds every fabric, the finest setting of all.
+    const auto held = [&](std::size_t si) {
+      return std::none_of(
+          st.calibration[si].begin(), st.calibration[si].end(),
+          [](const Calibration& k) { return k.stretch_saturated || k.bend_saturated; });
+    };
+    const auto finer = [&](std::size_t a, std::size_t b) {
+      const Setting& x = st.settings[a];
+      const Setting& y = st.settings[b];
+      return x.nodes > y.nodes || (x.nodes == y.nodes && x.iterations > y.iterations);
+    };
+    std::optional<std::size_t> corner;
+    for (std::size_t si = 0; si < ns; ++si) {
+      st.fabric_held.push_back(held(si));
+      if (st.fabric_held.back() && (!corner || finer(si, *corner)))
+        corner = si;
+    }
+    if (!corner) {
+      corner = 0;
+      for (std::size_t si = 1; si < ns; ++si)
+        if (finer(si, *corner))
+          corner = si;
+    }
+    st.corner = corner;
+    std::vector<ConvergenceMetrics> ref;
+    for (const EpisodeRun& r : st.runs[*corner])
+      ref.push_back(metricsOf(r));
+    std::vector<double> cost;
+    for (std::size_t si = 0; si < ns; ++si) {
+      std::vector<ConvergenceMetrics> m;
+      for (const EpisodeRun& r : st.runs[si])
+        m.push_back(metricsOf(r));
+      st.from_corner.push_back(deviationFrom(m, ref));
+      cost.push_back(st.main_cpu[si].median());
+    }
+    st.pick = cheapestWithin(st.from_corner, cost, c.tolerance);
+  }
+
   writeCsvs(out, st);
   writeFigures(out, st, c);
   const double wall = wallClockSeconds() - t0;
@@ -1100,9 +1261,27 @@ int run(ConvergenceConfig c) {
                                   {"emt_reached", cal.emt_reached},
                                   {"emt_target", cal.emt_target},
                                   {"bending_length_m", cal.c_reached_m},
-                                  {"bending_length_target_m", cal.c_target_m}});
+                                  {"bending_length_target_m", cal.c_target_m},
+                                  {"stretch_saturated", cal.stretch_saturated},
+                                  {"bend_saturated", cal.bend_saturated},
+                                  {"fit_converged", cal.fit_converged}});
     }
     results["settings"].push_back(s);
+  }
+  if (st.corner) {
+    nlohmann::json j = {
+        {"reference", st.settings[*st.corner].key()},
+        {"pick", st.pick ? nlohmann::json(st.settings[*st.pick].key()) : nlohmann::json(nullptr)}};
+    for (std::size_t si = 0; si < ns; ++si) {
+      const ConvergenceDeviation& d = st.from_corner[si];
+      j["settings"].push_back({{"setting", st.settings[si].key()},
+                               {"within", metricsOutside(d, c.tolerance).empty()},
+                               {"outside", metricsOutside(d, c.tolerance)},
+                               {"worst_relative_deviation", worstRelativeDeviation(d, c.tolerance)},
+                               {"fabric_held", static_cast<bool>(st.fabric_held[si])},
+                               {"main_episode_cpu_per_sim_s", st.main_cpu[si].median()}});
+    }
+    results["joint"] = j;
   }
   results["wall_time_s"] = wall;
   writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
@@ -1113,6 +1292,12 @@ int run(ConvergenceConfig c) {
                 v.converged_from ? fixed(st.axes[ai].values[*v.converged_from], 2).c_str()
                                  : "nowhere (the finest value did not run)");
   }
+  if (st.corner)
+    std::printf(
+        "armscye-convergence: cheapest setting within the tolerance of %s (the finest "
+        "holding every fabric): %s\n",
+        st.settings[*st.corner].text().c_str(),
+        st.pick ? st.settings[*st.pick].text().c_str() : "none");
   if (c.o.quick)
     std::printf("armscye-convergence: %s\n", quickNotice(c.o).c_str());
   std::printf("armscye-convergence: wall %.1f s, wrote %s\n", wall,

@@ -25,8 +25,10 @@ function(armscye_add_tests component)
     armscye_target_defaults(${target})
     if(ARMSCYE_SANITIZE)
       # The sanitizers watch the code under test (the libraries, -O1 and instrumented); the
-      # test's own code builds three times faster unoptimised and without fuzzing coverage.
-      target_compile_options(${target} PRIVATE -O0
+      # test's own code builds three times faster unoptimised and without fuzzing coverage, and
+      # a third faster again without debug information or UBSan's checks (ASan stays, so a test
+      # that corrupts memory is still caught; failures name their file and line regardless).
+      target_compile_options(${target} PRIVATE -O0 -g0 -fno-sanitize=undefined
                              $<$<CXX_COMPILER_ID:Clang>:-fno-sanitize=fuzzer-no-link>)
     endif()
     gtest_discover_tests(${target} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60
@@ -71,7 +73,7 @@ if(ARMSCYE_BUILD_ENGINE)
                    $<TARGET_FILE:armscye-reproduce> ${PROJECT_BINARY_DIR}/test-tmp/reproduce_quick)
   set_tests_properties(experiments.reproduce_quick PROPERTIES
                        LABELS "experiments;no_sanitize" TIMEOUT 600 RUN_SERIAL TRUE)
-  # The convergence study's smoke test: outputs, determinism, bad input (about 6 s).
+  # The convergence study's smoke test: outputs, determinism, bad input, a joint grid (10 s).
   add_test(NAME experiments.convergence_quick
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/convergence_quick_test.sh
                    $<TARGET_FILE:armscye-convergence> ${PROJECT_BINARY_DIR}/test-tmp/convergence_quick)

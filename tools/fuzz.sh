@@ -13,10 +13,16 @@ jobs=$(nproc)
 # -O1 -g1 keeps the build short while reports keep line numbers; only the fuzz targets are built
 # here (CI builds the controllers and I/O tests in the same folder). fuzzer-no-link instruments
 # the libraries for coverage.
+# lld links an instrumented test or fuzzer in a fifth of GNU ld's time (0.7 s against 3.4 s for
+# one engine test); used where it is installed (tools/setup.sh installs it).
+linker=()
+if command -v ld.lld >/dev/null; then
+  linker=(-DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld -DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=lld)
+fi
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link" \
   -DARMSCYE_SANITIZE=ON -DARMSCYE_WERROR=ON -DARMSCYE_BUILD_FUZZERS=ON \
-  -DARMSCYE_BUILD_TESTS=ON -DARMSCYE_BUILD_BENCHMARKS=OFF >/dev/null
+  -DARMSCYE_BUILD_TESTS=ON -DARMSCYE_BUILD_BENCHMARKS=OFF "${linker[@]}" >/dev/null
 cmake --build build-fuzz -j "$jobs" --target armscye_fuzzers
 
 work=$(mktemp -d)

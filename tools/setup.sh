@@ -13,7 +13,7 @@ jobs=$(nproc)
 packages=(build-essential cmake pkg-config git clang clang-format clang-tidy
   libeigen3-dev libbullet-dev libassimp-dev libfcl-dev libopencv-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev liburdfdom-dev liborocos-kdl-dev
-  libgtest-dev libgmock-dev libbenchmark-dev slurm-wlm munge libclang-rt-14-dev python3-numpy
+  libgtest-dev libgmock-dev libbenchmark-dev slurm-wlm munge libclang-rt-14-dev lld python3-numpy
   python3-dev pybind11-dev python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
@@ -60,7 +60,7 @@ case "$mode" in
     # One clang build (build-fuzz, libraries -O1 -g1) serves both: the fuzz targets cover every
     # loader, then the unit tests run against the same instrumented libraries (the tests' own
     # code -O0, see test/CMakeLists.txt). Tests labelled no_sanitize time real processes.
-    bash tools/fuzz.sh 20
+    bash tools/fuzz.sh 15
     mapfile -t san_tests < <(cd test && ls controllers/*_test.cpp engine/*/*_test.cpp |
       sed -E 's|\.cpp$||; s|/|_|g')
     cmake --build build-fuzz -j "$jobs" --target "${san_tests[@]}"

@@ -95,4 +95,20 @@ AxisVerdict judgeAxis(const std::vector<std::vector<ConvergenceMetrics>>& episod
   return v;
 }
 
+std::optional<std::size_t> cheapestWithin(const std::vector<ConvergenceDeviation>& deviations,
+                                          const std::vector<double>& cost,
+                                          const ConvergenceTolerance& tolerance) {
+  if (deviations.size() != cost.size())
+    throw std::invalid_argument("cheapestWithin: " + std::to_string(deviations.size()) +
+                                " deviations against " + std::to_string(cost.size()) + " costs");
+  std::optional<std::size_t> best;
+  for (std::size_t k = 0; k < cost.size(); ++k) {
+    if (!std::isfinite(cost[k]) || !metricsOutside(deviations[k], tolerance).empty())
+      continue;
+    if (!best || cost[k] < cost[*best])
+      best = k;
+  }
+  return best;
+}
+
 }  // namespace armscye

@@ -86,4 +86,12 @@ struct AxisVerdict {
 AxisVerdict judgeAxis(const std::vector<std::vector<ConvergenceMetrics>>& episodes,
                       const ConvergenceTolerance& tolerance = {});
 
+/// The cheapest setting within the tolerance of the converged answer: among the settings whose
+/// deviation (from the reference, the finest setting) is within `tolerance`, the one of least
+/// `cost` (first on ties; NaN costs never win). nullopt when none is within. Throws
+/// std::invalid_argument on different counts.
+std::optional<std::size_t> cheapestWithin(const std::vector<ConvergenceDeviation>& deviations,
+                                          const std::vector<double>& cost,
+                                          const ConvergenceTolerance& tolerance = {});
+
 }  // namespace armscye

@@ -52,11 +52,10 @@ GarmentMaterial materialPreset(GarmentPreset preset) {
       break;
     case GarmentPreset::long_soft_sleeve:
       // Cotton single jersey, 162 g/m^2: bends far more easily than the shirting (bending
-      // length 11.7 mm against 19.5 mm; the bending length moves in steps of about half a
-      // grid cell, so the two bends differ far less than the fabrics do). Same cotton-on-skin
-      // friction: the measurement does not separate knits from wovens.
-      m.stretch = 0.7551;
-      m.bend = 0.1016;
+      // length 12.0 mm against 18.0 mm, a third of its bend). Same cotton-on-skin friction:
+      // the measurement does not separate knits from wovens.
+      m.stretch = 0.7922;
+      m.bend = 0.0391;
       m.damping = 0.03;
       m.mass = 0.0491;
       break;

@@ -414,34 +414,41 @@ struct Bending {
   bool resolved = true;
 };
 
-// The ASTM D1388 search: the overhang whose tip meets the 41.5 deg line.
+// The ASTM D1388 search: the overhang whose tip meets the 41.5 deg line. Overhangs are whole
+// cells of the strip's grid, n x spacing: a strip re-meshed to l / round(l / spacing) would
+// change its grid with l, and the tip angle jumps where the cell count does, so a search on l
+// stalls at a jump and the bending length moves in steps of half a cell whatever the bend. The
+// smallest n whose tip reaches the line is searched (growing, then bisection on n), and the
+// overhang interpolated linearly in tip angle between n - 1 and n cells.
 Bending bendingLength(const GarmentMaterial& material, double areal_density,
                       const ClothWorldConfig& cloth, const FabricTestConfig& c) {
-  const auto angle = [&](double l) { return tipAngleDeg(material, areal_density, cloth, c, l); };
-  double lo = c.spacing_m;
+  const double s = c.spacing_m;
+  const auto angle = [&](int n) { return tipAngleDeg(material, areal_density, cloth, c, n * s); };
+  const int n_max = std::max(1, static_cast<int>(std::floor(c.max_overhang_m / s + 1e-9)));
+  int lo = 1;
   double a_lo = angle(lo);
   if (a_lo >= kCantileverAngleDeg) {
-    return {0.5 * lo, false};  // limper than one grid cell resolves
+    return {0.5 * s, false};  // limper than one grid cell resolves
   }
-  double hi = lo;
+  int hi = lo;
   double a_hi = a_lo;
   while (a_hi < kCantileverAngleDeg) {
-    if (hi >= c.max_overhang_m) {
-      return {0.5 * c.max_overhang_m, false};
+    if (hi >= n_max) {
+      return {0.5 * n_max * s, false};
     }
     lo = hi;
     a_lo = a_hi;
-    hi = std::min(1.5 * hi, c.max_overhang_m);
+    hi = std::min(n_max, std::max(hi + 1, static_cast<int>(std::ceil(1.5 * hi))));
     a_hi = angle(hi);
   }
-  for (int k = 0; k < c.bisections; ++k) {
-    const double mid = std::sqrt(lo * hi);
+  for (int k = 0; k < c.bisections && hi - lo > 1; ++k) {
+    const int mid = (lo + hi) / 2;
     const double a = angle(mid);
     (a < kCantileverAngleDeg ? lo : hi) = mid;
     (a < kCantileverAngleDeg ? a_lo : a_hi) = a;
   }
   const double f = (kCantileverAngleDeg - a_lo) / std::max(a_hi - a_lo, 1e-12);
-  return {0.5 * (lo + std::clamp(f, 0.0, 1.0) * (hi - lo)), true};
+  return {0.5 * s * (lo + std::clamp(f, 0.0, 1.0) * (hi - lo)), true};
 }
 
 FabricTestConfig resolved(const GarmentMesh& garment, FabricTestConfig c) {
@@ -497,9 +504,11 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
   if (!(targets.areal_density > 0.0) || !(targets.emt > 0.0) || !(targets.bending_rigidity > 0.0)) {
     throw std::invalid_argument("calibrateFabric: targets need areal density, EMT and B > 0");
   }
-  if (!(config.fit_line_load > 0.0) || config.bisections < 0 || config.passes < 1) {
+  if (!(config.fit_line_load > 0.0) || config.bisections < 0 || config.passes < 1 ||
+      !(config.tolerance >= 0.0)) {
     throw std::invalid_argument(
-        "FabricCalibrationConfig: fit_line_load > 0, bisections >= 0, passes >= 1 expected");
+        "FabricCalibrationConfig: fit_line_load > 0, bisections >= 0, passes >= 1, tolerance >= "
+        "0 expected");
   }
   const FabricTestConfig c = resolved(garment, tests);
   FabricCalibrationResult out;
@@ -545,7 +554,8 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
     }
     return std::pair{best, false};
   };
-  for (int pass = 0; pass < config.passes; ++pass) {
+  for (int pass = 0; pass < config.passes && !out.converged; ++pass) {
+    const GarmentMaterial before = out.material;
     const auto [stretch, s_sat] =
         fit(&GarmentMaterial::stretch, 0.05, 1.0, false, out.target_extension, extension);
     out.material.stretch = stretch;
@@ -554,6 +564,11 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
         fit(&GarmentMaterial::bend, 0.0, 1.0, true, out.target_bending_length, bending);
     out.material.bend = bend;
     out.bend_saturated = b_sat;
+    ++out.passes;
+    // The first pass starts from `start`'s guess, so it counts as a change.
+    out.converged = pass > 0 &&
+                    std::abs(out.material.stretch - before.stretch) <= config.tolerance &&
+                    std::abs(out.material.bend - before.bend) <= config.tolerance;
   }
   out.response = measureFabricResponse(garment, out.material, cloth, tests);
   return out;

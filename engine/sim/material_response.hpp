@@ -90,8 +90,10 @@ CalibrationResult calibrateMaterial(const GarmentMesh& mesh, const GarmentMateri
 //     does not hold (the strip fails or still moves at the end) is `reached = false`;
 //   cantilever (ASTM D1388): a strip clamped horizontally at an edge (two pinned rows behind it,
 //     the part resting on the platform) and an overhang l under gravity; the overhang whose tip
-//     sits on the line 41.5 deg below the edge is searched (geometric steps, then bisection on
-//     l), and the bending length is c = l / 2, so B = w c^3 with w the weight per area (Peirce);
+//     sits on the line 41.5 deg below the edge is searched in whole grid cells (growing steps,
+//     then bisection on the cell count) and interpolated in tip angle between the two cell
+//     counts either side of the line, and the bending length is c = l / 2, so B = w c^3 with w
+//     the weight per area (Peirce);
 //   areal density: garment mass / mesh area.
 // Friction on skin is tested where the contact is (ClothFriction.* in cloth_world_test).
 
@@ -112,7 +114,7 @@ struct FabricTestConfig {
   double cantilever_width_m = 0.05;  ///< [m]
   double cantilever_hold_s = 1.5;    ///< settle per overhang [s]
   double max_overhang_m = 0.6;       ///< longest overhang tried [m]
-  int bisections = 7;                ///< bisection steps on the overhang
+  int bisections = 7;                ///< bisection steps on the overhang's cell count
 };
 
 struct TensilePoint {
@@ -161,7 +163,12 @@ struct FabricCalibrationConfig {
   /// known between the origin and EMT).
   double fit_line_load = kEmtLineLoad;
   int bisections = 7;  ///< per parameter and pass
-  int passes = 2;      ///< stretch then bend, repeated (each moves the other's response a little)
+  /// Most passes of stretch then bend. Bullet's bending links are distance constraints too, so
+  /// the bend stiffens the strip as well: on fine grids, where the bend must be high, one pass
+  /// leaves the stretch fitted to the previous bend (a 4000-node sleeve ended 7x too stiff).
+  /// The passes stop once one changes neither parameter by more than `tolerance`.
+  int passes = 4;
+  double tolerance = 0.01;  ///< largest change of stretch or bend in a pass that ends the fit
 };
 
 struct FabricCalibrationResult {
@@ -171,13 +178,17 @@ struct FabricCalibrationResult {
   double target_bending_length = 0.0;
   bool stretch_saturated = false;  ///< stretch 1 still extends more than the target
   bool bend_saturated = false;     ///< bend 1 still bends more than the target
+  /// The last pass changed neither parameter by more than the tolerance; false: the passes ran
+  /// out, the stretch is the last one fitted (to the bend before the last).
+  bool converged = false;
+  int passes = 0;  ///< passes run
   int measurements = 0;
 };
 
 /// Fits mass (exactly: areal density x garment area), then stretch and bend by bisection (both
 /// responses are monotone in their parameter) to the targets at `cloth`'s settings, from
-/// `start`'s other fields. Throws std::invalid_argument on targets without areal density, EMT or
-/// B.
+/// `start`'s other fields, in passes until a pass leaves both parameters where they were. Throws
+/// std::invalid_argument on targets without areal density, EMT or B.
 FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const GarmentMaterial& start,
                                         const ClothWorldConfig& cloth, const FabricTargets& targets,
                                         const FabricCalibrationConfig& config = {},

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # armscye-convergence --quick (the smoke test of the study, about 3 s): it says it is one, writes
 # its tables, figures and report, gives the same outcome numbers twice (the timing columns
-# aside), and rejects bad input with exit 2 before it writes anything.
+# aside), and rejects bad input with exit 2 before it writes anything. Then a tiny --joint grid
+# (about 5 s) writes its axes, its grid and its pick.
 #   convergence_quick_test.sh <armscye-convergence> <output folder>
 set -euo pipefail
 bin="$1"
@@ -35,6 +36,22 @@ cut -d, -f1-16,21 "$out/a/episodes.csv" >"$out/a.cut"
 cut -d, -f1-16,21 "$out/b/episodes.csv" >"$out/b.cut"
 cmp -s "$out/a.cut" "$out/b.cut" || { diff "$out/a.cut" "$out/b.cut" || true; fail "not deterministic"; }
 cmp -s "$out/a/calibration.csv" "$out/b/calibration.csv" || fail "calibration not deterministic"
+
+# --joint on a tiny grid (full-length episodes at 200 and 300 nodes, 3 and 4 iterations): a
+# nodes axis per iteration count, an iterations axis per node count, and the grid against the
+# finest setting that holds every fabric, with its pick.
+"$bin" --joint --nodes 200,300 --iterations 3,4 --timing-repeats 1 --jobs 2 --out "$out/j" \
+  >"$out/j.log"
+for f in convergence_nodes_i3.png convergence_nodes_i4.png convergence_iterations_n200.png \
+  convergence_iterations_n300.png; do
+  [ -s "$out/j/$f" ] || fail "--joint: missing $out/j/$f"
+done
+grep -q "^## The joint grid against the finest setting that holds every fabric" "$out/j/report.md" ||
+  fail "--joint: report.md has no grid section"
+grep -q '"joint"' "$out/j/results.json" || fail "--joint: results.json has no joint verdict"
+grep -q "cheapest setting within the tolerance of .* (the finest holding every fabric)" \
+  "$out/j.log" || fail "--joint: no pick printed"
+[ "$(tail -n +2 "$out/j/episodes.csv" | wc -l)" = 16 ] || fail "--joint: expected 4 x 4 episodes"
 
 # Bad input: exit 2, one error line, nothing written.
 expect2() {  # expect2 FRAGMENT ARGS...

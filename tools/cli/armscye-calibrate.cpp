@@ -85,9 +85,11 @@ int calibrateToFabric(const std::string& file, const std::string& preset, int no
   const armscye::FabricCalibrationResult r =
       armscye::calibrateFabric(mesh, materials.at(preset), setting, t);
   const armscye::FabricResponse& f = r.response;
-  std::printf("%s (%s), %zu nodes, grid %.1f mm; 1/%.0f s, %d iterations; %d measurements\n",
-              preset.c_str(), t.fabric.c_str(), mesh.vertices.size(), 1e3 * f.spacing_m,
-              1.0 / setting.dt, setting.piterations, r.measurements);
+  std::printf(
+      "%s (%s), %zu nodes, grid %.1f mm; 1/%.0f s, %d iterations; %d measurements in %d passes%s\n",
+      preset.c_str(), t.fabric.c_str(), mesh.vertices.size(), 1e3 * f.spacing_m, 1.0 / setting.dt,
+      setting.piterations, r.measurements, r.passes,
+      r.converged ? "" : " (not converged: the last pass still moved stretch or bend)");
   std::printf("  areal density   %.4f kg/m^2 (measured %.4f)\n", f.areal_density, t.areal_density);
   for (const armscye::TensilePoint& q : f.tensile) {
     const auto b = armscye::extensionBounds(t, q.line_load);
@@ -123,6 +125,8 @@ int calibrateToFabric(const std::string& file, const std::string& preset, int no
           {"mass_kg", r.material.mass},
           {"stretch_saturated", r.stretch_saturated},
           {"bend_saturated", r.bend_saturated},
+          {"fit_converged", r.converged},
+          {"passes", r.passes},
           {"response", toJson(f)}}},
         {"measurements", r.measurements}};
     armscye::writeFileAtomic(out, j.dump(2) + "\n");

@@ -88,5 +88,25 @@ TEST(ConvergenceStudy, AxisWithoutARunAtTheFinestValueHasNoAnswer) {
   EXPECT_THROW(judgeAxis({{metrics(0.6, 0.1)}, {}}), std::invalid_argument);
 }
 
+// The joint study's pick: the least cost among the settings within the tolerance of the finest,
+// never one outside it however cheap, never one without a cost.
+TEST(ConvergenceStudy, CheapestWithinSkipsCheaperSettingsOutsideTheTolerance) {
+  const std::vector<ConvergenceMetrics> finest = {metrics(0.50, 0.20)};
+  const std::vector<ConvergenceDeviation> d = {
+      deviationFrom({metrics(0.30, 0.20)}, finest),   // cheapest, 0.2 of whole-arm ratio off
+      deviationFrom({metrics(0.52, 0.205)}, finest),  // within, cost 0.4
+      deviationFrom({metrics(0.51, 0.201)}, finest),  // within, cost NaN (did not time)
+      deviationFrom({metrics(0.50, 0.195)}, finest),  // within, cost 0.3
+      deviationFrom(finest, finest)};                 // the reference, cost 0.9
+  const std::vector<double> cost = {0.1, 0.4, std::nan(""), 0.3, 0.9};
+  EXPECT_EQ(cheapestWithin(d, cost), std::optional<std::size_t>(3));
+  ConvergenceTolerance strict;
+  strict.seam_gap_m = 0.001;  // of those with a cost, only the reference is within
+  EXPECT_EQ(cheapestWithin(d, cost, strict), std::optional<std::size_t>(4));
+  const ConvergenceDeviation none = deviationFrom({ConvergenceMetrics{}}, finest);
+  EXPECT_FALSE(cheapestWithin({none}, {0.1}).has_value());
+  EXPECT_THROW(cheapestWithin(d, {0.1}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace armscye

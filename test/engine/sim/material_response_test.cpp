@@ -252,6 +252,40 @@ TEST(FabricCalibration, FindsAMaterialBackFromItsResponse) {
   EXPECT_NEAR(fit.response.bending_length_m, r.bending_length_m, 0.5 * r.spacing_m);
 }
 
+// Bullet's bending links stiffen the strip too: a fabric whose bend must be high (as on fine
+// grids) needs its stretch fitted again to that bend. Two passes from a low-bend start leave the
+// stretch fitted to the bend before; the passes run until neither parameter moves.
+TEST(FabricCalibration, RefitsTheStretchToTheBendItEndsWith) {
+  // The strips of a 4000-node long sleeve (8.7 mm grid) at 30 iterations, fitted to the
+  // shirting: the bending length needs the bend at its top, which stiffens the strip.
+  const GarmentMesh mesh = smallSleeve();
+  ClothWorldConfig cloth;
+  cloth.piterations = 30;
+  FabricTestConfig c = quickFabric();
+  c.line_loads = {kEmtLineLoad};
+  c.spacing_m = 0.0087;
+  const FabricTargets shirting{"shirting", 0.175, 0.0914, 1.010e-5};
+  const GarmentMaterial start = materialPreset(GarmentPreset::long_rigid_sleeve);
+  // The former fixed two passes ended at stretch 0.317, bend 1: EMT 1.47 %, 6x too stiff (the
+  // stretch was fitted to the second pass's start, bend ~0.5).
+  const FabricCalibrationResult fit = calibrateFabric(mesh, start, cloth, shirting, {}, c);
+  std::printf(
+      "%d passes%s: stretch %.3f bend %.3f%s, EMT %.2f %% (target %.2f %%), c %.1f mm "
+      "(target %.1f mm), %d measurements\n",
+      fit.passes, fit.converged ? " (converged)" : "", fit.material.stretch, fit.material.bend,
+      fit.bend_saturated ? " (top)" : "", 100 * fit.response.tensile[0].extension,
+      100 * shirting.emt, 1e3 * fit.response.bending_length_m, 1e3 * fit.target_bending_length,
+      fit.measurements);
+  EXPECT_TRUE(fit.converged);
+  EXPECT_FALSE(fit.stretch_saturated);
+  EXPECT_NEAR(fit.response.tensile[0].extension, shirting.emt, 0.15 * shirting.emt);
+  if (!fit.bend_saturated) {
+    EXPECT_NEAR(fit.response.bending_length_m, fit.target_bending_length, 0.5 * c.spacing_m);
+  } else {  // the bend at its top still bends more than the fabric
+    EXPECT_LT(fit.response.bending_length_m, fit.target_bending_length);
+  }
+}
+
 // Each preset is a real fabric: at the scene's own resolution and solver settings its measured
 // responses meet its fabric's measurements (assets/garments/materials.yaml), within the stated
 // tolerances; what Bullet does not reach is asserted as it is, so a change shows.

@@ -45,7 +45,7 @@ short_rigid_sleeve:
     bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
   # Calibrated at the scene's 1250 nodes (12.2 mm grid): EMT 11.7 % with stretch at its top
   # (the finer short sleeve is softer than the fabric, 28 % over its EMT), bending length
-  # 2.13 cm (target 1.81 cm).
+  # 1.75 cm (target 1.81 cm).
   stretch: 1.0
   bend: 0.3203
   bending_distance: 2
@@ -60,7 +60,8 @@ long_rigid_sleeve:
     areal_density_kg_m2: 0.175
     emt: 0.0914
     bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
-  # Calibrated: EMT 9.1 %, bending length 1.95 cm (target 1.81 cm).
+  # Calibrated at the scene's 1250 nodes (15.6 mm grid): EMT 9.1 %, bending length 1.80 cm
+  # (target 1.81 cm).
   stretch: 0.7477
   bend: 0.1094
   bending_distance: 2
@@ -75,10 +76,12 @@ long_soft_sleeve:
     areal_density_kg_m2: 0.162
     emt: 0.0937
     bending_rigidity_Nm: 2.648e-6  # 0.027 gf cm^2/cm
-  # Calibrated: EMT 9.4 %, bending length 1.17 cm (target 1.19 cm). Its bend is near the
-  # shirting's (0.1094, 1.95 cm): the bending length moves in steps of about half a grid cell.
-  stretch: 0.7551
-  bend: 0.1016
+  # Calibrated at the scene's 1250 nodes (15.6 mm grid), 1/400 s, 10 iterations: EMT 9.37 %,
+  # bending length 1.20 cm (target 1.19 cm). A third of the shirting's bend: the cantilever
+  # measured in whole grid cells, interpolated between them (a strip re-meshed per overhang had
+  # the jersey and the shirting within half a cell of each other).
+  stretch: 0.7922
+  bend: 0.0391
   bending_distance: 2
   damping: 0.03
   mu_static: 0.31
