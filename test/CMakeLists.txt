@@ -30,6 +30,22 @@ function(armscye_add_tests component)
       # that corrupts memory is still caught; failures name their file and line regardless).
       target_compile_options(${target} PRIVATE -O0 -g0 -fno-sanitize=undefined
                              $<$<CXX_COMPILER_ID:Clang>:-fno-sanitize=fuzzer-no-link>)
+      # One precompiled header of GoogleTest, Eigen and the standard library for every unit
+      # test (parsing them is 40 % of an unoptimised test's build): built with the first test,
+      # reused by the others, which share its flags. Not for a test that defines a macro before
+      # its includes (Eigen's malloc guard, its assert hook): the header would come first.
+      file(STRINGS ${src} own_macros REGEX "^#define ")
+      if(component MATCHES "^(controllers|engine/)" AND NOT own_macros)
+        get_property(pch_owner GLOBAL PROPERTY ARMSCYE_TEST_PCH_OWNER)
+        if(pch_owner)
+          target_precompile_headers(${target} REUSE_FROM ${pch_owner})
+        else()
+          target_precompile_headers(${target} PRIVATE <gtest/gtest.h> <Eigen/Dense>
+                                    <Eigen/Geometry> <filesystem> <functional> <map> <memory>
+                                    <string> <vector>)
+          set_property(GLOBAL PROPERTY ARMSCYE_TEST_PCH_OWNER ${target})
+        endif()
+      endif()
     endif()
     gtest_discover_tests(${target} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60
                          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})

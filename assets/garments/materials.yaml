@@ -28,9 +28,9 @@
 # 12.2 mm short), cloth step 1/400 s, 10 position iterations.
 # Bullet's parameters are not material constants: the same numbers give another fabric at
 # another node count, step or iteration count, and on a longer strip. What they reach, against
-# the measurements (the test MaterialResponse.PresetsMeetTheirFabrics asserts it):
+# the measurements (the test FabricPresets.PresetsMeetTheirFabrics asserts it):
 #   - areal density exact; KES strip (20 cm wide, 5 cm gauge) EMT within 20 %; bending length
-#     within 30 % (it moves in steps of about half a grid cell, 8 mm on the long sleeves);
+#     within 30 % (the cantilever's overhang in whole grid cells, interpolated between them);
 #   - the low loads of dressing (3-30 N/m) on the KES strip lie between the secant to the EMT
 #     point and EMT, as a J-shaped curve must;
 #   - NOT reached: over a sleeve's length (0.5 m strip) the Gauss-Seidel links converge far less
