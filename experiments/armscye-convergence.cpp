@@ -241,23 +241,20 @@ void makeSettings(const ConvergenceConfig& c, const Setting& base, std::vector<S
   if (c.joint && !c.o.quick) {
     std::vector<int> its = c.iterations;
     std::sort(its.begin(), its.end());
-    for (int i : its)  // every grid point once, node counts inner
-      for (int v : c.nodes) {
-        Setting s = base;
-        s.nodes = v;
-        s.iterations = i;
-        index(s);
-      }
+    const auto at = [&](int nodes, int iterations) {
+      Setting s = base;
+      s.nodes = nodes;
+      s.iterations = iterations;
+      return index(s);
+    };
+    // The nodes axes register every grid point, iteration counts outer, node counts inner.
     for (int i : its) {
       Axis a{"nodes_i" + std::to_string(i),
              "long-sleeve nodes at " + std::to_string(i) + " iterations [-]",
              {},
              {}};
       for (int v : c.nodes) {
-        Setting s = base;
-        s.nodes = v;
-        s.iterations = i;
-        a.settings.push_back(index(s));
+        a.settings.push_back(at(v, i));
         a.values.push_back(v);
       }
       axes.push_back(a);
@@ -268,10 +265,7 @@ void makeSettings(const ConvergenceConfig& c, const Setting& base, std::vector<S
              {},
              {}};
       for (int i : its) {
-        Setting s = base;
-        s.nodes = v;
-        s.iterations = i;
-        a.settings.push_back(index(s));
+        a.settings.push_back(at(v, i));
         a.values.push_back(i);
       }
       axes.push_back(a);

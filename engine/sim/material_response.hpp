@@ -165,7 +165,7 @@ struct FabricCalibrationConfig {
   int bisections = 7;  ///< per parameter and pass
   /// Most passes of stretch then bend. Bullet's bending links are distance constraints too, so
   /// the bend stiffens the strip as well: on fine grids, where the bend must be high, one pass
-  /// leaves the stretch fitted to the previous bend (a 4000-node sleeve ended 7x too stiff).
+  /// leaves the stretch fitted to the previous bend (a 4000-node sleeve ended 6x too stiff).
   /// The passes stop once one changes neither parameter by more than `tolerance`.
   int passes = 4;
   double tolerance = 0.01;  ///< largest change of stretch or bend in a pass that ends the fit
