@@ -312,6 +312,7 @@ nlohmann::json calibrateInChild(GarmentPreset g, const Setting& s, const Garment
   const FabricCalibrationResult r = calibrateFabric(mesh, start, clothFor(base, s), targets);
   nlohmann::json j = {{"stretch", r.material.stretch},
                       {"bend", r.material.bend},
+                      {"bending_rigidity_Nm", r.material.bending_rigidity},
                       {"mass", r.material.mass},
                       {"mesh_nodes", mesh.vertices.size()},
                       {"spacing_m", r.response.spacing_m},
@@ -338,6 +339,7 @@ Calibration calibrationFromChild(const GarmentMaterial& start, const ChildJob& j
   cal.material = start;
   cal.material.stretch = j.at("stretch").get<double>();
   cal.material.bend = j.at("bend").get<double>();
+  cal.material.bending_rigidity = j.at("bending_rigidity_Nm").get<double>();
   cal.material.mass = j.at("mass").get<double>();
   cal.mesh_nodes = j.at("mesh_nodes").get<int>();
   cal.spacing_m = j.at("spacing_m").get<double>();
@@ -554,6 +556,7 @@ void writeCsvs(const std::filesystem::path& out, const Study& st) {
                                              num(c.spacing_m),
                                              num(c.material.stretch),
                                              num(c.material.bend),
+                                             num(c.material.bending_rigidity),
                                              num(c.material.mass),
                                              num(c.emt_target),
                                              num(c.emt_reached),
@@ -567,9 +570,9 @@ void writeCsvs(const std::filesystem::path& out, const Study& st) {
     }
   writeTextCsvAtomic(
       (out / "calibration.csv").string(),
-      header({"garment", "garment_nodes", "spacing_m", "stretch", "bend", "mass_kg", "emt_target",
-              "emt_reached", "bending_length_target_m", "bending_length_m", "stretch_saturated",
-              "bend_saturated", "fit_converged"}),
+      header({"garment", "garment_nodes", "spacing_m", "stretch", "bend", "bending_rigidity_Nm",
+              "mass_kg", "emt_target", "emt_reached", "bending_length_target_m", "bending_length_m",
+              "stretch_saturated", "bend_saturated", "fit_converged"}),
       rows);
   rows.clear();
   for (std::size_t ai = 0; ai < st.axes.size(); ++ai) {
@@ -905,16 +908,19 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
       rows.push_back({st.settings[si].text(), garmentPresetName(st.garments[gi]),
                       std::to_string(cal.mesh_nodes), fixed(1e3 * cal.spacing_m, 1),
                       fixed(cal.material.stretch, 4) + (cal.stretch_saturated ? " (top)" : ""),
-                      fixed(cal.material.bend, 4) + (cal.bend_saturated ? " (top)" : "") +
+                      (cal.material.bending_rigidity > 0.0
+                           ? "B " + fixed(1e6 * cal.material.bending_rigidity, 2) + " uN m"
+                           : fixed(cal.material.bend, 4)) +
+                          (cal.bend_saturated ? " (top)" : "") +
                           (cal.fit_converged ? "" : " (fit not converged)"),
                       std::isnan(cal.emt_reached)
                           ? "not held"
                           : percent(cal.emt_reached, 1) + " / " + percent(cal.emt_target, 2),
                       fixed(1e3 * cal.c_reached_m, 1) + " / " + fixed(1e3 * cal.c_target_m, 1)});
     }
-  md += markdownTable(
-      {"setting", "garment", "nodes", "grid [mm]", "stretch", "bend", "EMT", "bending length [mm]"},
-      rows);
+  md += markdownTable({"setting", "garment", "nodes", "grid [mm]", "stretch",
+                       "bend (links) or B (plate)", "EMT", "bending length [mm]"},
+                      rows);
   md +=
       "\n(top): the parameter is at Bullet's limit and the cloth is still softer than the "
       "fabric.\n\n## Bare cloth against the main episode\n\n";
@@ -1251,6 +1257,7 @@ int run(ConvergenceConfig c) {
       s["calibration"].push_back({{"garment", garmentPresetName(st.garments[gi])},
                                   {"stretch", cal.material.stretch},
                                   {"bend", cal.material.bend},
+                                  {"bending_rigidity_Nm", cal.material.bending_rigidity},
                                   {"mass_kg", cal.material.mass},
                                   {"emt_reached", cal.emt_reached},
                                   {"emt_target", cal.emt_target},

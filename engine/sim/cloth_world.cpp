@@ -15,6 +15,8 @@
 #include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
 #include <btBulletDynamicsCommon.h>
 
+#include "engine/sim/cloth_bending.hpp"
+
 namespace armscye {
 
 namespace {
@@ -128,6 +130,13 @@ struct ClothWorld::Bullet {
   std::vector<Contact> contacts;       // this step's, reused
   std::vector<long long> touched;      // per node: the step it was last counted in contact
   std::vector<btVector3> grasp_force;  // per grasped node, this step [N]
+  // Plate bending (GarmentMaterial::bending_rigidity): the rest mesh's form, and its implicit
+  // step, factorised with the node masses on the first step after they change (pinNodes).
+  std::unique_ptr<BendingModel> bending_model;
+  std::unique_ptr<BendingStep> bending_step;
+  double bending_rigidity = 0.0;
+  Eigen::MatrixX3d bend_X, bend_V, bend_dV;
+  Eigen::MatrixX3d bend_dV_other;  // the other forces' velocity change of the last step
 
   bool active(const Proxy& p) const { return p.body && p.body->isInWorld(); }
 
@@ -479,6 +488,11 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
   sb.m_cfg.diterations = 0;
   sb.m_cfg.collisions = btSoftBody::fCollision::SDF_RS;
   sb.setTotalMass(static_cast<btScalar>(material.mass), true);
+  if (material.bending_rigidity > 0.0) {
+    b.bending_model =
+        std::make_unique<BendingModel>(makeBendingModel(mesh.vertices, mesh.triangles));
+    b.bending_rigidity = material.bending_rigidity;
+  }
   sb.getCollisionShape()->setMargin(static_cast<btScalar>(material.margin));
   sb.setActivationState(DISABLE_DEACTIVATION);
   b.world.addSoftBody(&sb);
@@ -729,6 +743,7 @@ void ClothWorld::pinNodes(const std::vector<int>& nodes) {
     sb.setMass(i, 0);
     sb.m_nodes[i].m_v.setZero();
   }
+  bt_->bending_step.reset();  // refactorised with the new masses
 }
 
 void ClothWorld::setNodeForces(const std::vector<int>& nodes,
@@ -796,6 +811,46 @@ ClothStepReport ClothWorld::step() {
       b.grasp_force[gi] = F;
       F_grip += F;
       sb.addForce(F, grasped_[gi]);
+    }
+  }
+
+  // Plate bending, backward Euler on its linear force (cloth_bending.hpp), as node forces.
+  if (b.bending_model) {
+    const int n = sb.m_nodes.size();
+    if (!b.bending_step) {
+      Eigen::VectorXd mass(n);
+      for (int i = 0; i < n; ++i) {
+        mass[i] = sb.m_nodes[i].m_im > 0 ? 1.0 / static_cast<double>(sb.m_nodes[i].m_im) : 0.0;
+      }
+      // Until a step has measured them, the other forces are gravity.
+      b.bend_dV_other = Eigen::MatrixX3d::Zero(n, 3);
+      for (int i = 0; i < n; ++i) {
+        if (mass[i] > 0.0) {
+          b.bend_dV_other.row(i) = dt * cfg_.gravity.transpose();
+        }
+      }
+      try {
+        b.bending_step =
+            std::make_unique<BendingStep>(*b.bending_model, b.bending_rigidity, mass, dt);
+      } catch (const std::exception& e) {
+        fail(std::string("bending: ") + e.what());
+        rep.ok = false;
+        return rep;
+      }
+    }
+    b.bend_X.resize(n, 3);
+    b.bend_V.resize(n, 3);
+    for (int i = 0; i < n; ++i) {
+      b.bend_X.row(i) = toEigen(sb.m_nodes[i].m_x).transpose();
+      b.bend_V.row(i) = toEigen(sb.m_nodes[i].m_v).transpose();
+    }
+    b.bending_step->velocityChange(b.bend_X, b.bend_V, b.bend_dV_other, b.bend_dV);
+    for (int i = 0; i < n; ++i) {
+      if (sb.m_nodes[i].m_im > 0) {
+        const Eigen::Vector3d F =
+            b.bend_dV.row(i).transpose() / (static_cast<double>(sb.m_nodes[i].m_im) * dt);
+        sb.addForce(toBt(F), i);
+      }
     }
   }
 

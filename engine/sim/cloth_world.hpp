@@ -25,6 +25,12 @@
 // material's physical Coulomb coefficients (GarmentMaterial::mu_static, mu_kinetic), not
 // Bullet's per-step kDF.
 //
+// Bending. Bullet's bending links (GarmentMaterial::bend) are solved with the other links. A
+// material with a bending rigidity (GarmentMaterial::bending_rigidity) also gets the plate
+// bending force of cloth_bending.hpp, integrated by backward Euler before Bullet's step (with
+// gravity, the one other force known before it) and handed to Bullet as node forces, like the
+// grasp springs.
+//
 // Body. The arm proxies follow setArmPosture; a trunk box and a shoulder-girdle capsule
 // (setTorso) stop the shirt at the shoulder.
 //

@@ -3,9 +3,12 @@
 // Bullet's classic solver has no physical moduli: stiffnesses are per-iteration projection
 // fractions in [0, 1]. `stretch` is the structural links' kLST, `bend` the kLST of the extra
 // links Bullet generates between nodes `bending_distance` edges apart (generateBendingConstraints),
-// so a rigid fabric has bend near 1 and a soft knit near 0. Friction is physical: Coulomb
-// coefficients applied by the cloth world's own contact solve (cloth_world.hpp). There is no
-// pressure (kPR = 0) and no volume conservation: a sleeve is an open surface.
+// so a rigid fabric has bend near 1 and a soft knit near 0. `bending_rigidity` is the other way
+// to bend: a plate's rigidity in N m, applied as a force (cloth_bending.hpp); it is fitted on
+// the garment's grid like the links (it comes out above the measured B on coarse grids). Friction
+// is physical: Coulomb coefficients applied by the cloth world's own contact solve
+// (cloth_world.hpp). There is no pressure (kPR = 0) and no volume conservation: a sleeve is an open
+// surface.
 #pragma once
 
 #include <map>
@@ -24,7 +27,11 @@ struct GarmentMaterial {
   double stretch = 0.7477;   ///< kLST of the mesh edges, (0, 1]
   double bend = 0.1094;      ///< kLST of the bending links, [0, 1]; 0 = no bending links
   int bending_distance = 2;  ///< 2: links across each interior edge; 3..4: all pairs that far
-  double damping = 0.02;     ///< kDP, fraction of node velocity removed per step, [0, 1)
+  /// Bending rigidity B per unit width [N m], [0, 0.01]: the fabric's measured KES-FB2 or
+  /// cantilever value, applied as a grid-free plate bending force (cloth_bending.hpp) on top of
+  /// any bending links. 0 = none.
+  double bending_rigidity = 0.0;
+  double damping = 0.02;  ///< kDP, fraction of node velocity removed per step, [0, 1)
   /// Coulomb coefficients of the cloth on skin, [0, 5], mu_kinetic <= mu_static. Default: cotton
   /// fabric on dorsal forearm skin, static 0.31 +- 0.07, kinetic 0.25 +- 0.05 (Temel, Johnson,
   /// Lloyd, Tribology Letters 70, 2022). Moist skin raises them to about 1 and more (Derler &

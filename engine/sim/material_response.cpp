@@ -518,6 +518,9 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
   out.target_extension =
       config.fit_line_load >= kEmtLineLoad ? targets.emt : std::sqrt(bounds[0] * bounds[1]);
   out.target_bending_length = targetBendingLength(targets, std::abs(cloth.gravity.z()));
+  // Plate bending (bending_rigidity > 0): the rigidity is fitted in place of the links' bend,
+  // in log2(B / B_measured) on [-2, 6]; the bend links stay as `start` has them.
+  const bool plate = start.bending_rigidity > 0.0;
   const double rho = targets.areal_density;
   const auto extension = [&](const GarmentMaterial& m) {
     ++out.measurements;
@@ -531,9 +534,9 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
   // Bisection of a monotone response f(p) on [lo, hi] towards `target` (`rising`: f grows with
   // p); returns the measured parameter whose response is nearest the target (log ratio: the
   // responses step where the strips gain a grid cell) and whether even the stiff end misses.
-  const auto fit = [&](double GarmentMaterial::*field, double lo, double hi, bool rising,
-                       double target, const auto& f) {
-    GarmentMaterial m = out.material;
+  const auto fit = [&](const GarmentMaterial& base, double GarmentMaterial::*field, double lo,
+                       double hi, bool rising, double target, const auto& f) {
+    GarmentMaterial m = base;
     m.*field = hi;
     const double f_hi = f(m);
     const bool hi_short = rising ? f_hi < target : f_hi > target;
@@ -556,15 +559,32 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
   };
   for (int pass = 0; pass < config.passes && !out.converged; ++pass) {
     const GarmentMaterial before = out.material;
-    const auto [stretch, s_sat] =
-        fit(&GarmentMaterial::stretch, 0.05, 1.0, false, out.target_extension, extension);
+    const auto [stretch, s_sat] = fit(out.material, &GarmentMaterial::stretch, 0.05, 1.0, false,
+                                      out.target_extension, extension);
     out.material.stretch = stretch;
     out.stretch_saturated = s_sat;
-    const auto [bend, b_sat] =
-        fit(&GarmentMaterial::bend, 0.0, 1.0, true, out.target_bending_length, bending);
+    ++out.passes;
+    if (plate) {
+      const auto log_bending = [&](const GarmentMaterial& m) {
+        GarmentMaterial p = m;
+        p.bending_rigidity = targets.bending_rigidity * std::exp2(m.bending_rigidity);
+        return bending(p);
+      };
+      // The field holds log2(B / B_measured) while fitted.
+      const auto [log_ratio, b_sat] = fit(out.material, &GarmentMaterial::bending_rigidity, -2.0,
+                                          6.0, true, out.target_bending_length, log_bending);
+      out.material.bending_rigidity = targets.bending_rigidity * std::exp2(log_ratio);
+      out.bend_saturated = b_sat;
+      out.converged =
+          pass > 0 && std::abs(out.material.stretch - before.stretch) <= config.tolerance &&
+          std::abs(std::log2(out.material.bending_rigidity / before.bending_rigidity)) <=
+              config.tolerance;
+      continue;
+    }
+    const auto [bend, b_sat] = fit(out.material, &GarmentMaterial::bend, 0.0, 1.0, true,
+                                   out.target_bending_length, bending);
     out.material.bend = bend;
     out.bend_saturated = b_sat;
-    ++out.passes;
     // The first pass starts from `start`'s guess, so it counts as a change.
     out.converged = pass > 0 &&
                     std::abs(out.material.stretch - before.stretch) <= config.tolerance &&

@@ -187,7 +187,10 @@ struct FabricCalibrationResult {
 
 /// Fits mass (exactly: areal density x garment area), then stretch and bend by bisection (both
 /// responses are monotone in their parameter) to the targets at `cloth`'s settings, from
-/// `start`'s other fields, in passes until a pass leaves both parameters where they were. Throws
+/// `start`'s other fields, in passes until a pass leaves both parameters where they were. A
+/// `start` with plate bending (bending_rigidity > 0) takes the targets' B as its rigidity, keeps
+/// its bend links, and only the stretch is fitted (one pass); the cantilever is then a check,
+/// not a fit (bend_saturated stays false). Throws
 /// std::invalid_argument on targets without areal density, EMT or B.
 FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const GarmentMaterial& start,
                                         const ClothWorldConfig& cloth, const FabricTargets& targets,

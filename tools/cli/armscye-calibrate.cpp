@@ -38,6 +38,7 @@ nlohmann::json toJson(const armscye::MaterialResponse& r) {
 nlohmann::json toJson(const armscye::GarmentMaterial& m) {
   return {{"stretch", m.stretch},
           {"bend", m.bend},
+          {"bending_rigidity_Nm", m.bending_rigidity},
           {"mu_static", m.mu_static},
           {"mu_kinetic", m.mu_kinetic}};
 }
@@ -89,7 +90,7 @@ int calibrateToFabric(const std::string& file, const std::string& preset, int no
       "%s (%s), %zu nodes, grid %.1f mm; 1/%.0f s, %d iterations; %d measurements in %d passes%s\n",
       preset.c_str(), t.fabric.c_str(), mesh.vertices.size(), 1e3 * f.spacing_m, 1.0 / setting.dt,
       setting.piterations, r.measurements, r.passes,
-      r.converged ? "" : " (not converged: the last pass still moved stretch or bend)");
+      r.converged ? "" : " (not converged: the last pass still moved stretch or bending)");
   std::printf("  areal density   %.4f kg/m^2 (measured %.4f)\n", f.areal_density, t.areal_density);
   for (const armscye::TensilePoint& q : f.tensile) {
     const auto b = armscye::extensionBounds(t, q.line_load);
@@ -104,10 +105,19 @@ int calibrateToFabric(const std::string& file, const std::string& preset, int no
   std::printf("  bending length  %.1f mm%s (measured %.1f mm), B %.3g N m (measured %.3g)\n",
               1e3 * f.bending_length_m, f.bending_resolved ? "" : " (a bound)",
               1e3 * r.target_bending_length, f.bending_rigidity, t.bending_rigidity);
-  std::printf("material keys:\n  stretch: %.4f%s\n  bend: %.4f%s\n  mass: %.4f\n",
-              r.material.stretch, r.stretch_saturated ? "  # at its top: softer than measured" : "",
-              r.material.bend, r.bend_saturated ? "  # at its top: limper than measured" : "",
-              r.material.mass);
+  std::printf("material keys:\n  stretch: %.4f%s\n", r.material.stretch,
+              r.stretch_saturated ? "  # at its top: softer than measured" : "");
+  if (r.material.bending_rigidity > 0.0) {
+    // Plate bending: the rigidity the garment's grid needs for the measured bending length.
+    std::printf("  bend: %.4f\n  bending_rigidity: %.4g%s  # %.2fx the measured B\n",
+                r.material.bend, r.material.bending_rigidity,
+                r.bend_saturated ? "  # at the top of its search: limper than measured" : "",
+                r.material.bending_rigidity / t.bending_rigidity);
+  } else {
+    std::printf("  bend: %.4f%s\n", r.material.bend,
+                r.bend_saturated ? "  # at its top: limper than measured" : "");
+  }
+  std::printf("  mass: %.4f\n", r.material.mass);
   if (!out.empty()) {
     const nlohmann::json j = {
         {"format_version", 1},

@@ -34,6 +34,7 @@ TEST(GarmentMaterial, ShippedFileMatchesPresets) {
     EXPECT_DOUBLE_EQ(a.stretch, b.stretch) << name;
     EXPECT_DOUBLE_EQ(a.bend, b.bend) << name;
     EXPECT_EQ(a.bending_distance, b.bending_distance) << name;
+    EXPECT_DOUBLE_EQ(a.bending_rigidity, b.bending_rigidity) << name;
     EXPECT_DOUBLE_EQ(a.damping, b.damping) << name;
     EXPECT_DOUBLE_EQ(a.mu_static, b.mu_static) << name;
     EXPECT_DOUBLE_EQ(a.mu_kinetic, b.mu_kinetic) << name;
@@ -45,10 +46,33 @@ TEST(GarmentMaterial, ShippedFileMatchesPresets) {
   EXPECT_LT(map.at("long_soft_sleeve").bend, map.at("long_rigid_sleeve").bend);
 }
 
+// The plate-bending variants: the same garments and fabrics, bending by rigidity instead of links.
+TEST(GarmentMaterial, PlateFileNamesTheSameFabricsWithPlateBending) {
+  const std::string dir = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/";
+  const auto plate = loadMaterialMap(dir + "materials_plate.yaml");
+  const auto plate_fabrics = loadFabricTargets(dir + "materials_plate.yaml");
+  const auto fabrics = loadFabricTargets(dir + "materials.yaml");
+  ASSERT_EQ(plate.size(), 3u);
+  for (const auto& [name, m] : plate) {
+    ASSERT_EQ(fabrics.count(name), 1u) << name;
+    EXPECT_EQ(m.bend, 0.0) << name;
+    // Fitted on the scene's coarse grid: above the measured B, within a few times it.
+    const double B = fabrics.at(name).bending_rigidity;
+    EXPECT_GT(m.bending_rigidity, B) << name;
+    EXPECT_LT(m.bending_rigidity, 4.0 * B) << name;
+    EXPECT_EQ(plate_fabrics.at(name).fabric, fabrics.at(name).fabric) << name;
+    EXPECT_DOUBLE_EQ(plate_fabrics.at(name).bending_rigidity, B) << name;
+    EXPECT_DOUBLE_EQ(m.mass, materialPreset(garmentPresetFromName(name)).mass) << name;
+  }
+}
+
 TEST(GarmentMaterial, MissingKeysKeepDefaults) {
   const auto map = parseMaterialMap("cotton:\n  mass: 0.1\n", "inline");
   EXPECT_DOUBLE_EQ(map.at("cotton").mass, 0.1);
   EXPECT_DOUBLE_EQ(map.at("cotton").stretch, GarmentMaterial{}.stretch);
+  EXPECT_EQ(map.at("cotton").bending_rigidity, 0.0);  // no plate bending unless asked
+  const auto plate = parseMaterialMap("cotton:\n  bend: 0\n  bending_rigidity: 2.3e-5\n", "inline");
+  EXPECT_DOUBLE_EQ(plate.at("cotton").bending_rigidity, 2.3e-5);
 }
 
 TEST(GarmentMaterial, ErrorsNameFileLineAndKey) {
@@ -63,6 +87,8 @@ TEST(GarmentMaterial, ErrorsNameFileLineAndKey) {
   expectError([] { parseMaterialMap("a:\n  bending_distance: 2.5\n", "m.yaml"); },
               {"m.yaml:2:", "a.bending_distance", "integer"});
   expectError([] { parseMaterialMap("a:\n  mass: [1, 2]\n", "m.yaml"); }, {"m.yaml:2:", "a.mass"});
+  expectError([] { parseMaterialMap("a:\n  bending_rigidity: -1e-5\n", "m.yaml"); },
+              {"m.yaml:2:", "a.bending_rigidity"});
   expectError([] { parseMaterialMap("a: [\n", "m.yaml"); }, {"m.yaml:", "malformed"});
   expectError([] { parseMaterialMap("- 1\n- 2\n", "m.yaml"); }, {"m.yaml", "map"});
   expectError([] { loadMaterialMap("no/such/materials.yaml"); },
@@ -102,6 +128,9 @@ TEST(GarmentMaterial, FabricTargetsAreReadBesideTheMaterial) {
 TEST(GarmentMaterial, ValidateRejectsOutOfRange) {
   GarmentMaterial m;
   m.mass = 0.0;
+  EXPECT_THROW(validateMaterial(m, "test"), std::runtime_error);
+  m = GarmentMaterial{};
+  m.bending_rigidity = 0.5;  // N m: a steel sheet, not a fabric
   EXPECT_THROW(validateMaterial(m, "test"), std::runtime_error);
   m = GarmentMaterial{};
   EXPECT_NO_THROW(validateMaterial(m, "test"));

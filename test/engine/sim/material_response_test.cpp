@@ -286,6 +286,42 @@ TEST(FabricCalibration, RefitsTheStretchToTheBendItEndsWith) {
   }
 }
 
+// Plate bending (cloth_bending.hpp) holds the shirting's bending length on the fine grid where
+// the bending links, at their top, fall short (the test above): the fitted rigidity is a few
+// times the measured B on the garment's grids and nearer it on the finer one, never at the end
+// of its search.
+TEST(FabricCalibration, PlateBendingHoldsTheFabricOnFineAndCoarseGrids) {
+  const GarmentMesh mesh = smallSleeve();
+  ClothWorldConfig cloth;
+  cloth.piterations = 30;
+  FabricTestConfig c = quickFabric();
+  c.line_loads = {kEmtLineLoad};
+  const FabricTargets shirting{"shirting", 0.175, 0.0914, 1.010e-5};
+  GarmentMaterial start = materialPreset(GarmentPreset::long_rigid_sleeve);
+  start.bend = 0.0;
+  start.bending_rigidity = shirting.bending_rigidity;
+  double ratio_coarse = 0.0;
+  for (double spacing : {0.0156, 0.0087}) {
+    c.spacing_m = spacing;
+    const FabricCalibrationResult fit = calibrateFabric(mesh, start, cloth, shirting, {}, c);
+    const double ratio = fit.material.bending_rigidity / shirting.bending_rigidity;
+    std::printf("grid %.1f mm: stretch %.3f%s, B %.2f x measured, c %.1f mm (target %.1f mm)\n",
+                1e3 * spacing, fit.material.stretch, fit.stretch_saturated ? " (top)" : "", ratio,
+                1e3 * fit.response.bending_length_m, 1e3 * fit.target_bending_length);
+    EXPECT_FALSE(fit.bend_saturated) << spacing;
+    EXPECT_EQ(fit.material.bend, 0.0);
+    EXPECT_NEAR(fit.response.bending_length_m, fit.target_bending_length,
+                0.05 * fit.target_bending_length)
+        << spacing;
+    EXPECT_GT(ratio, 1.0) << spacing;  // the grid smears the root's curvature: softer
+    EXPECT_LT(ratio, 4.0) << spacing;
+    if (ratio_coarse > 0.0) {
+      EXPECT_LT(ratio, ratio_coarse);  // nearer the fabric on the finer grid
+    }
+    ratio_coarse = ratio;
+  }
+}
+
 // Each preset is a real fabric: at the scene's own resolution and solver settings its measured
 // responses meet its fabric's measurements (assets/garments/materials.yaml), within the stated
 // tolerances; what Bullet does not reach is asserted as it is, so a change shows.
