@@ -5,8 +5,8 @@
 // less cloth, and from about 9 mm cells even a fraction of 1 no longer holds woven shirting
 // (README, "Convergence in the discretisation"). A plate's bending energy has a grid-free form.
 // For a fabric with no Poisson coupling between its two bending directions (a reasonable
-// choice for wovens and knits; a Poisson ratio of 1 would make saddles free and a clamped strip
-// curl its edges and sag twice as far) it is
+// choice for wovens and knits; a Poisson ratio of 1, the Laplacian-squared form, makes saddles
+// free: a clamped strip under it curled its edges and sagged 8x beam theory) it is
 //   E = B / 2  integral |d^2 x / du^2|^2 dA   (the squared Frobenius norm of the Hessian of
 //                                              the position over the flat fabric's u, v)
 // which for a sheet that bends without stretching is B / 2 integral (kappa_1^2 + kappa_2^2) dA.
