@@ -21,12 +21,13 @@ struct Scene {
   Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
 };
 
-Scene makeScene(int nodes, double dt, int piterations, double bend) {
+Scene makeScene(int nodes, double dt, int piterations, double bend, double rigidity = 0.0) {
   armscye::SleeveParams params = armscye::sleeveParams(GarmentPreset::long_rigid_sleeve);
   params.target_nodes = nodes;
   const armscye::GarmentMesh mesh = armscye::makeSleeve(params, "long_rigid_sleeve");
   armscye::GarmentMaterial material = armscye::materialPreset(GarmentPreset::long_rigid_sleeve);
   material.bend = bend;
+  material.bending_rigidity = rigidity;  // plate bending (cloth_bending.hpp); 0 = none
   armscye::ClothWorldConfig cfg;
   cfg.dt = dt;
   cfg.piterations = piterations;
@@ -78,7 +79,39 @@ void BM_ClothPullAlongArm(benchmark::State& state) {
   state.counters["max_penetration_mm"] = penetration * 1e3;
   state.counters["max_pull_N"] = pull;
 }
+// The same pull with plate bending instead of the links (materials_plate.yaml's long rigid
+// sleeve). Args: target nodes, position iterations, B in 0.1 uN m.
+void BM_ClothPullAlongArmPlate(benchmark::State& state) {
+  const int nodes = static_cast<int>(state.range(0));
+  const double dt = 1.0 / 400.0;
+  const int piterations = static_cast<int>(state.range(1));
+  const double rigidity = static_cast<double>(state.range(2)) * 1e-7;
+  const int steps = static_cast<int>(std::lround(1.0 / dt));
+  for (auto _ : state) {
+    state.PauseTiming();
+    Scene s = makeScene(nodes, dt, piterations, 0.0, rigidity);
+    state.ResumeTiming();
+    for (int i = 0; i < steps; ++i) {
+      s.W_T_grip.translation().x() -= 0.15 * dt;
+      s.world->setGripperPose(s.W_T_grip);
+      s.world->step();
+    }
+    state.PauseTiming();
+    if (s.world->failed()) {
+      state.SkipWithError(s.world->failureReason().c_str());
+    }
+    state.ResumeTiming();
+  }
+}
+BENCHMARK(BM_ClothPullAlongArmPlate)
+    ->Args({1250, 10, 230})
+    ->Args({4000, 30, 177})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+
 BENCHMARK(BM_ClothPullAlongArm)
+    ->Args({1250, 400, 10, 11})
+    ->Args({4000, 400, 30, 100})
     ->Args({1500, 400, 10, 50})
     ->Args({1000, 400, 10, 50})
     ->Args({2000, 400, 10, 50})
@@ -104,7 +137,9 @@ void BM_MaterialResponse(benchmark::State& state) {
   armscye::GarmentMaterial material = armscye::materialPreset(GarmentPreset::long_rigid_sleeve);
   material.stretch = static_cast<double>(state.range(2)) / 100.0;
   material.bend = static_cast<double>(state.range(3)) / 100.0;
-  material.friction = static_cast<double>(state.range(4)) / 100.0;
+  // Coulomb friction on skin, static = kinetic (the former kDF argument's successor).
+  material.mu_static = static_cast<double>(state.range(4)) / 100.0;
+  material.mu_kinetic = material.mu_static;
   armscye::MaterialResponse r;
   for (auto _ : state) {
     r = armscye::measureMaterialResponse(mesh, material, cfg);
@@ -114,7 +149,7 @@ void BM_MaterialResponse(benchmark::State& state) {
   state.counters["drag_per_weight"] = r.drag_per_weight;
 }
 BENCHMARK(BM_MaterialResponse)
-    ->ArgNames({"hz", "it", "stretch", "bend", "friction"})
+    ->ArgNames({"hz", "it", "stretch", "bend", "mu"})
     ->Args({400, 10, 90, 50, 50})  // the default
     ->Args({1000, 10, 90, 50, 50})
     ->Args({400, 20, 90, 50, 50})
