@@ -23,7 +23,8 @@
 // Integration. Being linear, the force integrates by backward Euler, once per cloth step before
 // Bullet's own position solve (one constant matrix for the three coordinates, solved by
 // preconditioned conjugate gradients). Stable at any B, grid and step, which an explicit force is
-// not (a 6 mm grid of shirting at 1/400 s is four times past the explicit limit). Backward Euler
+// not: the stiffest mode of the shirting's fit on the 8.7 mm sleeve has omega dt = 1.9 at
+// 1/400 s, at the explicit limit of 2, and it grows as 1 / grid^2. Backward Euler
 // needs the step's other forces too: alone, (M + dt^2 B Q) dv = -dt B Q (x + dt v) holds a clamped
 // strip only where dt^2 B Q is small against M (gravity's dv stops at the clamp, and B Q acting on
 // that step shifts the balance). So the known other force, gravity, enters with its velocity change

@@ -131,12 +131,12 @@ struct ClothWorld::Bullet {
   std::vector<long long> touched;      // per node: the step it was last counted in contact
   std::vector<btVector3> grasp_force;  // per grasped node, this step [N]
   // Plate bending (GarmentMaterial::bending_rigidity): the rest mesh's form, and its implicit
-  // step, factorised with the node masses on the first step after they change (pinNodes).
+  // step, built with the node masses on the first step after they change (pinNodes).
   std::unique_ptr<BendingModel> bending_model;
   std::unique_ptr<BendingStep> bending_step;
   double bending_rigidity = 0.0;
   Eigen::MatrixX3d bend_X, bend_V, bend_dV;
-  Eigen::MatrixX3d bend_dV_other;  // the other forces' velocity change of the last step
+  Eigen::MatrixX3d bend_dV_gravity;  // g dt on free nodes: the one other force known before
 
   bool active(const Proxy& p) const { return p.body && p.body->isInWorld(); }
 
@@ -822,11 +822,10 @@ ClothStepReport ClothWorld::step() {
       for (int i = 0; i < n; ++i) {
         mass[i] = sb.m_nodes[i].m_im > 0 ? 1.0 / static_cast<double>(sb.m_nodes[i].m_im) : 0.0;
       }
-      // Until a step has measured them, the other forces are gravity.
-      b.bend_dV_other = Eigen::MatrixX3d::Zero(n, 3);
+      b.bend_dV_gravity = Eigen::MatrixX3d::Zero(n, 3);
       for (int i = 0; i < n; ++i) {
         if (mass[i] > 0.0) {
-          b.bend_dV_other.row(i) = dt * cfg_.gravity.transpose();
+          b.bend_dV_gravity.row(i) = dt * cfg_.gravity.transpose();
         }
       }
       try {
@@ -834,6 +833,7 @@ ClothStepReport ClothWorld::step() {
             std::make_unique<BendingStep>(*b.bending_model, b.bending_rigidity, mass, dt);
       } catch (const std::exception& e) {
         fail(std::string("bending: ") + e.what());
+        rep.t = t_;
         rep.ok = false;
         return rep;
       }
@@ -844,7 +844,7 @@ ClothStepReport ClothWorld::step() {
       b.bend_X.row(i) = toEigen(sb.m_nodes[i].m_x).transpose();
       b.bend_V.row(i) = toEigen(sb.m_nodes[i].m_v).transpose();
     }
-    b.bending_step->velocityChange(b.bend_X, b.bend_V, b.bend_dV_other, b.bend_dV);
+    b.bending_step->velocityChange(b.bend_X, b.bend_V, b.bend_dV_gravity, b.bend_dV);
     for (int i = 0; i < n; ++i) {
       if (sb.m_nodes[i].m_im > 0) {
         const Eigen::Vector3d F =

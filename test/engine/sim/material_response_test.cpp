@@ -287,39 +287,42 @@ TEST(FabricCalibration, RefitsTheStretchToTheBendItEndsWith) {
 }
 
 // Plate bending (cloth_bending.hpp) holds the shirting's bending length on the fine grid where
-// the bending links, at their top, fall short (the test above): the fitted rigidity is a few
-// times the measured B on the garment's grids and nearer it on the finer one, never at the end
-// of its search.
+// the bending links, at their top, fall short (the test above): the fitted rigidity is above the
+// measured B (the grid smears the curvature at the cantilever's root) and not at the end of its
+// search, and on a coarser grid the same rigidity bends more easily, so a coarse grid needs a
+// larger B (the fitted B approaches the measured one as the grid is refined).
 TEST(FabricCalibration, PlateBendingHoldsTheFabricOnFineAndCoarseGrids) {
   const GarmentMesh mesh = smallSleeve();
-  ClothWorldConfig cloth;
-  cloth.piterations = 30;
+  const ClothWorldConfig cloth;  // 10 iterations: the bending does not depend on them
   FabricTestConfig c = quickFabric();
   c.line_loads = {kEmtLineLoad};
+  c.spacing_m = 0.0087;
+  // One pass, 5 bisections: B to 2^(8/32) (the bending length to 6 %), a fifth of the full fit.
+  FabricCalibrationConfig fit_config;
+  fit_config.passes = 1;
+  fit_config.bisections = 5;
   const FabricTargets shirting{"shirting", 0.175, 0.0914, 1.010e-5};
   GarmentMaterial start = materialPreset(GarmentPreset::long_rigid_sleeve);
   start.bend = 0.0;
   start.bending_rigidity = shirting.bending_rigidity;
-  double ratio_coarse = 0.0;
-  for (double spacing : {0.0156, 0.0087}) {
-    c.spacing_m = spacing;
-    const FabricCalibrationResult fit = calibrateFabric(mesh, start, cloth, shirting, {}, c);
-    const double ratio = fit.material.bending_rigidity / shirting.bending_rigidity;
-    std::printf("grid %.1f mm: stretch %.3f%s, B %.2f x measured, c %.1f mm (target %.1f mm)\n",
-                1e3 * spacing, fit.material.stretch, fit.stretch_saturated ? " (top)" : "", ratio,
-                1e3 * fit.response.bending_length_m, 1e3 * fit.target_bending_length);
-    EXPECT_FALSE(fit.bend_saturated) << spacing;
-    EXPECT_EQ(fit.material.bend, 0.0);
-    EXPECT_NEAR(fit.response.bending_length_m, fit.target_bending_length,
-                0.05 * fit.target_bending_length)
-        << spacing;
-    EXPECT_GT(ratio, 1.0) << spacing;  // the grid smears the root's curvature: softer
-    EXPECT_LT(ratio, 4.0) << spacing;
-    if (ratio_coarse > 0.0) {
-      EXPECT_LT(ratio, ratio_coarse);  // nearer the fabric on the finer grid
-    }
-    ratio_coarse = ratio;
-  }
+  const FabricCalibrationResult fit = calibrateFabric(mesh, start, cloth, shirting, fit_config, c);
+  const double ratio = fit.material.bending_rigidity / shirting.bending_rigidity;
+  FabricTestConfig coarse = c;
+  coarse.spacing_m = 0.0156;
+  coarse.line_loads = {3.0};
+  const FabricResponse on_coarse = measureFabricResponse(mesh, fit.material, cloth, coarse);
+  std::printf(
+      "8.7 mm grid: B %.2f x measured, c %.1f mm (target %.1f mm); the same B on 15.6 mm: "
+      "c %.1f mm\n",
+      ratio, 1e3 * fit.response.bending_length_m, 1e3 * fit.target_bending_length,
+      1e3 * on_coarse.bending_length_m);
+  EXPECT_FALSE(fit.bend_saturated);
+  EXPECT_EQ(fit.material.bend, 0.0);
+  EXPECT_NEAR(fit.response.bending_length_m, fit.target_bending_length,
+              0.06 * fit.target_bending_length);
+  EXPECT_GT(ratio, 1.0);
+  EXPECT_LT(ratio, 4.0);
+  EXPECT_LT(on_coarse.bending_length_m, 0.97 * fit.target_bending_length);
 }
 
 // Each preset is a real fabric: at the scene's own resolution and solver settings its measured
