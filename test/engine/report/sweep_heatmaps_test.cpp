@@ -64,7 +64,10 @@ TEST(SweepHeatMaps, IncompleteTableThrowsAndIsNotWritten) {
   EXPECT_THROW(sweepHeatMap(t, "success"), std::invalid_argument);
   SweepSummary s;
   s.per_pair = {t};
-  const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test_output" / "sweep_heatmaps_test";
+  // One folder per test: CTest runs the tests of a program side by side, and one's remove_all
+  // took the other's folder away while it wrote.
+  const fs::path dir =
+      fs::path(ARMSCYE_BINARY_DIR) / "test_output" / "sweep_heatmaps_test" / "incomplete";
   fs::remove_all(dir);
   EXPECT_TRUE(writeSweepHeatMaps(s, dir).empty());
 }
@@ -72,7 +75,8 @@ TEST(SweepHeatMaps, IncompleteTableThrowsAndIsNotWritten) {
 TEST(SweepHeatMaps, WritesOneFilePerPair) {
   SweepSummary s;
   s.per_pair = {table()};
-  const fs::path dir = fs::path(ARMSCYE_BINARY_DIR) / "test_output" / "sweep_heatmaps_test";
+  const fs::path dir =
+      fs::path(ARMSCYE_BINARY_DIR) / "test_output" / "sweep_heatmaps_test" / "per_pair";
   fs::remove_all(dir);
   const auto files = writeSweepHeatMaps(s, dir);
   ASSERT_EQ(files.size(), 1u);
