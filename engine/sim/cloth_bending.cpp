@@ -107,10 +107,16 @@ BendingModel makeBendingModel(const std::vector<Eigen::Vector3d>& rest,
       continue;
     }
     const Eigen::Vector3d nrm = normal[static_cast<std::size_t>(i)].normalized();
-    const std::vector<int> ring2 = ringsAround(adj, i, 2);
-    const std::vector<std::vector<int>> candidates = {ringsAround(adj, i, 1), nearest(i, ring2, 8),
-                                                      ring2, ringsAround(adj, i, 3)};
-    for (const std::vector<int>& nb : candidates) {
+    // Built one at a time, as far as needed: the 1-ring fits most vertices.
+    std::vector<int> ring2;
+    for (int candidate = 0; candidate < 4; ++candidate) {
+      if (candidate == 1) {
+        ring2 = ringsAround(adj, i, 2);
+      }
+      const std::vector<int> nb = candidate == 0   ? ringsAround(adj, i, 1)
+                                  : candidate == 1 ? nearest(i, ring2, 8)
+                                  : candidate == 2 ? ring2
+                                                   : ringsAround(adj, i, 3);
       if (nb.size() < 6) {
         continue;
       }

@@ -564,6 +564,8 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
     out.material.stretch = stretch;
     out.stretch_saturated = s_sat;
     ++out.passes;
+    // The bending parameter's change over the pass: log2 of B's ratio for the plate, else bend.
+    double bending_change = 0.0;
     if (plate) {
       const auto log_bending = [&](const GarmentMaterial& m) {
         GarmentMaterial p = m;
@@ -575,20 +577,18 @@ FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const Garmen
                                           6.0, true, out.target_bending_length, log_bending);
       out.material.bending_rigidity = targets.bending_rigidity * std::exp2(log_ratio);
       out.bend_saturated = b_sat;
-      out.converged =
-          pass > 0 && std::abs(out.material.stretch - before.stretch) <= config.tolerance &&
-          std::abs(std::log2(out.material.bending_rigidity / before.bending_rigidity)) <=
-              config.tolerance;
-      continue;
+      bending_change = std::abs(std::log2(out.material.bending_rigidity / before.bending_rigidity));
+    } else {
+      const auto [bend, b_sat] = fit(out.material, &GarmentMaterial::bend, 0.0, 1.0, true,
+                                     out.target_bending_length, bending);
+      out.material.bend = bend;
+      out.bend_saturated = b_sat;
+      bending_change = std::abs(out.material.bend - before.bend);
     }
-    const auto [bend, b_sat] = fit(out.material, &GarmentMaterial::bend, 0.0, 1.0, true,
-                                   out.target_bending_length, bending);
-    out.material.bend = bend;
-    out.bend_saturated = b_sat;
     // The first pass starts from `start`'s guess, so it counts as a change.
     out.converged = pass > 0 &&
                     std::abs(out.material.stretch - before.stretch) <= config.tolerance &&
-                    std::abs(out.material.bend - before.bend) <= config.tolerance;
+                    bending_change <= config.tolerance;
   }
   out.response = measureFabricResponse(garment, out.material, cloth, tests);
   return out;

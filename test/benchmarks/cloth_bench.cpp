@@ -47,19 +47,21 @@ Scene makeScene(int nodes, double dt, int piterations, double bend, double rigid
   return s;
 }
 
-// Args: target nodes, cloth steps per second, position iterations, bend stiffness x 100.
+// Args: target nodes, cloth steps per second, position iterations, bend stiffness x 100, and
+// plate bending's B in 0.1 uN m (cloth_bending.hpp; 0 = none).
 void BM_ClothPullAlongArm(benchmark::State& state) {
   const int nodes = static_cast<int>(state.range(0));
   const double dt = 1.0 / static_cast<double>(state.range(1));
   const int piterations = static_cast<int>(state.range(2));
   const double bend = static_cast<double>(state.range(3)) / 100.0;
+  const double rigidity = static_cast<double>(state.range(4)) * 1e-7;
   const int steps = static_cast<int>(std::lround(1.0 / dt));
   double penetration = 0.0;
   double pull = 0.0;
   double real_nodes = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
-    Scene s = makeScene(nodes, dt, piterations, bend);
+    Scene s = makeScene(nodes, dt, piterations, bend, rigidity);
     real_nodes = static_cast<double>(s.world->nodePositions().size());
     state.ResumeTiming();
     for (int i = 0; i < steps; ++i) {
@@ -79,45 +81,17 @@ void BM_ClothPullAlongArm(benchmark::State& state) {
   state.counters["max_penetration_mm"] = penetration * 1e3;
   state.counters["max_pull_N"] = pull;
 }
-// The same pull with plate bending instead of the links (materials_plate.yaml's long rigid
-// sleeve). Args: target nodes, position iterations, B in 0.1 uN m.
-void BM_ClothPullAlongArmPlate(benchmark::State& state) {
-  const int nodes = static_cast<int>(state.range(0));
-  const double dt = 1.0 / 400.0;
-  const int piterations = static_cast<int>(state.range(1));
-  const double rigidity = static_cast<double>(state.range(2)) * 1e-7;
-  const int steps = static_cast<int>(std::lround(1.0 / dt));
-  for (auto _ : state) {
-    state.PauseTiming();
-    Scene s = makeScene(nodes, dt, piterations, 0.0, rigidity);
-    state.ResumeTiming();
-    for (int i = 0; i < steps; ++i) {
-      s.W_T_grip.translation().x() -= 0.15 * dt;
-      s.world->setGripperPose(s.W_T_grip);
-      s.world->step();
-    }
-    state.PauseTiming();
-    if (s.world->failed()) {
-      state.SkipWithError(s.world->failureReason().c_str());
-    }
-    state.ResumeTiming();
-  }
-}
-BENCHMARK(BM_ClothPullAlongArmPlate)
-    ->Args({1250, 10, 230})
-    ->Args({4000, 30, 177})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(2);
-
 BENCHMARK(BM_ClothPullAlongArm)
-    ->Args({1250, 400, 10, 11})
-    ->Args({4000, 400, 30, 100})
-    ->Args({1500, 400, 10, 50})
-    ->Args({1000, 400, 10, 50})
-    ->Args({2000, 400, 10, 50})
-    ->Args({1500, 400, 10, 0})
-    ->Args({1500, 240, 10, 50})
-    ->Args({1500, 480, 10, 50})
+    ->Args({1250, 400, 10, 11, 0})
+    ->Args({4000, 400, 30, 100, 0})
+    ->Args({1250, 400, 10, 0, 230})  // plate bending instead (materials_plate.yaml's long rigid)
+    ->Args({4000, 400, 30, 0, 177})
+    ->Args({1500, 400, 10, 50, 0})
+    ->Args({1000, 400, 10, 50, 0})
+    ->Args({2000, 400, 10, 50, 0})
+    ->Args({1500, 400, 10, 0, 0})
+    ->Args({1500, 240, 10, 50, 0})
+    ->Args({1500, 480, 10, 50, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
 
