@@ -22,6 +22,13 @@
 // every finer value is within the tolerance (engine/episode/convergence_study.hpp states the
 // tolerances and why). Nothing here changes the project's defaults: report.md recommends.
 //
+// --trials K (K >= 2): every episode runs K times, trial k under the experiments' seeded
+// perturbation draw k (drawPerturbation: elbow angle and upper-arm heading +- 5 deg, calibration
+// noise, cloth-on-skin friction +- 20 %), the same K draws at every setting. An outcome that
+// sits near a tipping point (the sleeve past the elbow or caught on it) is then read as a
+// distribution: the criterion compares each episode's mean metrics over its K trials, and the
+// report lists each episode's success count. Without --trials one unperturbed run, as before.
+//
 // The short sleeve keeps the long sleeves' grid spacing: at a nominal node count N it gets
 // N x (its preset's target nodes / the long sleeve's), as the presets' own sizes do.
 // Outputs in --out: results.json, episodes.csv, calibration.csv, axes.csv, bare_cloth.csv,
@@ -459,14 +466,38 @@ ConvergenceMetrics metricsOf(const EpisodeRun& r) {
   return m;
 }
 
+// An episode's metrics over its trials: the mean of each (ran: every trial ran).
+ConvergenceMetrics meanMetrics(const std::vector<EpisodeRun>& trials) {
+  ConvergenceMetrics mean;
+  mean.ran = !trials.empty();
+  for (const EpisodeRun& r : trials) {
+    const ConvergenceMetrics m = metricsOf(r);
+    mean.ran = mean.ran && m.ran;
+    const double w = 1.0 / static_cast<double>(trials.size());
+    mean.whole_arm_ratio += w * m.whole_arm_ratio;
+    mean.upper_arm_ratio += w * m.upper_arm_ratio;
+    mean.seam_gap_m += w * m.seam_gap_m;
+    mean.progress += w * m.progress;
+    mean.penetration_max_m += w * m.penetration_max_m;
+  }
+  return mean.ran ? mean : ConvergenceMetrics{};
+}
+
+int trialSuccesses(const std::vector<EpisodeRun>& trials) {
+  return static_cast<int>(std::count_if(trials.begin(), trials.end(), [](const EpisodeRun& r) {
+    return r.summary.outcome == "success";
+  }));
+}
+
 struct Study {
   std::vector<Setting> settings;
   std::vector<Axis> axes;
   std::vector<EpisodeSpec> episodes;
   std::vector<GarmentPreset> garments;                // calibrated garments
   std::vector<std::vector<Calibration>> calibration;  // [setting][garment]
-  std::vector<std::vector<EpisodeRun>> runs;          // [setting][episode]
-  std::vector<Timing> bare;                           // [setting]
+  std::vector<std::vector<EpisodeRun>> runs;          // [setting][episode]: the first trial
+  std::vector<std::vector<std::vector<EpisodeRun>>> trial_runs;  // [setting][episode][trial]
+  std::vector<Timing> bare;                                      // [setting]
   std::vector<Timing> main_cpu;                       // [setting]: the main episode's repeats
   std::vector<bool> main_repeats_identical;           // [setting]: same state hash each time
   std::vector<AxisVerdict> verdicts;                  // [axis]: every episode together
@@ -833,6 +864,36 @@ std::string jointSection(const Study& st, const ConvergenceConfig& c) {
   return md;
 }
 
+// Per setting and episode: successes over trials, the whole-arm ratio's mean and range, the mean
+// seam gap.
+std::string trialsSection(const Study& st) {
+  std::string md =
+      "## Trials\n\nPer setting and episode: successes / trials; whole-arm ratio, "
+      "mean [min, max]; mean seam gap.\n\n";
+  std::vector<std::string> h = {"setting"};
+  for (const EpisodeSpec& e : st.episodes)
+    h.push_back(e.name);
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t si = 0; si < st.settings.size(); ++si) {
+    std::vector<std::string> row = {st.settings[si].text()};
+    for (const auto& trials : st.trial_runs[si]) {
+      double lo = 1.0, hi = 0.0;
+      for (const EpisodeRun& r : trials) {
+        const ConvergenceMetrics m = metricsOf(r);
+        lo = std::min(lo, m.whole_arm_ratio);
+        hi = std::max(hi, m.whole_arm_ratio);
+      }
+      const ConvergenceMetrics mean = meanMetrics(trials);
+      row.push_back(std::to_string(trialSuccesses(trials)) + "/" + std::to_string(trials.size()) +
+                    (mean.ran ? "; " + fixed(mean.whole_arm_ratio, 2) + " [" + fixed(lo, 2) + ", " +
+                                    fixed(hi, 2) + "]; " + fixed(100.0 * mean.seam_gap_m, 1) + " cm"
+                              : std::string("; not every trial ran")));
+    }
+    rows.push_back(row);
+  }
+  return md + markdownTable(h, rows) + "\n";
+}
+
 std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Scenario& base,
                            double wall_s, const std::string& load0, const std::string& load1) {
   std::string md = "# Convergence in the cloth's discretisation\n\n";
@@ -852,7 +913,13 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
         ": areal density, EMT, bending length), and the episodes run with that material. The "
         "short sleeve keeps the long sleeves' grid spacing (its node count scaled by its "
         "preset's size). Episodes (seed " +
-        std::to_string(c.o.seed) + ", no perturbation): ";
+        std::to_string(c.o.seed) +
+        (c.o.trials >= 2 ? ", " + std::to_string(c.o.trials) +
+                               " perturbed trials each, the same draws at every setting; the "
+                               "criterion compares their means, the tables show the first "
+                               "trial"
+                         : std::string(", no perturbation")) +
+        "): ";
   for (std::size_t i = 0; i < st.episodes.size(); ++i)
     md += (i ? ", " : "") + st.episodes[i].name;
   md +=
@@ -900,6 +967,8 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
   } else {
     md += "\n\n" + jointSection(st, c);
   }
+  if (c.o.trials >= 2)
+    md += trialsSection(st);
   md += "## Calibration per setting (reached / target)\n\n";
   rows.clear();
   for (std::size_t si = 0; si < st.settings.size(); ++si)
@@ -973,8 +1042,9 @@ void addOptions(CLI::App& app, ConvergenceConfig& c) {
 
 void validate(const ConvergenceConfig& c) {
   validateExperimentOptions(c.o);
-  if (c.o.trials > 1)
-    throw InputError("--trials: the study runs one fixed, seeded episode set per setting");
+  if (c.o.trials == 1 || c.o.trials > 50)
+    throw InputError("--trials: " + std::to_string(c.o.trials) +
+                     " is outside 2..50 (0: one unperturbed run per episode)");
   if (c.nodes.empty() || c.rates_hz.empty() || c.iterations.empty())
     throw InputError("--nodes, --rates, --iterations: at least one value each");
   for (int n : c.nodes)
@@ -1051,6 +1121,7 @@ int run(ConvergenceConfig c) {
   if (c.o.quick)
     std::printf("armscye-convergence: %s\n", quickNotice(c.o).c_str());
   const std::size_t ns = st.settings.size(), ng = st.garments.size(), ne = st.episodes.size();
+  const std::size_t nt = c.o.trials >= 2 ? static_cast<std::size_t>(c.o.trials) : 1;
   std::printf(
       "armscye-convergence: %zu settings x (%zu calibrations + %zu episodes + bare cloth)\n", ns,
       ng, ne);
@@ -1081,18 +1152,26 @@ int run(ConvergenceConfig c) {
   std::fflush(stdout);
 
   // 2. The episodes with those materials, then the bare cloth.
+  // Job (si * ne + ei) * nt + k: setting si, episode ei, trial k; then the timing repeats.
   std::vector<Scenario> scenarios;
   std::vector<std::string> names;
   for (std::size_t si = 0; si < ns; ++si)
     for (const EpisodeSpec& e : st.episodes) {
       const Calibration& cal = st.calibration[si][garmentIndex(st, e.garment)];
-      scenarios.push_back(scenarioFor(base, e, st.settings[si], cal.material));
-      names.push_back(st.settings[si].key() + "_" + e.name);
+      for (std::size_t k = 0; k < nt; ++k) {
+        scenarios.push_back(scenarioFor(base, e, st.settings[si], cal.material));
+        names.push_back(st.settings[si].key() + "_" + e.name);
+        if (nt > 1) {
+          applyPerturbation(scenarios.back(),
+                            drawPerturbation(PerturbationConfig{}, c.o.seed, static_cast<int>(k)));
+          names.back() += "_t" + std::to_string(k);
+        }
+      }
     }
   for (std::size_t si = 0; si < ns; ++si)  // the main episode again, for its timing
     for (std::size_t r = 1; r < reps; ++r) {
-      scenarios.push_back(scenarios[si * ne]);
-      names.push_back(names[si * ne] + "_repeat" + std::to_string(r));
+      scenarios.push_back(scenarios[si * ne * nt]);
+      names.push_back(names[si * ne * nt] + "_repeat" + std::to_string(r));
     }
   int finished = 0;
   const auto ep_jobs = runJobsInChildren(
@@ -1109,8 +1188,14 @@ int run(ConvergenceConfig c) {
         std::fflush(stdout);
       });
   st.runs.assign(ns, {});
-  for (std::size_t i = 0; i < ns * ne; ++i)
-    st.runs[i / ne].push_back(episodeFromChild(names[i], ep_jobs[i]));
+  st.trial_runs.assign(ns, std::vector<std::vector<EpisodeRun>>(ne));
+  for (std::size_t i = 0; i < ns * ne * nt; ++i) {
+    const std::size_t si = i / (ne * nt);
+    const std::size_t ei = (i / nt) % ne;
+    st.trial_runs[si][ei].push_back(episodeFromChild(names[i], ep_jobs[i]));
+    if (i % nt == 0)
+      st.runs[si].push_back(st.trial_runs[si][ei].back());
+  }
   st.main_cpu.assign(ns, {});
   st.main_repeats_identical.assign(ns, true);
   for (std::size_t si = 0; si < ns; ++si) {
@@ -1118,7 +1203,7 @@ int run(ConvergenceConfig c) {
     if (!std::isnan(first.cpuPerSim()))
       st.main_cpu[si].samples.push_back(first.cpuPerSim());
     for (std::size_t r = 1; r < reps; ++r) {
-      const std::size_t i = ns * ne + si * (reps - 1) + (r - 1);
+      const std::size_t i = ns * ne * nt + si * (reps - 1) + (r - 1);
       const EpisodeRun again = episodeFromChild(names[i], ep_jobs[i]);
       if (!std::isnan(again.cpuPerSim()))
         st.main_cpu[si].samples.push_back(again.cpuPerSim());
@@ -1132,7 +1217,7 @@ int run(ConvergenceConfig c) {
   const auto bare_jobs = runJobsInChildren(
       static_cast<int>(ns * reps),
       [&](int i) {
-        return bareClothInChild(scenarios[(static_cast<std::size_t>(i) / reps) * ne], bare_s);
+        return bareClothInChild(scenarios[(static_cast<std::size_t>(i) / reps) * ne * nt], bare_s);
       },
       pool);
   st.bare.assign(ns, {});
@@ -1153,8 +1238,8 @@ int run(ConvergenceConfig c) {
     std::vector<std::vector<ConvergenceMetrics>> m;
     for (std::size_t si : a.settings) {
       m.emplace_back();
-      for (const EpisodeRun& r : st.runs[si])
-        m.back().push_back(metricsOf(r));
+      for (const auto& trials : st.trial_runs[si])
+        m.back().push_back(meanMetrics(trials));
     }
     st.verdicts.push_back(judgeAxis(m, c.tolerance));
     st.per_episode.emplace_back();
@@ -1195,13 +1280,13 @@ int run(ConvergenceConfig c) {
     }
     st.corner = corner;
     std::vector<ConvergenceMetrics> ref;
-    for (const EpisodeRun& r : st.runs[*corner])
-      ref.push_back(metricsOf(r));
+    for (const auto& trials : st.trial_runs[*corner])
+      ref.push_back(meanMetrics(trials));
     std::vector<double> cost;
     for (std::size_t si = 0; si < ns; ++si) {
       std::vector<ConvergenceMetrics> m;
-      for (const EpisodeRun& r : st.runs[si])
-        m.push_back(metricsOf(r));
+      for (const auto& trials : st.trial_runs[si])
+        m.push_back(meanMetrics(trials));
       st.from_corner.push_back(deviationFrom(m, ref));
       cost.push_back(st.main_cpu[si].median());
     }
@@ -1216,6 +1301,7 @@ int run(ConvergenceConfig c) {
   results["experiment"] = "convergence";
   results["quick"] = c.o.quick;
   results["seed"] = c.o.seed;
+  results["trials"] = nt;
   results["scenario"] = c.scenario_path;
   results["materials"] = c.materials_path;
   results["load_average_start"] = load0;
@@ -1250,6 +1336,26 @@ int run(ConvergenceConfig c) {
       nlohmann::json e = toJson(r.summary);
       e["cpu_s"] = r.cpu_s;
       e["cpu_per_sim_s"] = r.cpuPerSim();
+      if (nt > 1) {
+        const ConvergenceMetrics mean = meanMetrics(st.trial_runs[si][ei]);
+        e["trial_successes"] = trialSuccesses(st.trial_runs[si][ei]);
+        e["trial_mean"] = {{"ran", mean.ran},
+                           {"whole_arm_ratio", mean.whole_arm_ratio},
+                           {"upper_arm_ratio", mean.upper_arm_ratio},
+                           {"seam_gap_m", mean.seam_gap_m},
+                           {"progress", mean.progress},
+                           {"penetration_max_m", mean.penetration_max_m}};
+        for (const EpisodeRun& t : st.trial_runs[si][ei]) {
+          nlohmann::json tj = {{"name", t.summary.name}, {"outcome", t.summary.outcome}};
+          if (t.summary.run) {
+            const EpisodeMetrics& m = t.summary.run->metrics;
+            tj["whole_arm_ratio"] = m.whole_arm_ratio_final;
+            tj["seam_gap_m"] = m.seam_gap_final_m;
+            tj["peak_pull_N"] = m.peak_pull_N;
+          }
+          e["trials"].push_back(tj);
+        }
+      }
       s["episodes"].push_back(e);
     }
     for (std::size_t gi = 0; gi < ng; ++gi) {

@@ -200,6 +200,7 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     m.stretch = s.number("stretch", m.stretch, 1e-3, 1.0);
     m.bend = s.number("bend", m.bend, 0.0, 1.0);
     m.bending_rigidity = s.number("bending_rigidity_Nm", m.bending_rigidity, 0.0, 0.01);
+    m.tether_strain = s.number("tether_strain", m.tether_strain, 0.0, 1.0);
     m.damping = s.number("damping", m.damping, 0.0, 0.99);
     readCoulombFriction(s, m);
     m.mass = s.number("mass_kg", m.mass, 1e-3, 5.0);

@@ -19,8 +19,8 @@
 //   garment: {preset: long_rigid_sleeve, file: mesh.obj, nodes: 1250,
 //             unit: m|cm|mm (or scale: metres per file unit), axis: x|y|z|-x|-y|-z (file only),
 //             armscye_point_m: [0, 0, 0]}   # untagged meshes: the loop nearest this point
-//   material: {stretch, bend, bending_rigidity_Nm, damping, mu_static, mu_kinetic, mass_kg,
-//              margin_m}  # overrides
+//   material: {stretch, bend, bending_rigidity_Nm, tether_strain, damping, mu_static,
+//              mu_kinetic, mass_kg, margin_m}  # overrides
 //   torso: {enabled: true, stature_m: 0}   # trunk and girdle proxies; 0: from the upper arm
 //   grasp: {mu: 0.3, grip_force_N: 70, radius_m: 0.09}   # slip limit 2 mu grip_force
 //   cloth: {dt_s: 0.0025, iterations: 10, arm_contact: exact|sparse_sdf, sdf_voxel_m: 0.01}

@@ -16,6 +16,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include "engine/sim/cloth_bending.hpp"
+#include "engine/sim/rest_geodesics.hpp"
 
 namespace armscye {
 
@@ -137,6 +138,19 @@ struct ClothWorld::Bullet {
   double bending_rigidity = 0.0;
   Eigen::MatrixX3d bend_X, bend_V, bend_dV;
   Eigen::MatrixX3d bend_dV_gravity;  // g dt on free nodes: the one other force known before
+  // Long-range attachments (GarmentMaterial::tether_strain): node i no farther than L from the
+  // gripper point of grasped node `anchor` (an index into the grasp's lists).
+  struct Tether {
+    btSoftBody::Node* node = nullptr;
+    int anchor = 0;
+    btScalar L = 0;
+    btScalar L2 = 0;
+  };
+  std::unique_ptr<RestDistanceGraph> rest_graph;  // built when the material has tethers
+  double tether_strain = 0.0;
+  std::vector<Tether> tethers;
+  std::vector<btVector3> anchor_x;        // per grasped node: its gripper point, end of step
+  std::vector<btVector3> anchor_impulse;  // per grasped node: sum of m dx of its tethers [kg m]
 
   bool active(const Proxy& p) const { return p.body && p.body->isInWorld(); }
 
@@ -239,6 +253,33 @@ struct ClothWorld::Bullet {
     }
   }
 
+  // One pass over the tethers: a node beyond its length is put back on it, towards the
+  // gripper point (kinematic), whose impulse m dx is the gripper's.
+  void solveTethers() {
+    for (const Tether& t : tethers) {
+      btSoftBody::Node& n = *t.node;
+      const btVector3 d = n.m_x - anchor_x[static_cast<std::size_t>(t.anchor)];
+      const btScalar d2 = d.length2();
+      if (d2 <= t.L2 || n.m_im <= 0) {
+        continue;
+      }
+      const btScalar len = btSqrt(d2);
+      const btVector3 dx = d * ((t.L - len) / len);
+      n.m_x += dx;
+      anchor_impulse[static_cast<std::size_t>(t.anchor)] += dx / n.m_im;
+    }
+  }
+
+  // Lets grasped node j's tethers go (it slipped); later anchors move down one place.
+  void dropAnchor(int j) {
+    std::erase_if(tethers, [j](const Tether& t) { return t.anchor == j; });
+    for (Tether& t : tethers) {
+      t.anchor -= t.anchor > j ? 1 : 0;
+    }
+    anchor_x.erase(anchor_x.begin() + j);
+    anchor_impulse.erase(anchor_impulse.begin() + j);
+  }
+
   // One pass over the contacts: push out, then the friction cone on the accumulated corrections.
   void solveContacts(btScalar margin) {
     for (Contact& c : contacts) {
@@ -286,11 +327,19 @@ struct ClothWorld::Bullet {
       return;
     }
     btSoftBody& sb = *self.body;
+    // Tethers can move a node further than the contact search reaches (a few margins): put
+    // the nodes on their tethers first, so the search starts from where they will be.
+    if (!self.tethers.empty()) {
+      self.solveTethers();
+    }
     self.detect(sb);
     const btScalar margin = sb.getCollisionShape()->getMargin();
     for (int it = 0; it < self.iterations; ++it) {
       const btScalar ti = static_cast<btScalar>(it) / static_cast<btScalar>(self.iterations);
       btSoftBody::PSolve_Links(&sb, 1, ti);
+      if (!self.tethers.empty()) {
+        self.solveTethers();
+      }
       self.solveContacts(margin);
     }
     const btScalar vc = sb.m_sst.isdt * (1 - sb.m_cfg.kDP);
@@ -492,6 +541,11 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
     b.bending_model =
         std::make_unique<BendingModel>(makeBendingModel(mesh.vertices, mesh.triangles));
     b.bending_rigidity = material.bending_rigidity;
+  }
+  if (material.tether_strain > 0.0) {
+    b.rest_graph =
+        std::make_unique<RestDistanceGraph>(makeRestDistanceGraph(mesh.vertices, mesh.triangles));
+    b.tether_strain = material.tether_strain;
   }
   sb.getCollisionShape()->setMargin(static_cast<btScalar>(material.margin));
   sb.setActivationState(DISABLE_DEACTIVATION);
@@ -727,7 +781,29 @@ int ClothWorld::grasp(double radius) {
   }
   W_T_grip_prev_ = W_T_grip_;
   pull_filtered_ = 0.0;
-  bt_->grasp_force.assign(grasped_.size(), btVector3(0, 0, 0));
+  Bullet& b = *bt_;
+  b.grasp_force.assign(grasped_.size(), btVector3(0, 0, 0));
+  if (b.rest_graph) {
+    // Every other free node to every grasped node, (1 + strain) x their rest distance.
+    btSoftBody& sb = *b.body;
+    std::vector<char> held(static_cast<std::size_t>(sb.m_nodes.size()), 0);
+    for (int v : grasped_) {
+      held[static_cast<std::size_t>(v)] = 1;
+    }
+    for (std::size_t gi = 0; gi < grasped_.size(); ++gi) {
+      const std::vector<double> d = restGeodesicDistances(*b.rest_graph, grasped_[gi]);
+      for (int i = 0; i < sb.m_nodes.size(); ++i) {
+        const double L = (1.0 + b.tether_strain) * d[static_cast<std::size_t>(i)];
+        if (held[static_cast<std::size_t>(i)] || sb.m_nodes[i].m_im <= 0 || !std::isfinite(L)) {
+          continue;
+        }
+        const btScalar Lb = static_cast<btScalar>(L);
+        b.tethers.push_back({&sb.m_nodes[i], static_cast<int>(gi), Lb, Lb * Lb});
+      }
+    }
+    b.anchor_x.assign(grasped_.size(), btVector3(0, 0, 0));
+    b.anchor_impulse.assign(grasped_.size(), btVector3(0, 0, 0));
+  }
   return static_cast<int>(grasped_.size());
 }
 
@@ -767,6 +843,9 @@ void ClothWorld::release() {
   grasped_.clear();
   G_p_grasped_.clear();
   bt_->grasp_force.clear();
+  bt_->tethers.clear();
+  bt_->anchor_x.clear();
+  bt_->anchor_impulse.clear();
 }
 
 ClothStepReport ClothWorld::step() {
@@ -798,6 +877,10 @@ ClothStepReport ClothWorld::step() {
       btSoftBody::Node& nd = sb.m_nodes[grasped_[gi]];
       const Eigen::Vector3d w_next = W_T_grip_ * G_p_grasped_[gi];
       const Eigen::Vector3d w_dot = (w_next - W_T_grip_prev_ * G_p_grasped_[gi]) / dt;
+      if (!b.anchor_x.empty()) {
+        b.anchor_x[gi] = toBt(w_next);
+        b.anchor_impulse[gi].setZero();
+      }
       const double mass = nd.m_im > 0 ? 1.0 / static_cast<double>(nd.m_im) : 0.0;
       if (mass <= 0.0) {
         continue;
@@ -868,6 +951,12 @@ ClothStepReport ClothWorld::step() {
   }
   t_ += dt;
   W_T_grip_prev_ = W_T_grip_;
+  // The tethers' impulses are the gripper's too: in its pull and in the momentum balance.
+  for (std::size_t gi = 0; gi < b.anchor_impulse.size(); ++gi) {
+    const btVector3 F = b.anchor_impulse[gi] / static_cast<btScalar>(dt * dt);
+    b.grasp_force[gi] += F;
+    F_grip += F;
+  }
 
   // Health check and momentum after the step (kDP damping undone, see the header).
   btVector3 P_after(0, 0, 0);
@@ -946,6 +1035,9 @@ ClothStepReport ClothWorld::step() {
       ev.pull = pull_filtered_;
       ev.limit = limit;
       ev.node = grasped_[worst];
+      if (!b.anchor_x.empty()) {
+        b.dropAnchor(static_cast<int>(worst));
+      }
       grasped_.erase(grasped_.begin() + static_cast<std::ptrdiff_t>(worst));
       G_p_grasped_.erase(G_p_grasped_.begin() + static_cast<std::ptrdiff_t>(worst));
       b.grasp_force.erase(b.grasp_force.begin() + static_cast<std::ptrdiff_t>(worst));

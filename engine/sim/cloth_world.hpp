@@ -48,6 +48,21 @@
 // *progressively*: each step the most loaded node is let go, until the pull is back under the
 // limit or no node is left; every release is recorded as a SlipEvent (time, pull, limit).
 //
+// Tethers (long-range attachments; GarmentMaterial::tether_strain > 0). The links' Gauss-Seidel
+// sweep carries a pull only a few cells per iteration, so a sleeve pulled at one end stretches
+// far more along its length than its fabric does, and the more the finer the grid (README,
+// "Convergence in the discretisation"). On grasp(), every other free node gets a tether to each
+// grasped node's gripper point, of length (1 + tether_strain) x their distance over the rest
+// cloth (rest_geodesics.hpp: never shorter than the cloth's own, at most 1.3 % longer). Each
+// iteration, after the links and before the contacts, a node farther than that from the point
+// is put back on the tether's length (once more before the contact search, which then starts
+// from where the tethers put the nodes). A tether is slack while the cloth between is slack,
+// folded or curved (the straight line is shorter than the path over the cloth), so it only
+// caps a straight pull's stretch, at the fabric's strain bound: it can never make the cloth
+// stiffer than a fabric that stretches tether_strain. Its impulse m dx / dt is the gripper's:
+// it counts in the grasp force F_i (so in the pull and in slip), and the momentum balance
+// below stays exact. A grasped node that slips takes its tethers with it.
+//
 // Contact forces. The force of each contact on the cloth is its position corrections over the
 // step times m / dt^2 (normal and friction), summed per body part: W_f_arm (arm proxies) and
 // W_f_torso (trunk and girdle) are the cloth's force on the body, their negatives. A momentum

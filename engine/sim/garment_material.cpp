@@ -68,6 +68,7 @@ void validateMaterial(const GarmentMaterial& m, const std::string& context) {
   checkRange(m.bend, 0.0, 1.0, false, context, "bend");
   checkRange(m.bending_distance, 2.0, 4.0, false, context, "bending_distance");
   checkRange(m.bending_rigidity, 0.0, 0.01, false, context, "bending_rigidity");
+  checkRange(m.tether_strain, 0.0, 1.0, false, context, "tether_strain");
   checkRange(m.damping, 0.0, 0.999, false, context, "damping");
   checkRange(m.mu_static, 0.0, 5.0, false, context, "mu_static");
   checkRange(m.mu_kinetic, 0.0, 5.0, false, context, "mu_kinetic");
@@ -129,6 +130,7 @@ MaterialFile parseMaterialFile(const std::string& yaml_text, const std::string& 
     m.bend = s.number("bend", m.bend, 0.0, 1.0);
     m.bending_distance = s.integer("bending_distance", m.bending_distance, 2, 4);
     m.bending_rigidity = s.number("bending_rigidity", m.bending_rigidity, 0.0, 0.01);
+    m.tether_strain = s.number("tether_strain", m.tether_strain, 0.0, 1.0);
     m.damping = s.number("damping", m.damping, 0.0, 0.999);
     readCoulombFriction(s, m);
     m.mass = positive(s, "mass", m.mass, 10.0);

@@ -31,6 +31,11 @@ struct GarmentMaterial {
   /// cantilever value, applied as a grid-free plate bending force (cloth_bending.hpp) on top of
   /// any bending links. 0 = none.
   double bending_rigidity = 0.0;
+  /// Long-range attachments [-], [0, 1]: no node may end a step farther from a grasped point
+  /// than (1 + tether_strain) times their distance over the rest cloth (cloth_world.hpp). The
+  /// fabric's EMT, its extension at 500 gf/cm (several times any dressing pull per width), is
+  /// the bound a real fabric sets. 0 = none.
+  double tether_strain = 0.0;
   double damping = 0.02;  ///< kDP, fraction of node velocity removed per step, [0, 1)
   /// Coulomb coefficients of the cloth on skin, [0, 5], mu_kinetic <= mu_static. Default: cotton
   /// fabric on dorsal forearm skin, static 0.31 +- 0.07, kinetic 0.25 +- 0.05 (Temel, Johnson,

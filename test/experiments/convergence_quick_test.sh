@@ -2,7 +2,7 @@
 # armscye-convergence --quick (the smoke test of the study, about 3 s): it says it is one, writes
 # its tables, figures and report, gives the same outcome numbers twice (the timing columns
 # aside), and rejects bad input with exit 2 before it writes anything. Then a tiny --joint grid
-# (about 5 s) writes its axes, its grid and its pick.
+# (about 5 s) writes its axes, its grid and its pick, and a --trials run its trials.
 #   convergence_quick_test.sh <armscye-convergence> <output folder>
 set -euo pipefail
 bin="$1"
@@ -53,6 +53,12 @@ grep -q "cheapest setting within the tolerance of .* (the finest holding every f
   "$out/j.log" || fail "--joint: no pick printed"
 [ "$(tail -n +2 "$out/j/episodes.csv" | wc -l)" = 16 ] || fail "--joint: expected 4 x 4 episodes"
 
+# --trials: every episode under K perturbation draws, judged on their means, listed per trial.
+"$bin" --quick --trials 2 --timing-repeats 1 --jobs 2 --out "$out/t" >"$out/t.log"
+grep -q "^## Trials" "$out/t/report.md" || fail "--trials: report.md has no trials section"
+grep -q '"trial_successes"' "$out/t/results.json" || fail "--trials: no trial successes in results.json"
+[ "$(grep -o '_t1"' "$out/t/results.json" | wc -l)" -ge 2 ] || fail "--trials: the second trials are missing"
+
 # Bad input: exit 2, one error line, nothing written.
 expect2() {  # expect2 FRAGMENT ARGS...
   local fragment=$1
@@ -69,5 +75,5 @@ expect2() {  # expect2 FRAGMENT ARGS...
 expect2 "--nodes: expected increasing" --nodes 750,400
 expect2 "--rates" --rates 5
 expect2 "--materials" --materials "$out/no_such_materials.yaml"
-expect2 "--trials" --trials 3
+expect2 "--trials" --trials 1
 echo "convergence_quick_test: passed"

@@ -36,11 +36,13 @@ TEST(Scenario, DefaultsAndOverrides) {
       "human: {mode: static}\ninteractive: {stretch: false, k_x: 300}\n"
       "garment: {preset: short_rigid_sleeve, nodes: 800}\n"
       "grasp: {mu: 0.2}\nestimator: {source: ground_truth, q_weights: identity}\n"
-      "cloth: {arm_contact: sparse_sdf}\nmaterial: {bend: 0, bending_rigidity_Nm: 2.3e-5}\n" +
+      "cloth: {arm_contact: sparse_sdf}\nmaterial: {bend: 0, bending_rigidity_Nm: 2.3e-5, "
+      "tether_strain: 0.09}\n" +
       kKnots);
   EXPECT_EQ(s.scene.seed, 7u);
   EXPECT_EQ(s.scene.material.bend, 0.0);
   EXPECT_EQ(s.scene.material.bending_rigidity, 2.3e-5);
+  EXPECT_EQ(s.scene.material.tether_strain, 0.09);
   EXPECT_NEAR(s.scene.elbow_angle, 120.0 * kDeg, 1e-12);
   EXPECT_EQ(s.scene.behaviour.mode, HumanMode::static_arm);
   EXPECT_FALSE(s.controller.stretch_enabled);

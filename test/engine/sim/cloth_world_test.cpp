@@ -2,6 +2,8 @@
 // failure flagging.
 #include "engine/sim/cloth_world.hpp"
 
+#include "engine/sim/rest_geodesics.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -759,6 +761,102 @@ TEST(ClothWorld, TorsoStopsTheArmscyeAtTheShoulder) {
   EXPECT_GT(free.seam_y, kFace + kAtFace);
   EXPECT_LT(body.seam_y, kFace + kAtFace);
   EXPECT_LT(body.torso_depth, 0.005);
+}
+
+}  // namespace
+}  // namespace armscye
+
+namespace armscye {
+namespace {
+
+// The long sleeve hanging from a grasp at its held edge with 3 N on its cuff (about what a
+// dressing pull puts on a sleeve, 10 N/m over its flat width): without tethers the links'
+// sweep leaves it stretched past the fabric's EMT along straight lines from the gripper; with
+// them no node ends farther than (1 + strain) x its rest distance over the cloth, and the
+// tethers' pull still shows in the gripper's force and the momentum balance.
+TEST(ClothTethers, CapAHangingSleevesStretchAndCountInTheGrippersPull) {
+  const GarmentPreset preset = GarmentPreset::long_rigid_sleeve;
+  SleeveParams params = sleeveParams(preset);
+  params.target_nodes = 1250;
+  const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
+  std::vector<int> cuff;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (std::abs(mesh.vertices[i].x() - params.length) < 1e-9) {
+      cuff.push_back(static_cast<int>(i));
+    }
+  }
+  ASSERT_GT(cuff.size(), 10u);
+  const double load = 3.0;  // [N], down
+  const RestDistanceGraph graph = makeRestDistanceGraph(mesh.vertices, mesh.triangles);
+  struct Run {
+    double worst_strain = 0.0;  // largest |x_i - w_j| / d_ij - 1 at the end
+    double worst_d = 0.0;       // its rest distance [m]
+    double pull = 0.0;          // mean |W_f_pull| over the last 0.2 s [N]
+    double weight = 0.0;
+    double momentum_gap = 0.0;  // largest |W_f_body_momentum| (no body: 0) [N]
+    int grasped = 0;
+  };
+  const auto run = [&](double strain) {
+    GarmentMaterial material = materialPreset(preset);
+    material.tether_strain = strain;
+    ClothWorld world(mesh, material, hangingPlacement());
+    Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
+    W_T_grip.translation() = Eigen::Vector3d(0.0, params.r_armscye + params.body_width, 0.0);
+    world.setGripperPose(W_T_grip);
+    Run out;
+    out.grasped = world.grasp(0.1);
+    const std::vector<int> grasped = world.graspedNodes();
+    std::vector<Eigen::Vector3d> W_w;  // the gripper points: where the nodes were at the grasp
+    for (int v : grasped) {
+      W_w.push_back(world.nodePositions()[static_cast<std::size_t>(v)]);
+    }
+    world.setNodeForces(cuff, std::vector<Eigen::Vector3d>(
+                                  cuff.size(), Eigen::Vector3d(0, 0, -load / cuff.size())));
+    out.weight = world.totalMass() * 9.81;
+    const int steps = static_cast<int>(std::lround(1.5 / world.config().dt));
+    const int tail = static_cast<int>(std::lround(0.2 / world.config().dt));
+    for (int i = 0; i < steps; ++i) {
+      const ClothStepReport r = world.step();
+      EXPECT_TRUE(r.ok) << world.failureReason();
+      out.momentum_gap = std::max(out.momentum_gap, r.W_f_body_momentum.norm());
+      if (i >= steps - tail) {
+        out.pull += r.W_f_pull.norm() / tail;
+      }
+    }
+    EXPECT_TRUE(world.slipEvents().empty());
+    for (std::size_t j = 0; j < grasped.size(); ++j) {
+      const std::vector<double> d = restGeodesicDistances(graph, grasped[j]);
+      for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+        if (std::find(grasped.begin(), grasped.end(), static_cast<int>(i)) != grasped.end() ||
+            d[i] < 0.05) {
+          continue;
+        }
+        const double e = (world.nodePositions()[i] - W_w[j]).norm() / d[i] - 1.0;
+        if (e > out.worst_strain) {
+          out.worst_strain = e;
+          out.worst_d = d[i];
+        }
+      }
+    }
+    return out;
+  };
+  const double emt = 0.0914;  // the shirting's
+  const Run free = run(0.0);
+  const Run held = run(emt);
+  std::printf(
+      "tethers: worst straight-line strain from the gripper %.1f %% without (%.0f mm away at "
+      "rest), %.1f %% with (cap %.1f %%); pull %.3f / %.3f N against weight + load %.3f N; "
+      "momentum gap %.2g / "
+      "%.2g N; %d nodes grasped\n",
+      100 * free.worst_strain, 1e3 * free.worst_d, 100 * held.worst_strain, 100 * emt, free.pull,
+      held.pull, held.weight + load, free.momentum_gap, held.momentum_gap, held.grasped);
+  EXPECT_GT(free.worst_strain, emt + 0.01);  // the links alone overstretch it
+  EXPECT_LT(held.worst_strain, emt + 1e-3);
+  // At rest the gripper carries the weight and the load, tethers or not.
+  EXPECT_NEAR(free.pull, free.weight + load, 0.05 * (free.weight + load));
+  EXPECT_NEAR(held.pull, held.weight + load, 0.05 * (held.weight + load));
+  // The balance closes to single-precision round-off, as without tethers; their 3 N would not.
+  EXPECT_LT(held.momentum_gap, 1e-3 * (held.weight + load));
 }
 
 }  // namespace

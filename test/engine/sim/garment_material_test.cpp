@@ -35,6 +35,7 @@ TEST(GarmentMaterial, ShippedFileMatchesPresets) {
     EXPECT_DOUBLE_EQ(a.bend, b.bend) << name;
     EXPECT_EQ(a.bending_distance, b.bending_distance) << name;
     EXPECT_DOUBLE_EQ(a.bending_rigidity, b.bending_rigidity) << name;
+    EXPECT_DOUBLE_EQ(a.tether_strain, b.tether_strain) << name;
     EXPECT_DOUBLE_EQ(a.damping, b.damping) << name;
     EXPECT_DOUBLE_EQ(a.mu_static, b.mu_static) << name;
     EXPECT_DOUBLE_EQ(a.mu_kinetic, b.mu_kinetic) << name;
@@ -66,6 +67,27 @@ TEST(GarmentMaterial, PlateFileNamesTheSameFabricsWithPlateBending) {
   }
 }
 
+// The tethered variants: materials.yaml's garments, each capped at its fabric's measured EMT.
+TEST(GarmentMaterial, TethersFileIsThePresetsCappedAtTheirFabricsEmt) {
+  const std::string dir = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/";
+  const auto tethered = loadMaterialMap(dir + "materials_tethers.yaml");
+  const auto plain = loadMaterialMap(dir + "materials.yaml");
+  const auto fabrics = loadFabricTargets(dir + "materials.yaml");
+  ASSERT_EQ(tethered.size(), 3u);
+  for (const auto& [name, m] : tethered) {
+    ASSERT_EQ(plain.count(name), 1u) << name;
+    EXPECT_DOUBLE_EQ(m.tether_strain, fabrics.at(name).emt) << name;
+    GarmentMaterial untethered = m;
+    untethered.tether_strain = 0.0;
+    const GarmentMaterial& p = plain.at(name);
+    EXPECT_DOUBLE_EQ(untethered.stretch, p.stretch) << name;
+    EXPECT_DOUBLE_EQ(untethered.bend, p.bend) << name;
+    EXPECT_DOUBLE_EQ(untethered.mass, p.mass) << name;
+    EXPECT_DOUBLE_EQ(untethered.mu_static, p.mu_static) << name;
+    EXPECT_EQ(p.tether_strain, 0.0) << name;  // the presets have none
+  }
+}
+
 TEST(GarmentMaterial, MissingKeysKeepDefaults) {
   const auto map = parseMaterialMap("cotton:\n  mass: 0.1\n", "inline");
   EXPECT_DOUBLE_EQ(map.at("cotton").mass, 0.1);
@@ -73,6 +95,9 @@ TEST(GarmentMaterial, MissingKeysKeepDefaults) {
   EXPECT_EQ(map.at("cotton").bending_rigidity, 0.0);  // no plate bending unless asked
   const auto plate = parseMaterialMap("cotton:\n  bend: 0\n  bending_rigidity: 2.3e-5\n", "inline");
   EXPECT_DOUBLE_EQ(plate.at("cotton").bending_rigidity, 2.3e-5);
+  EXPECT_EQ(map.at("cotton").tether_strain, 0.0);  // no tethers unless asked
+  EXPECT_DOUBLE_EQ(parseMaterialMap("c:\n  tether_strain: 0.09\n", "inline").at("c").tether_strain,
+                   0.09);
 }
 
 TEST(GarmentMaterial, ErrorsNameFileLineAndKey) {
@@ -89,6 +114,8 @@ TEST(GarmentMaterial, ErrorsNameFileLineAndKey) {
   expectError([] { parseMaterialMap("a:\n  mass: [1, 2]\n", "m.yaml"); }, {"m.yaml:2:", "a.mass"});
   expectError([] { parseMaterialMap("a:\n  bending_rigidity: -1e-5\n", "m.yaml"); },
               {"m.yaml:2:", "a.bending_rigidity"});
+  expectError([] { parseMaterialMap("a:\n  tether_strain: 1.5\n", "m.yaml"); },
+              {"m.yaml:2:", "a.tether_strain", "[0, 1]"});
   expectError([] { parseMaterialMap("a: [\n", "m.yaml"); }, {"m.yaml:", "malformed"});
   expectError([] { parseMaterialMap("- 1\n- 2\n", "m.yaml"); }, {"m.yaml", "map"});
   expectError([] { loadMaterialMap("no/such/materials.yaml"); },

@@ -6,6 +6,8 @@
 #   stretch           kLST of the mesh edges, (0, 1]
 #   bend              kLST of the bending links, [0, 1] (0 = none)
 #   bending_distance  bending links join nodes this many edges apart, 2..4
+#   tether_strain     long-range attachments' strain bound, [0, 1]; 0 = none (these presets;
+#                     materials_tethers.yaml caps each at its fabric's EMT)
 #   damping           kDP, [0, 1)
 #   mu_static         Coulomb static friction of the cloth on skin, [0, 5]
 #   mu_kinetic        Coulomb kinetic friction, [0, mu_static]
