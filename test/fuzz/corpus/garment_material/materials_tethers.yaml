@@ -14,6 +14,8 @@
 #   stretch           kLST of the mesh edges, (0, 1]
 #   bend              kLST of the bending links, [0, 1] (0 = none)
 #   bending_distance  bending links join nodes this many edges apart, 2..4
+#   tether_strain     long-range attachments' strain bound, [0, 1]; 0 = none (these presets;
+#                     materials_tethers.yaml caps each at its fabric's EMT)
 #   damping           kDP, [0, 1)
 #   mu_static         Coulomb static friction of the cloth on skin, [0, 5]
 #   mu_kinetic        Coulomb kinetic friction, [0, mu_static]
@@ -44,7 +46,8 @@
 #   - NOT reached: over a sleeve's length (0.5 m strip) the Gauss-Seidel links converge far less
 #     in 10 iterations, and 10 N/m (3 N over a flat sleeve) stretches the cloth 12-14 %, 15x the
 #     KES strip's 0.8 % and more than the fabric stretches even at its EMT load (9 %): the
-#     sleeves overstretch under dressing pulls.
+#     sleeves overstretch under dressing pulls. materials_tethers.yaml caps that stretch at each
+#     fabric's EMT (long-range attachments; README, "Convergence in the discretisation").
 short_rigid_sleeve:
   fabric: woven cotton plain-weave shirting
   measured:  # KES-F: Kan & Lam, Materials 6:314 (2013)
