@@ -173,7 +173,7 @@ struct HangResult {
   double centroid_z = 0.0;
 };
 
-HangResult hang(double grip_force, double mu, double seconds) {
+HangResult hang(double grip_force, double mu, double seconds, double tether_strain = 0.0) {
   const GarmentPreset preset = GarmentPreset::short_rigid_sleeve;
   SleeveParams params = sleeveParams(preset);
   params.target_nodes = 400;  // coarse: keeps the test quick under sanitizers
@@ -181,8 +181,9 @@ HangResult hang(double grip_force, double mu, double seconds) {
   GraspConfig g;
   g.grip_force = grip_force;
   g.mu = mu;
-  ClothWorld world(mesh, materialPreset(preset), hangingPlacement(), ClothWorldConfig{},
-                   ArmProxyRadii{}, g);
+  GarmentMaterial material = materialPreset(preset);
+  material.tether_strain = tether_strain;
+  ClothWorld world(mesh, material, hangingPlacement(), ClothWorldConfig{}, ArmProxyRadii{}, g);
   // Gripper at the ring on the +y side, holding the whole ring quarter around it.
   const double r_out = params.r_armscye + params.body_width;
   Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
@@ -290,6 +291,21 @@ TEST(ClothWorld, GraspBeyondLimitSlips) {
   EXPECT_DOUBLE_EQ(r.slips.front().limit, 0.2);
   EXPECT_GT(r.slips.front().t, 0.0);
   EXPECT_LT(r.centroid_z, -0.5);  // the released sleeve fell
+}
+
+// The same slip with tethers: each node let go takes its tethers along (the others keep theirs,
+// re-indexed), so the grasp slips node by node and the sleeve falls once the last one goes.
+TEST(ClothTethers, ASlippingGraspLetsItsTethersGo) {
+  const HangResult r = hang(0.5, 0.2, 1.0, 0.0914);
+  ASSERT_GE(r.grasped_start, 3);
+  EXPECT_EQ(r.slips.size(), static_cast<std::size_t>(r.grasped_start));  // one node at a time
+  EXPECT_EQ(r.grasped_end, 0);
+  EXPECT_GT(r.slips.front().pull, r.slips.front().limit);
+  EXPECT_LT(r.centroid_z, -0.5);  // nothing holds it any more
+  // Below the limit the tethered grasp holds like the plain one.
+  const HangResult held = hang(70.0, 0.3, 1.0, 0.0914);
+  EXPECT_TRUE(held.slips.empty());
+  EXPECT_NEAR(held.mean_pull_end, held.weight, 0.05 * held.weight);
 }
 
 TEST(ClothWorld, DeterministicNodePositions) {
