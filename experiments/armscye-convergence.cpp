@@ -470,10 +470,10 @@ ConvergenceMetrics metricsOf(const EpisodeRun& r) {
 ConvergenceMetrics meanMetrics(const std::vector<EpisodeRun>& trials) {
   ConvergenceMetrics mean;
   mean.ran = !trials.empty();
+  const double w = 1.0 / static_cast<double>(trials.size());
   for (const EpisodeRun& r : trials) {
     const ConvergenceMetrics m = metricsOf(r);
     mean.ran = mean.ran && m.ran;
-    const double w = 1.0 / static_cast<double>(trials.size());
     mean.whole_arm_ratio += w * m.whole_arm_ratio;
     mean.upper_arm_ratio += w * m.upper_arm_ratio;
     mean.seam_gap_m += w * m.seam_gap_m;

@@ -21,26 +21,33 @@ void expectError(F f, const std::vector<std::string>& pieces) {
   }
 }
 
+std::string garmentAsset(const std::string& file) {
+  return std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/" + file;
+}
+
+// Every field of two materials, `name` in the messages.
+void expectSameMaterial(const GarmentMaterial& a, const GarmentMaterial& b,
+                        const std::string& name) {
+  EXPECT_DOUBLE_EQ(a.stretch, b.stretch) << name;
+  EXPECT_DOUBLE_EQ(a.bend, b.bend) << name;
+  EXPECT_EQ(a.bending_distance, b.bending_distance) << name;
+  EXPECT_DOUBLE_EQ(a.bending_rigidity, b.bending_rigidity) << name;
+  EXPECT_DOUBLE_EQ(a.tether_strain, b.tether_strain) << name;
+  EXPECT_DOUBLE_EQ(a.damping, b.damping) << name;
+  EXPECT_DOUBLE_EQ(a.mu_static, b.mu_static) << name;
+  EXPECT_DOUBLE_EQ(a.mu_kinetic, b.mu_kinetic) << name;
+  EXPECT_DOUBLE_EQ(a.mass, b.mass) << name;
+  EXPECT_DOUBLE_EQ(a.margin, b.margin) << name;
+}
+
 TEST(GarmentMaterial, ShippedFileMatchesPresets) {
-  const std::string path = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/materials.yaml";
-  const auto map = loadMaterialMap(path);
+  const auto map = loadMaterialMap(garmentAsset("materials.yaml"));
   ASSERT_EQ(map.size(), 3u);
   for (GarmentPreset preset : {GarmentPreset::short_rigid_sleeve, GarmentPreset::long_rigid_sleeve,
                                GarmentPreset::long_soft_sleeve}) {
     const std::string name = garmentPresetName(preset);
     ASSERT_EQ(map.count(name), 1u) << name;
-    const GarmentMaterial& a = map.at(name);
-    const GarmentMaterial b = materialPreset(preset);
-    EXPECT_DOUBLE_EQ(a.stretch, b.stretch) << name;
-    EXPECT_DOUBLE_EQ(a.bend, b.bend) << name;
-    EXPECT_EQ(a.bending_distance, b.bending_distance) << name;
-    EXPECT_DOUBLE_EQ(a.bending_rigidity, b.bending_rigidity) << name;
-    EXPECT_DOUBLE_EQ(a.tether_strain, b.tether_strain) << name;
-    EXPECT_DOUBLE_EQ(a.damping, b.damping) << name;
-    EXPECT_DOUBLE_EQ(a.mu_static, b.mu_static) << name;
-    EXPECT_DOUBLE_EQ(a.mu_kinetic, b.mu_kinetic) << name;
-    EXPECT_DOUBLE_EQ(a.mass, b.mass) << name;
-    EXPECT_DOUBLE_EQ(a.margin, b.margin) << name;
+    expectSameMaterial(map.at(name), materialPreset(preset), name);
   }
   // The soft sleeve (jersey) bends more easily than the rigid one (shirting); their measured
   // EMT is about the same (9.4 % and 9.1 %), so their stretch parameters are too.
@@ -49,10 +56,9 @@ TEST(GarmentMaterial, ShippedFileMatchesPresets) {
 
 // The plate-bending variants: the same garments and fabrics, bending by rigidity instead of links.
 TEST(GarmentMaterial, PlateFileNamesTheSameFabricsWithPlateBending) {
-  const std::string dir = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/";
-  const auto plate = loadMaterialMap(dir + "materials_plate.yaml");
-  const auto plate_fabrics = loadFabricTargets(dir + "materials_plate.yaml");
-  const auto fabrics = loadFabricTargets(dir + "materials.yaml");
+  const auto plate = loadMaterialMap(garmentAsset("materials_plate.yaml"));
+  const auto plate_fabrics = loadFabricTargets(garmentAsset("materials_plate.yaml"));
+  const auto fabrics = loadFabricTargets(garmentAsset("materials.yaml"));
   ASSERT_EQ(plate.size(), 3u);
   for (const auto& [name, m] : plate) {
     ASSERT_EQ(fabrics.count(name), 1u) << name;
@@ -69,22 +75,18 @@ TEST(GarmentMaterial, PlateFileNamesTheSameFabricsWithPlateBending) {
 
 // The tethered variants: materials.yaml's garments, each capped at its fabric's measured EMT.
 TEST(GarmentMaterial, TethersFileIsThePresetsCappedAtTheirFabricsEmt) {
-  const std::string dir = std::string(ARMSCYE_SOURCE_DIR) + "/assets/garments/";
-  const auto tethered = loadMaterialMap(dir + "materials_tethers.yaml");
-  const auto plain = loadMaterialMap(dir + "materials.yaml");
-  const auto fabrics = loadFabricTargets(dir + "materials.yaml");
+  const auto tethered = loadMaterialMap(garmentAsset("materials_tethers.yaml"));
+  const auto plain = loadMaterialMap(garmentAsset("materials.yaml"));
+  const auto fabrics = loadFabricTargets(garmentAsset("materials.yaml"));
   ASSERT_EQ(tethered.size(), 3u);
   for (const auto& [name, m] : tethered) {
     ASSERT_EQ(plain.count(name), 1u) << name;
     EXPECT_DOUBLE_EQ(m.tether_strain, fabrics.at(name).emt) << name;
+    EXPECT_EQ(plain.at(name).tether_strain, 0.0) << name;  // the presets have none
+    // Everything else is the preset's.
     GarmentMaterial untethered = m;
     untethered.tether_strain = 0.0;
-    const GarmentMaterial& p = plain.at(name);
-    EXPECT_DOUBLE_EQ(untethered.stretch, p.stretch) << name;
-    EXPECT_DOUBLE_EQ(untethered.bend, p.bend) << name;
-    EXPECT_DOUBLE_EQ(untethered.mass, p.mass) << name;
-    EXPECT_DOUBLE_EQ(untethered.mu_static, p.mu_static) << name;
-    EXPECT_EQ(p.tether_strain, 0.0) << name;  // the presets have none
+    expectSameMaterial(untethered, plain.at(name), name);
   }
 }
 
