@@ -35,6 +35,7 @@
 // convergence.png (worst deviation against cost), convergence_<axis>.png (metrics per value),
 // report.md.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -483,6 +484,15 @@ ConvergenceMetrics meanMetrics(const std::vector<EpisodeRun>& trials) {
   return mean.ran ? mean : ConvergenceMetrics{};
 }
 
+// A deviation's numbers by metric (NaN, where an episode did not run, is written as null).
+nlohmann::json deviationJson(const ConvergenceDeviation& d) {
+  return {{"whole_arm_ratio", d.whole_arm_ratio},
+          {"upper_arm_ratio", d.upper_arm_ratio},
+          {"seam_gap_m", d.seam_gap_m},
+          {"progress", d.progress},
+          {"penetration_max_m", d.penetration_m}};
+}
+
 int trialSuccesses(const std::vector<EpisodeRun>& trials) {
   return static_cast<int>(std::count_if(trials.begin(), trials.end(), [](const EpisodeRun& r) {
     return r.summary.outcome == "success";
@@ -508,6 +518,7 @@ struct Study {
   std::vector<bool> fabric_held;                  // [setting]: no garment's fit at a limit
   std::vector<ConvergenceDeviation> from_corner;  // [setting]
   std::optional<std::size_t> pick;                // the cheapest within the tolerance
+  std::vector<PairedDeviation> paired;            // [setting]: --trials >= 2, paired by draw
 };
 
 // Total CPU over total simulated time of a setting's episodes; NaN when one did not run.
@@ -857,6 +868,33 @@ std::string jointSection(const Study& st, const ConvergenceConfig& c) {
       " over its tolerance (at most 1: within every tolerance), and in brackets the main "
       "episode's CPU s per simulated s.\n\n";
   md += markdownTable(h, rows);
+  if (!st.paired.empty()) {
+    md +=
+        "\nWith perturbed trials, each setting's deviation from the reference paired by draw "
+        "(trial k against the reference's trial k, so the draws' own spread cancels): per metric "
+        "the largest |mean difference| over the episodes +- the half-width of its Student t 95 % "
+        "interval (of the episode that sets it). Verdict: within (every interval inside its "
+        "tolerance), outside (some interval wholly beyond it) or undecided (more trials would "
+        "tell). The pick below reads the means alone.\n\n";
+    const auto pm = [](double v, double h, double scale, int decimals) {
+      return std::isnan(v) ? std::string("not run")
+                           : fixed(scale * v, decimals) + " +- " + fixed(scale * h, decimals);
+    };
+    std::vector<std::vector<std::string>> prow;
+    for (std::size_t si = 0; si < st.settings.size(); ++si) {
+      const PairedDeviation& p = st.paired[si];
+      prow.push_back({st.settings[si].text(),
+                      pm(p.deviation.whole_arm_ratio, p.half_width.whole_arm_ratio, 1.0, 3),
+                      pm(p.deviation.upper_arm_ratio, p.half_width.upper_arm_ratio, 1.0, 3),
+                      pm(p.deviation.seam_gap_m, p.half_width.seam_gap_m, 100.0, 2),
+                      pm(p.deviation.progress, p.half_width.progress, 1.0, 3),
+                      pm(p.deviation.penetration_m, p.half_width.penetration_m, 1e3, 2),
+                      trialVerdictName(trialVerdict(p, c.tolerance))});
+    }
+    md += markdownTable({"setting", "whole-arm ratio", "upper-arm ratio", "seam gap [cm]",
+                         "progress", "penetration [mm]", "verdict"},
+                        prow);
+  }
   md += "\nThe cheapest setting within the tolerance of the reference: " +
         (st.pick ? "**" + st.settings[*st.pick].text() + "**" : std::string("none")) +
         ". Within the tolerance of the reference is not converged unless the cells between "
@@ -1291,6 +1329,22 @@ int run(ConvergenceConfig c) {
       cost.push_back(st.main_cpu[si].median());
     }
     st.pick = cheapestWithin(st.from_corner, cost, c.tolerance);
+    // With perturbed trials, each setting's deviation with its sampling error: trial k against
+    // the reference's trial k (the same draw).
+    const auto perTrial = [&](std::size_t si) {
+      std::vector<std::vector<ConvergenceMetrics>> m;
+      for (const auto& trials : st.trial_runs[si]) {
+        m.emplace_back();
+        for (const EpisodeRun& r : trials)
+          m.back().push_back(metricsOf(r));
+      }
+      return m;
+    };
+    if (nt >= 2) {
+      const auto ref_trials = perTrial(*corner);
+      for (std::size_t si = 0; si < ns; ++si)
+        st.paired.push_back(pairedDeviationFrom(perTrial(si), ref_trials));
+    }
   }
 
   writeCsvs(out, st);
@@ -1387,6 +1441,13 @@ int run(ConvergenceConfig c) {
                                {"worst_relative_deviation", worstRelativeDeviation(d, c.tolerance)},
                                {"fabric_held", static_cast<bool>(st.fabric_held[si])},
                                {"main_episode_cpu_per_sim_s", st.main_cpu[si].median()}});
+      if (!st.paired.empty()) {
+        const PairedDeviation& p = st.paired[si];
+        j["settings"].back()["paired"] = {
+            {"deviation", deviationJson(p.deviation)},
+            {"half_width_95", deviationJson(p.half_width)},
+            {"verdict", trialVerdictName(trialVerdict(p, c.tolerance))}};
+      }
     }
     results["joint"] = j;
   }
@@ -1405,6 +1466,15 @@ int run(ConvergenceConfig c) {
         "holding every fabric): %s\n",
         st.settings[*st.corner].text().c_str(),
         st.pick ? st.settings[*st.pick].text().c_str() : "none");
+  if (!st.paired.empty()) {
+    std::array<int, 4> counts = {0, 0, 0, 0};  // TrialVerdict's order
+    for (const PairedDeviation& p : st.paired)
+      ++counts.at(static_cast<std::size_t>(trialVerdict(p, c.tolerance)));
+    std::printf(
+        "armscye-convergence: paired by draw against the reference, %d setting(s) within "
+        "beyond the sampling error, %d outside, %d undecided, %d not run\n",
+        counts[0], counts[1], counts[2], counts[3]);
+  }
   if (c.o.quick)
     std::printf("armscye-convergence: %s\n", quickNotice(c.o).c_str());
   std::printf("armscye-convergence: wall %.1f s, wrote %s\n", wall,

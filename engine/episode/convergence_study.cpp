@@ -1,5 +1,7 @@
 #include "engine/episode/convergence_study.hpp"
 
+#include "engine/episode/outcome_statistics.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -74,6 +76,91 @@ double worstRelativeDeviation(const ConvergenceDeviation& d,
   for (const Term& t : terms(d, tolerance))
     worst = std::max(worst, t.deviation / t.tolerance);
   return worst;
+}
+
+namespace {
+
+// Each metric of ConvergenceMetrics beside its field of ConvergenceDeviation.
+struct MetricField {
+  double ConvergenceMetrics::*metric;
+  double ConvergenceDeviation::*deviation;
+};
+constexpr MetricField kFields[] = {
+    {&ConvergenceMetrics::whole_arm_ratio, &ConvergenceDeviation::whole_arm_ratio},
+    {&ConvergenceMetrics::upper_arm_ratio, &ConvergenceDeviation::upper_arm_ratio},
+    {&ConvergenceMetrics::seam_gap_m, &ConvergenceDeviation::seam_gap_m},
+    {&ConvergenceMetrics::progress, &ConvergenceDeviation::progress},
+    {&ConvergenceMetrics::penetration_max_m, &ConvergenceDeviation::penetration_m},
+};
+
+}  // namespace
+
+PairedDeviation pairedDeviationFrom(const std::vector<std::vector<ConvergenceMetrics>>& setting,
+                                    const std::vector<std::vector<ConvergenceMetrics>>& reference) {
+  if (setting.empty() || setting.size() != reference.size())
+    throw std::invalid_argument("pairedDeviationFrom: " + std::to_string(setting.size()) +
+                                " episodes against " + std::to_string(reference.size()) +
+                                ", expected the same non-zero count");
+  const std::size_t k = setting.front().size();
+  for (std::size_t e = 0; e < setting.size(); ++e)
+    if (setting[e].size() != k || reference[e].size() != k || k < 2)
+      throw std::invalid_argument("pairedDeviationFrom: episode " + std::to_string(e) + " has " +
+                                  std::to_string(setting[e].size()) + " trials against " +
+                                  std::to_string(reference[e].size()) +
+                                  ", expected the same count (at least 2, " + std::to_string(k) +
+                                  " as episode 0) at both settings");
+  PairedDeviation p;
+  const auto ran = [](const auto& trials) {
+    return std::all_of(trials.begin(), trials.end(), [](const auto& m) { return m.ran; });
+  };
+  p.deviation.all_ran = p.half_width.all_ran = std::all_of(setting.begin(), setting.end(), ran) &&
+                                               std::all_of(reference.begin(), reference.end(), ran);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const MetricField& f : kFields) {
+    p.deviation.*f.deviation = p.half_width.*f.deviation = p.deviation.all_ran ? 0.0 : nan;
+    if (!p.deviation.all_ran)
+      continue;
+    for (std::size_t e = 0; e < setting.size(); ++e) {
+      std::vector<double> diff(k);
+      for (std::size_t t = 0; t < k; ++t)
+        diff[t] = setting[e][t].*f.metric - reference[e][t].*f.metric;
+      const MeanInterval m = meanWithTInterval(diff);
+      // Ties keep the first episode, as deviationFrom's max does.
+      if (e == 0 || std::abs(m.mean) > p.deviation.*f.deviation) {
+        p.deviation.*f.deviation = std::abs(m.mean);
+        p.half_width.*f.deviation = 0.5 * (m.high - m.low);
+      }
+    }
+  }
+  return p;
+}
+
+TrialVerdict trialVerdict(const PairedDeviation& d, const ConvergenceTolerance& tolerance) {
+  if (!d.deviation.all_ran)
+    return TrialVerdict::not_run;
+  const std::vector<Term> mean = terms(d.deviation, tolerance);
+  const std::vector<Term> half = terms(d.half_width, tolerance);
+  bool inside = true;
+  for (std::size_t i = 0; i < mean.size(); ++i) {
+    if (mean[i].deviation - half[i].deviation > mean[i].tolerance)
+      return TrialVerdict::outside;
+    inside = inside && mean[i].deviation + half[i].deviation <= mean[i].tolerance;
+  }
+  return inside ? TrialVerdict::within : TrialVerdict::undecided;
+}
+
+std::string trialVerdictName(TrialVerdict v) {
+  switch (v) {
+    case TrialVerdict::within:
+      return "within";
+    case TrialVerdict::outside:
+      return "outside";
+    case TrialVerdict::undecided:
+      return "undecided";
+    case TrialVerdict::not_run:
+      break;
+  }
+  return "not_run";
 }
 
 AxisVerdict judgeAxis(const std::vector<std::vector<ConvergenceMetrics>>& episodes,

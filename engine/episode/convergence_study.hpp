@@ -71,6 +71,37 @@ std::vector<std::string> metricsOutside(const ConvergenceDeviation& d,
 /// episode did not run.
 double worstRelativeDeviation(const ConvergenceDeviation& d, const ConvergenceTolerance& tolerance);
 
+/// A deviation read from perturbed trials, with its sampling error. The same episodes run under
+/// the same K perturbation draws at both settings, so trial k's difference (setting - reference)
+/// is one sample of what the discretisation changes, the draw's own effect cancelled (common
+/// random numbers): the spread of the differences, not of the outcomes, sets the error.
+struct PairedDeviation {
+  /// |mean difference| per metric, the largest over the episodes (deviationFrom on the means)
+  ConvergenceDeviation deviation;
+  /// per metric, of the episode that sets `deviation`: the half-width of the Student t 95 %
+  /// interval of its mean difference, t_{0.975, K-1} sd / sqrt(K)
+  ConvergenceDeviation half_width;
+};
+
+/// `setting[e][k]` and `reference[e][k]`: episode e under draw k at each setting. Throws
+/// std::invalid_argument on different or zero episode counts, different trial counts or fewer
+/// than two trials (no interval). A trial that did not run: all_ran false and NaN numbers.
+PairedDeviation pairedDeviationFrom(const std::vector<std::vector<ConvergenceMetrics>>& setting,
+                                    const std::vector<std::vector<ConvergenceMetrics>>& reference);
+
+/// What the trials can tell of one setting against the tolerance.
+enum class TrialVerdict {
+  within,     ///< every metric's 95 % interval lies inside its tolerance
+  outside,    ///< some metric's interval lies wholly beyond its tolerance
+  undecided,  ///< neither: the trials cannot tell, more would
+  not_run,    ///< a trial did not run
+};
+
+TrialVerdict trialVerdict(const PairedDeviation& d, const ConvergenceTolerance& tolerance = {});
+
+/// "within", "outside", "undecided", "not_run".
+std::string trialVerdictName(TrialVerdict v);
+
 /// One axis judged: the finest value is the last one (values ordered coarse to fine).
 struct AxisVerdict {
   std::vector<ConvergenceDeviation> deviations;  ///< per value, from the last (finest) one

@@ -2,7 +2,8 @@
 # armscye-convergence --quick (the smoke test of the study, about 3 s): it says it is one, writes
 # its tables, figures and report, gives the same outcome numbers twice (the timing columns
 # aside), and rejects bad input with exit 2 before it writes anything. Then a tiny --joint grid
-# (about 5 s) writes its axes, its grid and its pick, and a --trials run its trials.
+# with two trials (about 10 s) writes its axes, its grid, its pick and its paired verdicts, and a
+# --trials run its trials.
 #   convergence_quick_test.sh <armscye-convergence> <output folder>
 set -euo pipefail
 bin="$1"
@@ -39,9 +40,10 @@ cmp -s "$out/a/calibration.csv" "$out/b/calibration.csv" || fail "calibration no
 
 # --joint on a tiny grid (full-length episodes at 200 and 300 nodes, 3 and 4 iterations): a
 # nodes axis per iteration count, an iterations axis per node count, and the grid against the
-# finest setting that holds every fabric, with its pick.
-"$bin" --joint --nodes 200,300 --iterations 3,4 --timing-repeats 1 --jobs 2 --out "$out/j" \
-  >"$out/j.log"
+# finest setting that holds every fabric, with its pick; two trials, so each setting's
+# deviation paired by draw with its interval and verdict.
+"$bin" --joint --nodes 200,300 --iterations 3,4 --trials 2 --timing-repeats 1 --jobs 2 \
+  --out "$out/j" >"$out/j.log"
 for f in convergence_nodes_i3.png convergence_nodes_i4.png convergence_iterations_n200.png \
   convergence_iterations_n300.png; do
   [ -s "$out/j/$f" ] || fail "--joint: missing $out/j/$f"
@@ -49,6 +51,11 @@ done
 grep -q "^## The joint grid against the finest setting that holds every fabric" "$out/j/report.md" ||
   fail "--joint: report.md has no grid section"
 grep -q '"joint"' "$out/j/results.json" || fail "--joint: results.json has no joint verdict"
+grep -q '"half_width_95"' "$out/j/results.json" || fail "--joint --trials: no paired intervals"
+grep -q "^With perturbed trials, each setting's deviation from the reference paired by draw" \
+  "$out/j/report.md" || fail "--joint --trials: report.md has no paired table"
+grep -q "paired by draw against the reference, [0-9]* setting(s) within" "$out/j.log" ||
+  fail "--joint --trials: no paired verdict count printed"
 grep -q "cheapest setting within the tolerance of .* (the finest holding every fabric)" \
   "$out/j.log" || fail "--joint: no pick printed"
 [ "$(tail -n +2 "$out/j/episodes.csv" | wc -l)" = 16 ] || fail "--joint: expected 4 x 4 episodes"

@@ -108,5 +108,84 @@ TEST(ConvergenceStudy, CheapestWithinSkipsCheaperSettingsOutsideTheTolerance) {
   EXPECT_THROW(cheapestWithin(d, {0.1}), std::invalid_argument);
 }
 
+// Episode trials: the same whole-arm ratio in every trial, the given seam gaps.
+std::vector<ConvergenceMetrics> trials(const std::vector<double>& gaps_m, double whole = 0.5) {
+  std::vector<ConvergenceMetrics> out;
+  for (double g : gaps_m)
+    out.push_back(metrics(whole, g));
+  return out;
+}
+
+TEST(ConvergenceStudy, PairedDeviationCancelsTheDrawsOwnSpread) {
+  // The draws move the seam gap by 20 cm; the setting moves it by 4 +- 0.5 mm in each draw.
+  const std::vector<std::vector<ConvergenceMetrics>> ref = {trials({0.05, 0.25, 0.10, 0.20})};
+  const std::vector<std::vector<ConvergenceMetrics>> set = {trials({0.0545, 0.2535, 0.104, 0.204})};
+  const PairedDeviation p = pairedDeviationFrom(set, ref);
+  EXPECT_TRUE(p.deviation.all_ran);
+  EXPECT_NEAR(p.deviation.seam_gap_m, 0.004, 1e-12);
+  // sd of the differences sqrt(5e-7 / 3), t_{0.975, 3} = 3.182446
+  EXPECT_NEAR(p.half_width.seam_gap_m, 3.182446 * std::sqrt(5e-7 / 3.0) / 2.0, 1e-8);
+  EXPECT_NEAR(p.deviation.whole_arm_ratio, 0.0, 1e-12);
+  EXPECT_NEAR(p.half_width.whole_arm_ratio, 0.0, 1e-12);
+  EXPECT_EQ(trialVerdict(p), TrialVerdict::within);
+  // the deviation is deviationFrom's on the trial means
+  const auto mean = [](const std::vector<ConvergenceMetrics>& t) {
+    ConvergenceMetrics m = t.front();
+    m.seam_gap_m = 0.0;
+    for (const auto& x : t)
+      m.seam_gap_m += x.seam_gap_m / static_cast<double>(t.size());
+    return m;
+  };
+  EXPECT_NEAR(deviationFrom({mean(set[0])}, {mean(ref[0])}).seam_gap_m, p.deviation.seam_gap_m,
+              1e-12);
+}
+
+TEST(ConvergenceStudy, TrialVerdictNeedsTheWholeIntervalOnOneSide) {
+  const std::vector<std::vector<ConvergenceMetrics>> ref = {trials({0.20, 0.20, 0.20, 0.20})};
+  // 2 cm in every draw: outside, whatever the trial count
+  const PairedDeviation out = pairedDeviationFrom({trials({0.22, 0.22, 0.22, 0.22})}, ref);
+  EXPECT_EQ(trialVerdict(out), TrialVerdict::outside);
+  EXPECT_EQ(trialVerdictName(trialVerdict(out)), "outside");
+  // 8 mm on average, 0 to 16 mm: inside the 1 cm on the mean, but the interval
+  // (8 +- 11.6 mm) straddles it
+  const PairedDeviation open = pairedDeviationFrom({trials({0.20, 0.216, 0.204, 0.212})}, ref);
+  EXPECT_NEAR(open.deviation.seam_gap_m, 0.008, 1e-12);
+  EXPECT_TRUE(metricsOutside(open.deviation, {}).empty());
+  EXPECT_EQ(trialVerdict(open), TrialVerdict::undecided);
+  EXPECT_EQ(trialVerdictName(TrialVerdict::undecided), "undecided");
+  // a tighter tolerance than the interval's low end makes it outside
+  ConvergenceTolerance strict;
+  strict.seam_gap_m = 0.001;
+  EXPECT_EQ(trialVerdict(pairedDeviationFrom({trials({0.22, 0.221, 0.219, 0.22})}, ref), strict),
+            TrialVerdict::outside);
+}
+
+TEST(ConvergenceStudy, PairedHalfWidthIsTheEpisodeThatSetsTheDeviation) {
+  const std::vector<std::vector<ConvergenceMetrics>> ref = {trials({0.20, 0.20, 0.20}),
+                                                            trials({0.10, 0.10, 0.10})};
+  // episode 0: 5 mm on average, widely spread; episode 1: 6 mm in every draw
+  const PairedDeviation p =
+      pairedDeviationFrom({trials({0.195, 0.215, 0.205}), trials({0.106, 0.106, 0.106})}, ref);
+  EXPECT_NEAR(p.deviation.seam_gap_m, 0.006, 1e-12);
+  EXPECT_NEAR(p.half_width.seam_gap_m, 0.0, 1e-12);
+  EXPECT_EQ(trialVerdict(p), TrialVerdict::within);
+}
+
+TEST(ConvergenceStudy, PairedDeviationRefusesWhatItCannotPair) {
+  const std::vector<std::vector<ConvergenceMetrics>> ref = {trials({0.20, 0.21})};
+  std::vector<std::vector<ConvergenceMetrics>> crashed = {trials({0.20, 0.21})};
+  crashed[0][1].ran = false;
+  const PairedDeviation p = pairedDeviationFrom(crashed, ref);
+  EXPECT_FALSE(p.deviation.all_ran);
+  EXPECT_TRUE(std::isnan(p.deviation.seam_gap_m));
+  EXPECT_TRUE(std::isnan(p.half_width.seam_gap_m));
+  EXPECT_EQ(trialVerdict(p), TrialVerdict::not_run);
+  EXPECT_EQ(trialVerdictName(TrialVerdict::not_run), "not_run");
+  EXPECT_THROW(pairedDeviationFrom({trials({0.2})}, {trials({0.2})}), std::invalid_argument);
+  EXPECT_THROW(pairedDeviationFrom({trials({0.2, 0.2, 0.2})}, ref), std::invalid_argument);
+  EXPECT_THROW(pairedDeviationFrom(ref, {ref[0], ref[0]}), std::invalid_argument);
+  EXPECT_THROW(pairedDeviationFrom({}, {}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace armscye
