@@ -22,6 +22,11 @@
 // every finer value is within the tolerance (engine/episode/convergence_study.hpp states the
 // tolerances and why). Nothing here changes the project's defaults: report.md recommends.
 //
+// --joint: every node count at every iteration count, each a nodes axis per iteration count
+// and an iterations axis per node count, judged against one reference (the finest setting
+// whose cloth holds every fabric); with --rates also every step, and a step axis per node and
+// iteration count.
+//
 // --trials K (K >= 2): every episode runs K times, trial k under the experiments' seeded
 // perturbation draw k (drawPerturbation: elbow angle and upper-arm heading +- 5 deg, calibration
 // noise, cloth-on-skin friction +- 20 %), the same K draws at every setting. An outcome that
@@ -83,6 +88,9 @@ struct ConvergenceConfig {
   /// the pick is the cheapest setting within the tolerance of the finest setting at which
   /// every garment holds its fabric.
   bool joint = false;
+  /// --joint with --rates given: every rate as well (a nodes x steps x iterations grid, with a
+  /// step axis per node and iteration count); without --rates the joint grid keeps the base step.
+  bool joint_rates = false;
   double garment_psi_deg = 100.0;  ///< the other garments' episodes [deg]
   double static_psi_deg = 85.0;    ///< the static arm's episode [deg]
   double bare_cloth_s = 1.0;       ///< simulated time of the bare-cloth timing [s]
@@ -249,35 +257,63 @@ void makeSettings(const ConvergenceConfig& c, const Setting& base, std::vector<S
   if (c.joint && !c.o.quick) {
     std::vector<int> its = c.iterations;
     std::sort(its.begin(), its.end());
-    const auto at = [&](int nodes, int iterations) {
+    // Steps per second, coarse (long step) to fine; the base step alone without --rates.
+    std::vector<double> rates = c.joint_rates ? c.rates_hz : std::vector<double>{1.0 / base.dt};
+    std::sort(rates.begin(), rates.end());
+    const bool many = rates.size() > 1;
+    const auto at = [&](int nodes, double rate, int iterations) {
       Setting s = base;
       s.nodes = nodes;
+      s.dt = many ? 1.0 / rate : base.dt;
       s.iterations = iterations;
       return index(s);
     };
-    // The nodes axes register every grid point, iteration counts outer, node counts inner.
-    for (int i : its) {
-      Axis a{"nodes_i" + std::to_string(i),
-             "long-sleeve nodes at " + std::to_string(i) + " iterations [-]",
-             {},
-             {}};
-      for (int v : c.nodes) {
-        a.settings.push_back(at(v, i));
-        a.values.push_back(v);
-      }
-      axes.push_back(a);
-    }
-    for (int v : c.nodes) {
-      Axis a{"iterations_n" + std::to_string(v),
-             "position iterations at " + std::to_string(v) + " nodes [-]",
-             {},
-             {}};
+    // With one step the axes keep their two-knob names (nodes_i10); with several each also
+    // names its step (nodes_r400_i10).
+    const auto step = [&](double r) { return many ? "r" + fixed(r, 0) + "_" : std::string(); };
+    const auto stepText = [&](double r) {
+      return many ? ", 1/" + fixed(r, 0) + " s" : std::string();
+    };
+    // The nodes axes register every grid point: steps, then iteration counts, node counts inner.
+    for (double r : rates)
       for (int i : its) {
-        a.settings.push_back(at(v, i));
-        a.values.push_back(i);
+        Axis a{"nodes_" + step(r) + "i" + std::to_string(i),
+               "long-sleeve nodes at " + std::to_string(i) + " iterations" + stepText(r) + " [-]",
+               {},
+               {}};
+        for (int v : c.nodes) {
+          a.settings.push_back(at(v, r, i));
+          a.values.push_back(v);
+        }
+        axes.push_back(a);
       }
-      axes.push_back(a);
-    }
+    for (double r : rates)
+      for (int v : c.nodes) {
+        Axis a{"iterations_" + step(r) + "n" + std::to_string(v),
+               "position iterations at " + std::to_string(v) + " nodes" + stepText(r) + " [-]",
+               {},
+               {}};
+        for (int i : its) {
+          a.settings.push_back(at(v, r, i));
+          a.values.push_back(i);
+        }
+        axes.push_back(a);
+      }
+    if (!many)
+      return;
+    for (int v : c.nodes)
+      for (int i : its) {
+        Axis a{"dt_n" + std::to_string(v) + "_i" + std::to_string(i),
+               "cloth step at " + std::to_string(v) + " nodes, " + std::to_string(i) +
+                   " iterations [ms]",
+               {},
+               {}};
+        for (double r : rates) {
+          a.settings.push_back(at(v, r, i));
+          a.values.push_back(1e3 / r);
+        }
+        axes.push_back(a);
+      }
     return;
   }
   Axis n{"nodes", "long-sleeve nodes [-]", {}, {}};
@@ -794,7 +830,7 @@ std::string axisTable(const Study& st, std::size_t ai, const ConvergenceConfig& 
       within += ")";
     if (v.converged_from && *v.converged_from == k)
       within += " **converged from here**";
-    std::vector<std::string> row = {fixed(a.values[k], a.name == "dt" ? 2 : 0),
+    std::vector<std::string> row = {fixed(a.values[k], a.name.rfind("dt", 0) == 0 ? 2 : 0),
                                     fixed(settingCost(st.runs[a.settings[k]]), 3),
                                     fixed(d.whole_arm_ratio, 3),
                                     fixed(d.upper_arm_ratio, 3),
@@ -819,7 +855,7 @@ std::string axisTable(const Study& st, std::size_t ai, const ConvergenceConfig& 
 std::string convergedText(const Axis& a, const AxisVerdict& v) {
   if (!v.converged_from)
     return "none (the finest value did not run)";
-  const std::string value = fixed(a.values[*v.converged_from], a.name == "dt" ? 2 : 0);
+  const std::string value = fixed(a.values[*v.converged_from], a.name.rfind("dt", 0) == 0 ? 2 : 0);
   if (a.values.size() > 1 && *v.converged_from + 1 == a.values.size())
     return value + " only (not converged in the range)";
   return value;
@@ -828,20 +864,30 @@ std::string convergedText(const Axis& a, const AxisVerdict& v) {
 // --joint: the grid of iterations (rows) x node counts (columns), each cell its worst deviation
 // from the reference over the tolerance (<= 1: within) and the main episode's cost.
 std::string jointSection(const Study& st, const ConvergenceConfig& c) {
-  std::vector<int> its;
+  // Rows: every (step, iterations) of the grid, in the order the settings were made.
+  std::vector<Setting> row_keys;
+  const auto sameRow = [](const Setting& a, const Setting& b) {
+    return std::abs(a.dt - b.dt) < 1e-12 && a.iterations == b.iterations;
+  };
   for (const Setting& s : st.settings)
-    if (std::find(its.begin(), its.end(), s.iterations) == its.end())
-      its.push_back(s.iterations);
-  std::vector<std::string> h = {"iterations \\ nodes"};
+    if (std::none_of(row_keys.begin(), row_keys.end(),
+                     [&](const Setting& k) { return sameRow(k, s); }))
+      row_keys.push_back(s);
+  const bool many_steps = std::any_of(row_keys.begin(), row_keys.end(), [&](const Setting& k) {
+    return std::abs(k.dt - row_keys.front().dt) > 1e-12;
+  });
+  std::vector<std::string> h = {many_steps ? "step, iterations \\ nodes" : "iterations \\ nodes"};
   for (int n : c.nodes)
     h.push_back(std::to_string(n));
   std::vector<std::vector<std::string>> rows;
-  for (int i : its) {
-    std::vector<std::string> row = {std::to_string(i)};
+  for (const Setting& k : row_keys) {
+    std::vector<std::string> row = {many_steps ? "1/" + fixed(1.0 / k.dt, 0) + " s, " +
+                                                     std::to_string(k.iterations)
+                                               : std::to_string(k.iterations)};
     for (int n : c.nodes) {
       std::string cell = "-";
       for (std::size_t si = 0; si < st.settings.size(); ++si) {
-        if (st.settings[si].nodes != n || st.settings[si].iterations != i)
+        if (st.settings[si].nodes != n || !sameRow(st.settings[si], k))
           continue;
         const double w = worstRelativeDeviation(st.from_corner[si], c.tolerance);
         cell = std::isnan(w) ? "not run" : fixed(w, 2);
@@ -858,15 +904,16 @@ std::string jointSection(const Study& st, const ConvergenceConfig& c) {
     rows.push_back(row);
   }
   std::string md = "## The joint grid against the finest setting that holds every fabric\n\n";
-  md +=
-      "Every node count at every iteration count, at the base step. The reference is the "
-      "finest setting (most nodes, then most iterations) at which no garment's fit ends with "
-      "stretch or bend at Bullet's limit: a grid whose cloth cannot be fitted to its fabric is "
-      "another fabric, not a finer answer (\"fabric not held\"). Each cell: the worst "
-      "deviation from " +
-      st.settings[*st.corner].text() +
-      " over its tolerance (at most 1: within every tolerance), and in brackets the main "
-      "episode's CPU s per simulated s.\n\n";
+  md += std::string(many_steps ? "Every node count at every step and iteration count. "
+                               : "Every node count at every iteration count, at the base step. ") +
+        "The reference is the finest setting (most nodes, then the shortest step, then most "
+        "iterations) at which no garment's fit ends with "
+        "stretch or bend at Bullet's limit: a grid whose cloth cannot be fitted to its fabric is "
+        "another fabric, not a finer answer (\"fabric not held\"). Each cell: the worst "
+        "deviation from " +
+        st.settings[*st.corner].text() +
+        " over its tolerance (at most 1: within every tolerance), and in brackets the main "
+        "episode's CPU s per simulated s.\n\n";
   md += markdownTable(h, rows);
   if (!st.paired.empty()) {
     md +=
@@ -940,9 +987,9 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
           std::to_string(c.quick_nodes.size()) + " node counts, time limit " +
           fixed(c.quick_duration_s, 0) + " s). These numbers are not the study's.**\n\n";
   md += "Base setting: " + st.base_setting.text() + " (" + c.scenario_path + ")." +
-        std::string(st.corner ? " Joint grid: every node count at every iteration count (the "
-                                "base step); each axis varies one knob at one value of the "
-                                "other."
+        std::string(st.corner ? " Joint grid: every node count at every iteration count (and "
+                                "every step with --rates, else the base step); each axis "
+                                "varies one knob at one value of the others."
                               : " Each axis varies one knob; the others stay at the base "
                                 "setting.") +
         " At every setting "
@@ -1070,9 +1117,9 @@ void addOptions(CLI::App& app, ConvergenceConfig& c) {
   addListOption(app, "--iterations", c.iterations, "position iteration counts")
       ->capture_default_str();
   app.add_flag("--joint", c.joint,
-               "every node count at every iteration count (at the scenario's step; --rates "
-               "unused), and the cheapest setting within the tolerance of the finest one that "
-               "holds every fabric");
+               "every node count at every iteration count (at the scenario's step, or at every "
+               "step of --rates when it is given), and the cheapest setting within the "
+               "tolerance of the finest one that holds every fabric");
   app.add_option("--timing-repeats", c.timing_repeats,
                  "runs of the main episode and the bare cloth per setting (--quick: 1)")
       ->capture_default_str();
@@ -1292,8 +1339,8 @@ int run(ConvergenceConfig c) {
   if (c.joint && !c.o.quick) {  // 5. The joint grid against its reference.
     // The converged answer is the finest setting at which every garment still holds its
     // fabric (no parameter at Bullet's limit): a finer grid whose cloth cannot be fitted is
-    // another fabric, not a finer answer. Finest: most nodes, then most iterations. If no
-    // setting holds every fabric, the finest setting of all.
+    // another fabric, not a finer answer. Finest: most nodes, then the shortest step, then most
+    // iterations. If no setting holds every fabric, the finest setting of all.
     const auto held = [&](std::size_t si) {
       return std::none_of(
           st.calibration[si].begin(), st.calibration[si].end(),
@@ -1302,7 +1349,11 @@ int run(ConvergenceConfig c) {
     const auto finer = [&](std::size_t a, std::size_t b) {
       const Setting& x = st.settings[a];
       const Setting& y = st.settings[b];
-      return x.nodes > y.nodes || (x.nodes == y.nodes && x.iterations > y.iterations);
+      if (x.nodes != y.nodes)
+        return x.nodes > y.nodes;
+      if (std::abs(x.dt - y.dt) > 1e-12)
+        return x.dt < y.dt;
+      return x.iterations > y.iterations;
     };
     std::optional<std::size_t> corner;
     for (std::size_t si = 0; si < ns; ++si) {
@@ -1491,5 +1542,8 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
                "armscye-convergence");
   ConvergenceConfig c;
   addOptions(app, c);
-  return runCli(app, argc, argv, [&]() -> int { return run(c); });
+  return runCli(app, argc, argv, [&]() -> int {
+    c.joint_rates = c.joint && app.get_option("--rates")->count() > 0;
+    return run(c);
+  });
 }

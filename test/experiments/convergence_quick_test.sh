@@ -2,8 +2,8 @@
 # armscye-convergence --quick (the smoke test of the study, about 3 s): it says it is one, writes
 # its tables, figures and report, gives the same outcome numbers twice (the timing columns
 # aside), and rejects bad input with exit 2 before it writes anything. Then a tiny --joint grid
-# with two trials (about 10 s) writes its axes, its grid, its pick and its paired verdicts, and a
-# --trials run its trials.
+# with two trials (about 10 s) writes its axes, its grid, its pick and its paired verdicts, one
+# with --rates puts the step in the grid, and a --trials run lists its trials.
 #   convergence_quick_test.sh <armscye-convergence> <output folder>
 set -euo pipefail
 bin="$1"
@@ -59,6 +59,15 @@ grep -q "paired by draw against the reference, [0-9]* setting(s) within" "$out/j
 grep -q "cheapest setting within the tolerance of .* (the finest holding every fabric)" \
   "$out/j.log" || fail "--joint: no pick printed"
 [ "$(tail -n +2 "$out/j/episodes.csv" | wc -l)" = 16 ] || fail "--joint: expected 4 x 4 episodes"
+
+# --joint with --rates: the step joins the grid, with a step axis per node and iteration count,
+# and the reference is the finest step.
+"$bin" --joint --nodes 200 --iterations 3 --rates 400,800 --timing-repeats 1 --jobs 2 \
+  --out "$out/jr" >"$out/jr.log"
+[ -s "$out/jr/convergence_dt_n200_i3.png" ] || fail "--joint --rates: no step axis figure"
+grep -q "^| 1/800 s, 3 |" "$out/jr/report.md" || fail "--joint --rates: no 1/800 s row in the grid"
+grep -q '"reference": "n200_r800_i3"' "$out/jr/results.json" ||
+  fail "--joint --rates: the reference is not the finest step"
 
 # --trials: every episode under K perturbation draws, judged on their means, listed per trial.
 "$bin" --quick --trials 2 --timing-repeats 1 --jobs 2 --out "$out/t" >"$out/t.log"
