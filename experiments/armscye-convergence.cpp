@@ -264,12 +264,12 @@ void makeSettings(const ConvergenceConfig& c, const Setting& base, std::vector<S
     const auto at = [&](int nodes, double rate, int iterations) {
       Setting s = base;
       s.nodes = nodes;
-      s.dt = many ? 1.0 / rate : base.dt;
+      s.dt = c.joint_rates ? 1.0 / rate : base.dt;
       s.iterations = iterations;
       return index(s);
     };
-    // With one step the axes keep their two-knob names (nodes_i10); with several each also
-    // names its step (nodes_r400_i10).
+    // With one step (the base's, or the one --rates names) the axes keep their two-knob names
+    // (nodes_i10); with several each also names its step (nodes_r400_i10).
     const auto step = [&](double r) { return many ? "r" + fixed(r, 0) + "_" : std::string(); };
     const auto stepText = [&](double r) {
       return many ? ", 1/" + fixed(r, 0) + " s" : std::string();
