@@ -1112,7 +1112,9 @@ void addOptions(CLI::App& app, ConvergenceConfig& c) {
       ->capture_default_str();
   addListOption(app, "--nodes", c.nodes, "long-sleeve node counts, coarse to fine")
       ->capture_default_str();
-  addListOption(app, "--rates", c.rates_hz, "cloth steps per second (dt = 1 / rate)")
+  addListOption(app, "--rates", c.rates_hz,
+                "cloth steps per second (dt = 1 / rate); with --joint, given: every step joins "
+                "the grid")
       ->capture_default_str();
   addListOption(app, "--iterations", c.iterations, "position iteration counts")
       ->capture_default_str();

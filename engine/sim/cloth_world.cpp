@@ -522,8 +522,9 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
     sb.appendLink(l.a, l.b, l.bending ? bend : nullptr);
   }
 
-  // Solver settings (see bullet-notes: margin, SDF voxel and piterations decide tunnelling).
-  sb.m_cfg.kDP = static_cast<btScalar>(material.damping);
+  // Solver settings (the margin, the SDF voxel and piterations decide tunnelling).
+  // kDP acts per step: the material's damping is per reference step, the same rate per second.
+  sb.m_cfg.kDP = static_cast<btScalar>(dampingPerStep(material.damping, cfg_.dt));
   sb.m_cfg.kDF = 0;  // friction is the tick callback's Coulomb cone
   sb.m_cfg.kDG = 0;
   sb.m_cfg.kLF = 0;

@@ -97,7 +97,7 @@ enum class ArmContact {
   sparse_sdf,
 };
 
-/// Solver settings of the cloth world (classic Bullet soft body, see bullet-notes).
+/// Solver settings of the cloth world (classic Bullet soft body).
 struct ClothWorldConfig {
   double dt = 1.0 / 400.0;                                     ///< cloth step [s]
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< [m/s^2], world frame

@@ -36,6 +36,13 @@ double positive(YamlSection& s, const std::string& key, double value, double hi)
 
 }  // namespace
 
+double dampingPerStep(double damping, double dt_s) {
+  // At the reference step itself, the value as given (pow would round it).
+  if (dt_s == kDampingReferenceStep_s)
+    return damping;
+  return 1.0 - std::pow(1.0 - damping, dt_s / kDampingReferenceStep_s);
+}
+
 GarmentMaterial materialPreset(GarmentPreset preset) {
   GarmentMaterial m;
   switch (preset) {

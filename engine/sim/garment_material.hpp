@@ -36,7 +36,11 @@ struct GarmentMaterial {
   /// fabric's EMT, its extension at 500 gf/cm (several times any dressing pull per width), is
   /// the bound a real fabric sets. 0 = none.
   double tether_strain = 0.0;
-  double damping = 0.02;  ///< kDP, fraction of node velocity removed per step, [0, 1)
+  /// Velocity damping [-], [0, 1): the fraction of each node's velocity removed per 1/400 s
+  /// (kDampingReferenceStep_s). Bullet's kDP acts per cloth step, so at another step the cloth
+  /// gets dampingPerStep(): the same decay per second (a per-step fraction would double the
+  /// damping each time the step is halved).
+  double damping = 0.02;
   /// Coulomb coefficients of the cloth on skin, [0, 5], mu_kinetic <= mu_static. Default: cotton
   /// fabric on dorsal forearm skin, static 0.31 +- 0.07, kinetic 0.25 +- 0.05 (Temel, Johnson,
   /// Lloyd, Tribology Letters 70, 2022). Moist skin raises them to about 1 and more (Derler &
@@ -56,6 +60,14 @@ struct FabricTargets {
   double emt = 0.0;               ///< KES-FB1 extension at 500 gf/cm (490.3 N/m), fraction
   double bending_rigidity = 0.0;  ///< B per unit width [N m] (KES-FB2, cantilever)
 };
+
+/// The step at which GarmentMaterial::damping is the fraction removed per step [s].
+inline constexpr double kDampingReferenceStep_s = 1.0 / 400.0;
+
+/// Bullet's per-step kDP for `damping` at a cloth step of `dt_s` [s] > 0: 1 - (1 - damping)^(dt /
+/// kDampingReferenceStep_s), the same velocity decay per second at every step (exactly
+/// `damping` at the reference step).
+double dampingPerStep(double damping, double dt_s);
 
 /// Material of a preset garment (the three of the paper's interactive dressing study).
 GarmentMaterial materialPreset(GarmentPreset preset);

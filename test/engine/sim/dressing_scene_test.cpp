@@ -231,9 +231,13 @@ TEST(DressingScene, MultiRateCouplingMatchesSingleRate) {
       "coupling (400 nodes, 0.4 s): ring centroid %.2f mm, mean pull %.3f N (single-rate |pull| "
       "%.3f N), D's TCP %.3f mm\n",
       d_ring * 1e3, d_pull, single.pull_mean.norm(), d_tcp * 1e3);
-  // The difference includes the cloth's own dt sensitivity (Bullet's position solver and kDP
-  // act per step), not only the zero-order hold and interpolation of the coupling.
-  EXPECT_LT(d_ring, 0.03);
+  // The difference includes the cloth's own dt sensitivity, not only the zero-order hold and
+  // interpolation of the coupling: the damping is the same per second at both steps, but at
+  // 1 kHz the position solver runs 2.5x the corrections per second, a stiffer sleeve of the same
+  // material (MaterialResponse.SolverSettingChangesTheSameMaterial). Measured: ring 34 mm apart
+  // after the 40 mm pull (under 30 mm while the damping was per step, more at 1 kHz), the pulls
+  // 0.03 N apart.
+  EXPECT_LT(d_ring, 0.04);
   EXPECT_LT(d_tcp, 0.002);
   EXPECT_LT(d_pull, 0.5 * single.pull_mean.norm() + 0.1);
 }

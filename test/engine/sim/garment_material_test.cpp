@@ -1,6 +1,7 @@
 // Garment materials: presets, the shipped materials.yaml, and loader errors with file:line:key.
 #include "engine/sim/garment_material.hpp"
 
+#include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -163,6 +164,22 @@ TEST(GarmentMaterial, ValidateRejectsOutOfRange) {
   EXPECT_THROW(validateMaterial(m, "test"), std::runtime_error);
   m = GarmentMaterial{};
   EXPECT_NO_THROW(validateMaterial(m, "test"));
+}
+
+// The damping is a rate: the same velocity decay per second at every cloth step, exactly the
+// given fraction at 1/400 s.
+TEST(GarmentMaterial, DampingIsTheSameDecayPerSecondAtEveryStep) {
+  EXPECT_EQ(dampingPerStep(0.02, 1.0 / 400.0), 0.02);
+  EXPECT_EQ(dampingPerStep(0.0, 1.0 / 3200.0), 0.0);
+  // Eight steps of 1/3200 s remove what one of 1/400 s does: 1 - 0.98^(1/8) each.
+  const double k = dampingPerStep(0.02, 1.0 / 3200.0);
+  EXPECT_NEAR(k, 0.0025221524, 1e-9);
+  EXPECT_NEAR(std::pow(1.0 - k, 8.0), 0.98, 1e-12);
+  // a longer step removes more per step, never all of it
+  EXPECT_NEAR(dampingPerStep(0.02, 1.0 / 200.0), 1.0 - 0.98 * 0.98, 1e-12);
+  EXPECT_LT(dampingPerStep(0.9, 0.01), 1.0);
+  for (double dt : {1.0 / 800.0, 1.0 / 1600.0, 1e-3})
+    EXPECT_NEAR(std::log(1.0 - dampingPerStep(0.03, dt)) / dt, std::log(0.97) * 400.0, 1e-9) << dt;
 }
 
 }  // namespace

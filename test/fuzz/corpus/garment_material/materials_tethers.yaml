@@ -16,7 +16,8 @@
 #   bending_distance  bending links join nodes this many edges apart, 2..4
 #   tether_strain     long-range attachments' strain bound, [0, 1]; 0 = none (these presets;
 #                     materials_tethers.yaml caps each at its fabric's EMT)
-#   damping           kDP, [0, 1)
+#   damping           velocity fraction removed per 1/400 s, [0, 1) (Bullet's kDP at that
+#                     step; at another step the same decay per second)
 #   mu_static         Coulomb static friction of the cloth on skin, [0, 5]
 #   mu_kinetic        Coulomb kinetic friction, [0, mu_static]
 #                     (0.31 / 0.25: cotton on dorsal forearm skin, Temel, Johnson, Lloyd,
