@@ -9,6 +9,27 @@
 
 namespace armscye {
 
+namespace {
+
+// Each metric of ConvergenceMetrics beside its field of ConvergenceDeviation.
+struct MetricField {
+  double ConvergenceMetrics::*metric;
+  double ConvergenceDeviation::*deviation;
+};
+constexpr MetricField kFields[] = {
+    {&ConvergenceMetrics::whole_arm_ratio, &ConvergenceDeviation::whole_arm_ratio},
+    {&ConvergenceMetrics::upper_arm_ratio, &ConvergenceDeviation::upper_arm_ratio},
+    {&ConvergenceMetrics::seam_gap_m, &ConvergenceDeviation::seam_gap_m},
+    {&ConvergenceMetrics::progress, &ConvergenceDeviation::progress},
+    {&ConvergenceMetrics::penetration_max_m, &ConvergenceDeviation::penetration_m},
+};
+
+bool allRan(const std::vector<ConvergenceMetrics>& episodes) {
+  return std::all_of(episodes.begin(), episodes.end(), [](const auto& m) { return m.ran; });
+}
+
+}  // namespace
+
 ConvergenceDeviation deviationFrom(const std::vector<ConvergenceMetrics>& setting,
                                    const std::vector<ConvergenceMetrics>& reference) {
   if (setting.empty() || setting.size() != reference.size())
@@ -16,24 +37,15 @@ ConvergenceDeviation deviationFrom(const std::vector<ConvergenceMetrics>& settin
                                 " episodes against " + std::to_string(reference.size()) +
                                 ", expected the same non-zero count");
   ConvergenceDeviation d;
-  d.all_ran = std::all_of(setting.begin(), setting.end(), [](const auto& m) { return m.ran; }) &&
-              std::all_of(reference.begin(), reference.end(), [](const auto& m) { return m.ran; });
-  if (!d.all_ran) {
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    d.whole_arm_ratio = d.upper_arm_ratio = d.seam_gap_m = d.progress = d.penetration_m = nan;
-    return d;
-  }
-  for (std::size_t i = 0; i < setting.size(); ++i) {
-    const ConvergenceMetrics& a = setting[i];
-    const ConvergenceMetrics& b = reference[i];
-    d.whole_arm_ratio =
-        std::max(d.whole_arm_ratio, std::abs(a.whole_arm_ratio - b.whole_arm_ratio));
-    d.upper_arm_ratio =
-        std::max(d.upper_arm_ratio, std::abs(a.upper_arm_ratio - b.upper_arm_ratio));
-    d.seam_gap_m = std::max(d.seam_gap_m, std::abs(a.seam_gap_m - b.seam_gap_m));
-    d.progress = std::max(d.progress, std::abs(a.progress - b.progress));
-    d.penetration_m =
-        std::max(d.penetration_m, std::abs(a.penetration_max_m - b.penetration_max_m));
+  d.all_ran = allRan(setting) && allRan(reference);
+  for (const MetricField& f : kFields) {
+    if (!d.all_ran) {
+      d.*f.deviation = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    for (std::size_t i = 0; i < setting.size(); ++i)
+      d.*f.deviation =
+          std::max(d.*f.deviation, std::abs(setting[i].*f.metric - reference[i].*f.metric));
   }
   return d;
 }
@@ -78,23 +90,6 @@ double worstRelativeDeviation(const ConvergenceDeviation& d,
   return worst;
 }
 
-namespace {
-
-// Each metric of ConvergenceMetrics beside its field of ConvergenceDeviation.
-struct MetricField {
-  double ConvergenceMetrics::*metric;
-  double ConvergenceDeviation::*deviation;
-};
-constexpr MetricField kFields[] = {
-    {&ConvergenceMetrics::whole_arm_ratio, &ConvergenceDeviation::whole_arm_ratio},
-    {&ConvergenceMetrics::upper_arm_ratio, &ConvergenceDeviation::upper_arm_ratio},
-    {&ConvergenceMetrics::seam_gap_m, &ConvergenceDeviation::seam_gap_m},
-    {&ConvergenceMetrics::progress, &ConvergenceDeviation::progress},
-    {&ConvergenceMetrics::penetration_max_m, &ConvergenceDeviation::penetration_m},
-};
-
-}  // namespace
-
 PairedDeviation pairedDeviationFrom(const std::vector<std::vector<ConvergenceMetrics>>& setting,
                                     const std::vector<std::vector<ConvergenceMetrics>>& reference) {
   if (setting.empty() || setting.size() != reference.size())
@@ -110,11 +105,9 @@ PairedDeviation pairedDeviationFrom(const std::vector<std::vector<ConvergenceMet
                                   ", expected the same count (at least 2, " + std::to_string(k) +
                                   " as episode 0) at both settings");
   PairedDeviation p;
-  const auto ran = [](const auto& trials) {
-    return std::all_of(trials.begin(), trials.end(), [](const auto& m) { return m.ran; });
-  };
-  p.deviation.all_ran = p.half_width.all_ran = std::all_of(setting.begin(), setting.end(), ran) &&
-                                               std::all_of(reference.begin(), reference.end(), ran);
+  p.deviation.all_ran = p.half_width.all_ran =
+      std::all_of(setting.begin(), setting.end(), allRan) &&
+      std::all_of(reference.begin(), reference.end(), allRan);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (const MetricField& f : kFields) {
     p.deviation.*f.deviation = p.half_width.*f.deviation = p.deviation.all_ran ? 0.0 : nan;
