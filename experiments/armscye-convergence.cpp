@@ -81,7 +81,7 @@ struct ConvergenceConfig {
   std::string materials_path = sourceTreePath("assets/garments/materials.yaml");
   /// Values of each axis, coarse to fine (the finest last: the converged answer).
   std::vector<int> nodes = {400, 750, 1250, 2000, 3000, 4000};  ///< long-sleeve nodes
-  std::vector<double> rates_hz = {200.0, 400.0, 800.0};         ///< cloth steps per second
+  std::vector<double> rates_hz = {800.0, 1600.0, 3200.0};       ///< cloth steps per second
   std::vector<int> iterations = {5, 10, 20};                    ///< position iterations
   /// --joint: every node count at every iteration count (at the base step) instead of one knob
   /// at a time; each iteration count is a nodes axis, each node count an iterations axis, and

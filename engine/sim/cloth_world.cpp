@@ -576,6 +576,43 @@ void ClothWorld::updateNodeCache() {
   }
 }
 
+int ClothWorld::resolvePenetrations() {
+  btSoftBody& sb = *bt_->body;
+  const btScalar margin = sb.getCollisionShape()->getMargin();
+  std::vector<char> moved(static_cast<std::size_t>(sb.m_nodes.size()), 0);
+  // A node pushed out of one proxy can land in a neighbouring one (the elbow sphere and the
+  // two capsules): a few sweeps settle it.
+  for (int sweep = 0; sweep < 4; ++sweep) {
+    bool any = false;
+    for (const auto& p : bt_->proxies) {
+      if (!bt_->active(p)) {
+        continue;
+      }
+      for (int i = 0; i < sb.m_nodes.size(); ++i) {
+        btSoftBody::Node& n = sb.m_nodes[i];
+        if (n.m_im <= 0) {
+          continue;  // pinned: a rig's clamp stays where it is
+        }
+        btVector3 nrm;
+        const btScalar d = Bullet::distance(p, n.m_x, nrm) - margin;
+        if (d >= 0) {
+          continue;
+        }
+        n.m_x -= nrm * d;
+        n.m_q = n.m_x;
+        n.m_v.setZero();
+        moved[static_cast<std::size_t>(i)] = 1;
+        any = true;
+      }
+    }
+    if (!any) {
+      break;
+    }
+  }
+  updateNodeCache();
+  return static_cast<int>(std::count(moved.begin(), moved.end(), 1));
+}
+
 void ClothWorld::setArmPosture(const ArmPosture& W_posture) {
   if (failed_) {
     return;

@@ -98,11 +98,15 @@ enum class ArmContact {
 };
 
 /// Solver settings of the cloth world (classic Bullet soft body).
+/// The step and iterations are the convergence study's pick (armscye-convergence --joint with
+/// --rates, README *Convergence*): the cheapest setting whose dressing outcomes lie within
+/// tolerance of the finest one studied (2000 nodes, 1/3200 s, 10 iterations), the presets fitted
+/// to their fabrics at each. At 1/400 s the seams rested 2-3 cm from that answer.
 struct ClothWorldConfig {
-  double dt = 1.0 / 400.0;                                     ///< cloth step [s]
+  double dt = 1.0 / 1600.0;                                    ///< cloth step [s]
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< [m/s^2], world frame
-  int piterations = 10;                        ///< position iterations; 5 let nodes through the arm
-  ArmContact arm_contact = ArmContact::exact;  ///< node-arm contact detection
+  int piterations = 5;                                         ///< position iterations per step
+  ArmContact arm_contact = ArmContact::exact;                  ///< node-arm contact detection
   /// Sparse SDF voxel [m] (ArmContact::sparse_sdf only). Bullet's 0.25 m default tunnels; 5 mm gave
   /// the same penetration and ring motion as 10 mm on the arm's 35-55 mm radii at 1.5x the cost
   /// (cell building by GJK).
@@ -209,6 +213,14 @@ class ClothWorld {
   /// Places the trunk and girdle proxies (static). Throws std::invalid_argument on a
   /// non-finite or non-positive size.
   void setTorso(const TorsoProxy& W_torso);
+
+  /// Moves every free node that lies inside a body proxy (arm or torso, their true shapes, less
+  /// than the collision margin from the surface) out along the surface normal to the margin, at
+  /// rest: the garment's placement, not a step. A garment placed overlapping the body (a sleeve
+  /// body round a sharply bent elbow) would otherwise be pushed out in the first step with the
+  /// depth / dt as its speed, which grows as the step shrinks. Returns the nodes moved; call it
+  /// after setArmPosture / setTorso and before the first step.
+  int resolvePenetrations();
 
   /// Gripper pose at the end of the next step (its velocity is the difference to the last one).
   void setGripperPose(const Eigen::Isometry3d& W_T_grip);

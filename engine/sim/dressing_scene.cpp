@@ -286,6 +286,9 @@ DressingScene::DressingScene(std::shared_ptr<const SceneModel> model)
     cloth_->setArmPosture(human_.posture);
     if (model_.with_torso)
       cloth_->setTorso(model_.W_torso);
+    // Where the placed garment overlaps the body (the shirt body round a sharply bent elbow),
+    // it starts outside it, at rest.
+    cloth_->resolvePenetrations();
     cloth_->setGripperPose(robot_D_->tcpPoseW());
     if (cloth_->grasp(c.grasp_radius) == 0) {
       throw std::runtime_error("DressingScene: no armscye node within grasp_radius of D's TCP");

@@ -154,7 +154,7 @@ struct DressingSceneConfig {
   GarmentPreset garment = GarmentPreset::long_rigid_sleeve;
   int target_nodes = 1250;  ///< node count of a generated garment (sleeve and shirt body)
   GarmentMaterial material = materialPreset(GarmentPreset::long_rigid_sleeve);
-  ClothWorldConfig cloth{};  ///< cloth.dt: its own rate (default 1/400 s)
+  ClothWorldConfig cloth{};  ///< cloth.dt: its own rate (default 1/1600 s)
   ArmProxyRadii proxy_radii{};
   TorsoConfig torso{};
   GraspConfig grasp{};

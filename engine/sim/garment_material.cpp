@@ -47,22 +47,23 @@ GarmentMaterial materialPreset(GarmentPreset preset) {
   GarmentMaterial m;
   switch (preset) {
     // Each a real fabric (assets/garments/materials.yaml has the measurements and sources),
-    // calibrated at the scene's 1250 nodes (grid 15.6 mm long, 12.2 mm short), 1/400 s and 10
+    // calibrated at the scene's 1250 nodes (grid 15.6 mm long, 12.2 mm short), 1/1600 s and 5
     // iterations; the mass is the areal density times the area of sleeve and shirt body (the
     // size-15 dress shirt of garment_mesh.hpp: 0.303 m^2 long, 0.192 m^2 short).
     case GarmentPreset::short_rigid_sleeve:  // woven cotton shirting, 175 g/m^2
       m.stretch = 1.0;
-      m.bend = 0.3203;
+      m.bend = 0.0391;
       m.mass = 0.0335;
       break;
     case GarmentPreset::long_rigid_sleeve:  // woven cotton shirting, 175 g/m^2
       break;
     case GarmentPreset::long_soft_sleeve:
       // Cotton single jersey, 162 g/m^2: bends far more easily than the shirting (bending
-      // length 12.0 mm against 18.0 mm, a third of its bend). Same cotton-on-skin friction:
-      // the measurement does not separate knits from wovens.
-      m.stretch = 0.7922;
-      m.bend = 0.0391;
+      // length 11.9 mm against 18.1 mm); the fit's smallest bend above 0 (1/128) still leaves
+      // it at 14.3 mm. Same cotton-on-skin friction: the measurement does not separate knits
+      // from wovens.
+      m.stretch = 0.8367;
+      m.bend = 0.0078;
       m.damping = 0.03;
       m.mass = 0.0491;
       break;

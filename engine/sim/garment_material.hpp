@@ -21,11 +21,11 @@ namespace armscye {
 class YamlSection;
 
 /// Material of one garment; the defaults are the long rigid sleeve (woven cotton shirting,
-/// calibrated on the scene's 1250-node sleeve, 15.6 mm grid, at 1/400 s, 10 iterations;
+/// calibrated on the scene's 1250-node sleeve, 15.6 mm grid, at 1/1600 s, 5 iterations;
 /// assets/garments/materials.yaml).
 struct GarmentMaterial {
-  double stretch = 0.7477;   ///< kLST of the mesh edges, (0, 1]
-  double bend = 0.1094;      ///< kLST of the bending links, [0, 1]; 0 = no bending links
+  double stretch = 0.8293;   ///< kLST of the mesh edges, (0, 1]
+  double bend = 0.0156;      ///< kLST of the bending links, [0, 1]; 0 = no bending links
   int bending_distance = 2;  ///< 2: links across each interior edge; 3..4: all pairs that far
   /// Bending rigidity B per unit width [N m], [0, 0.01]: the fabric's measured KES-FB2 or
   /// cantilever value, applied as a grid-free plate bending force (cloth_bending.hpp) on top of

@@ -82,7 +82,8 @@ void BM_ClothPullAlongArm(benchmark::State& state) {
   state.counters["max_pull_N"] = pull;
 }
 BENCHMARK(BM_ClothPullAlongArm)
-    ->Args({1250, 400, 10, 11, 0})
+    ->Args({1250, 1600, 5, 2, 0})   // the default setting; bend 0.02 (the long rigid preset 0.0156)
+    ->Args({1250, 400, 10, 11, 0})  // the former ones
     ->Args({4000, 400, 30, 100, 0})
     ->Args({1250, 400, 10, 0, 230})  // plate bending instead (materials_plate.yaml's long rigid)
     ->Args({4000, 400, 30, 0, 177})

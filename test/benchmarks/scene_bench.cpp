@@ -4,9 +4,10 @@
 // One iteration = one simulated second, so the iteration time is the wall time per simulated
 // second; the bare cloth (same mesh, material, solver settings and gripper path, static arm)
 // runs alongside so the overhead of robots, arm and coupling is visible, once with the default
-// exact arm contacts (sdf:0) and once with Bullet's sparse SDF (sdf:1). BM_CouplingError runs
-// the scene once multi-rate (cloth 1/400 s) and once single-rate (cloth 1 ms) and reports their
-// differences after 0.5 s as counters.
+// exact arm contacts (sdf:0) and once with Bullet's sparse SDF (sdf:1). Both run at the default
+// cloth setting (rate:1600, it:5) and at the former one (rate:400, it:10), for the cost of the
+// change. BM_CouplingError runs the scene once multi-rate (the cloth at its own step) and once
+// single-rate (cloth 1 ms) and reports their differences after 0.5 s as counters.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -60,8 +61,15 @@ void advance(Run& r, double seconds, double* max_pull) {
   }
 }
 
+// The cloth's steps per second and iterations from the benchmark's arguments `first`, `first + 1`.
+void setCloth(DressingSceneConfig& c, const benchmark::State& state, int first) {
+  c.cloth.dt = 1.0 / static_cast<double>(state.range(first));
+  c.cloth.piterations = static_cast<int>(state.range(first + 1));
+}
+
 void BM_SceneOneSecond(benchmark::State& state) {
   DressingSceneConfig c;
+  setCloth(c, state, 0);
   double nodes = 0.0, pull = 0.0, psi = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -80,6 +88,9 @@ void BM_SceneOneSecond(benchmark::State& state) {
   state.counters["psi_end_deg"] = psi;
 }
 BENCHMARK(BM_SceneOneSecond)
+    ->ArgNames({"rate", "it"})
+    ->Args({1600, 5})
+    ->Args({400, 10})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime()
@@ -108,6 +119,7 @@ BENCHMARK(BM_SceneWithoutCloth)
 void BM_BareClothOneSecond(benchmark::State& state) {
   DressingSceneConfig c;
   c.cloth.arm_contact = state.range(0) == 0 ? ArmContact::exact : ArmContact::sparse_sdf;
+  setCloth(c, state, 1);
   for (auto _ : state) {
     state.PauseTiming();
     Run r = makeRun(c);  // only for the identical placement
@@ -137,9 +149,10 @@ void BM_BareClothOneSecond(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BareClothOneSecond)
-    ->ArgName("sdf")
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"sdf", "rate", "it"})
+    ->Args({0, 1600, 5})
+    ->Args({1, 1600, 5})
+    ->Args({0, 400, 10})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime()
@@ -181,13 +194,14 @@ BareResult bareCloth(double dt, double seconds) {
   return out;
 }
 
-// Multi-rate (cloth 1/400 s) vs single-rate (cloth 1 ms), 0.5 s of the default scene; the
-// same pair for the bare cloth on a kinematic path shows how much is the cloth's own dt.
+// Multi-rate (the cloth at its default step) vs single-rate (cloth 1 ms), 0.5 s of the default
+// scene; the same pair for the bare cloth on a kinematic path shows how much is the cloth's own
+// dt.
 void BM_CouplingError(benchmark::State& state) {
   double d_ring = 0.0, d_pull = 0.0, pull = 0.0, d_tcp = 0.0, d_hand = 0.0;
   double d_ring_bare = 0.0, d_pull_bare = 0.0;
   for (auto _ : state) {
-    const BareResult bare_multi = bareCloth(1.0 / 400.0, 0.5);
+    const BareResult bare_multi = bareCloth(ClothWorldConfig{}.dt, 0.5);
     const BareResult bare_single = bareCloth(1e-3, 0.5);
     d_ring_bare = (bare_multi.ring - bare_single.ring).norm();
     d_pull_bare = (bare_multi.pull - bare_single.pull).norm();

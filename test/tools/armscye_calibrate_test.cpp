@@ -21,7 +21,7 @@ TEST(ArmscyeCalibrate, SameSettingAsTheReferenceNeedsNoSearch) {
       "--reference-dt 0.0025 --reference-iterations 10 --jobs 1 --out " +
       out.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("material: {stretch: 1.000, bend: 0.320}"), std::string::npos)
+  EXPECT_NE(r.output.find("material: {stretch: 1.000, bend: 0.039}"), std::string::npos)
       << r.output;
   std::ifstream in(out);
   const nlohmann::json j = nlohmann::json::parse(in);

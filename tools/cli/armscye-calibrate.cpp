@@ -3,13 +3,13 @@
 // acts per step and per position iteration, so comparing settings without this compares
 // different materials (README, "What the twin finds").
 //   armscye-calibrate --dt 0.001 --iterations 10 [--preset long_rigid_sleeve] [--nodes 1250]
-//                     [--reference-dt 0.0025] [--reference-iterations 10] [--rounds 10]
+//                     [--reference-dt 0.000625] [--reference-iterations 5] [--rounds 10]
 //                     [--jobs 0] [--out calibration.json]
 // Prints the three responses (reference, start, calibrated) and the scenario keys to use.
 //
 // With --fabric FILE it fits the preset to the measured fabric named beside it in FILE (a
 // material file such as assets/garments/materials.yaml: `fabric`, `measured`) instead, at the
-// setting --dt / --iterations (default: the scene's 1/400 s and 10 iterations): mass from the
+// setting --dt / --iterations (default: the scene's 1/1600 s and 5 iterations): mass from the
 // areal density, stretch to the KES EMT, bend to the cantilever bending length
 // (engine/sim/material_response.hpp, standard fabric tests). Prints the measured responses
 // against the targets and the material keys to write.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -112,8 +113,8 @@ TEST(ClothWorld, ExactContactsAgreeWithSparseSdf) {
   const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
   struct Drape {
     std::vector<Eigen::Vector3d> x;
-    int contacts = 0;
-    double worst = 0.0;  // deepest node while the arm moves [m]
+    double contacts = 0.0;  // contact nodes per step over the last 0.1 s
+    double worst = 0.0;     // deepest node while the arm moves [m]
   };
   const auto drape = [&](ArmContact contact) {
     ClothWorldConfig cfg;
@@ -134,7 +135,9 @@ TEST(ClothWorld, ExactContactsAgreeWithSparseSdf) {
         p.p_h = p.p_s + swing * (rest.p_h - rest.p_s);
         world.setArmPosture(p);
       }
-      out.contacts = world.step().contact_nodes;
+      const int contacts = world.step().contact_nodes;
+      if (i >= 2 * steps - steps / 10)
+        out.contacts += contacts / static_cast<double>(steps / 10);
       if (i >= steps) {
         out.worst = std::max(out.worst, world.maxArmPenetration());
       }
@@ -151,14 +154,14 @@ TEST(ClothWorld, ExactContactsAgreeWithSparseSdf) {
   }
   const double centroid_gap = (centroid(exact.x) - centroid(sdf.x)).norm();
   std::printf(
-      "exact vs sdf: mean node distance %.2f mm, centroid gap %.2f mm, contact nodes %d vs %d, "
+      "exact vs sdf: mean node distance %.2f mm, centroid gap %.2f mm, contact nodes %.1f vs %.1f, "
       "worst penetration while moving %.2f vs %.2f mm, centroid z %.3f vs %.3f m\n",
       mean * 1e3, centroid_gap * 1e3, exact.contacts, sdf.contacts, exact.worst * 1e3,
       sdf.worst * 1e3, centroid(exact.x).z(), centroid(sdf.x).z());
   EXPECT_LT(centroid_gap, 0.003);
   EXPECT_LT(mean, 0.005);
-  EXPECT_GT(exact.contacts, 0);
-  EXPECT_NEAR(exact.contacts, sdf.contacts, 0.25 * sdf.contacts);
+  EXPECT_GT(exact.contacts, 0.0);
+  EXPECT_NEAR(exact.contacts, sdf.contacts, 0.25 * sdf.contacts);  // 100 against 82 at 1/1600 s
   EXPECT_LE(exact.worst, 0.005);
   // Carried up: at rest the centroid is below the axis (the drape test); the arm rose 5 cm.
   EXPECT_GT(centroid(exact.x).z(), 0.0);
@@ -363,6 +366,49 @@ TEST(ClothWorld, ExplosionIsFlagged) {
   EXPECT_NE(world.failureReason().find("explosion"), std::string::npos);
 }
 
+// A garment placed through the arm starts outside it at rest: pushed out by the first step
+// instead, its nodes would leave with depth / dt, an explosion at 1/1600 s.
+TEST(ClothWorld, PlacementOverlapIsResolvedAtRest) {
+  SleeveParams params = sleeveParams(GarmentPreset::short_rigid_sleeve);
+  params.target_nodes = 300;
+  const GarmentMesh mesh = makeSleeve(params);
+  Eigen::Isometry3d through = coaxialPlacement();
+  through.translation().y() = params.r_armscye;  // the sleeve's wall runs along the arm's axis
+  ClothWorldConfig cfg;
+  cfg.dt = 1.0 / 1600.0;
+  bool pushed_ok = true;
+  {
+    ClothWorld pushed(mesh, GarmentMaterial{}, through, cfg);
+    pushed.setArmPosture(horizontalArm());
+    ASSERT_GT(pushed.maxArmPenetration(), 0.03);
+    for (int i = 0; i < 80 && pushed_ok; ++i)
+      pushed_ok = pushed.step().ok;
+  }
+  ClothWorld world(mesh, GarmentMaterial{}, through, cfg);
+  world.setArmPosture(horizontalArm());
+  const std::vector<Eigen::Vector3d> before = world.nodePositions();
+  const int moved = world.resolvePenetrations();
+  EXPECT_EQ(world.maxArmPenetration(), 0.0);
+  int displaced = 0;
+  for (std::size_t i = 0; i < before.size(); ++i)
+    displaced += (world.nodePositions()[i] - before[i]).norm() > 0.0 ? 1 : 0;
+  EXPECT_EQ(displaced, moved);
+  EXPECT_GT(moved, 10);
+  bool ok = true;
+  for (int i = 0; i < 80 && ok; ++i)  // 50 ms
+    ok = world.step().ok;
+  std::printf("overlap placement: %d of %zu nodes moved out; pushed by the step: %s\n", moved,
+              before.size(), pushed_ok ? "ran" : "exploded");
+  EXPECT_TRUE(ok) << world.failureReason();
+  EXPECT_FALSE(pushed_ok);  // what the resolution prevents
+  // Nothing to resolve: nothing moves.
+  ClothWorld clear(mesh, GarmentMaterial{}, coaxialPlacement(), cfg);
+  clear.setArmPosture(horizontalArm());
+  const std::vector<Eigen::Vector3d> clear_before = clear.nodePositions();
+  EXPECT_EQ(clear.resolvePenetrations(), 0);
+  EXPECT_EQ(clear.nodePositions(), clear_before);
+}
+
 TEST(ClothWorld, RejectsBadConfig) {
   SleeveParams params = sleeveParams(GarmentPreset::short_rigid_sleeve);
   params.target_nodes = 200;
@@ -507,7 +553,18 @@ TEST(ClothWorld, PinnedNodesStayAndNodeForcesAccelerate) {
     ASSERT_TRUE(r.ok);
     worst = std::max(worst, r.W_f_body_momentum.norm());
   }
-  EXPECT_LT(worst, 0.005 * n * 0.001);  // single-precision round-off of the momenta
+  // What is left is single-precision round-off: Bullet's velocities are (x - x_prev) / dt of
+  // float positions, so an ulp of |x| (the patch flies 8.6 m) is a force of m ulp / dt^2 per
+  // node. The load it must leave out is 0.1 N.
+  double x_max = 0.0;
+  for (const Eigen::Vector3d& x : world.nodePositions())
+    x_max = std::max(x_max, x.norm());
+  const double round_off =
+      world.totalMass() * std::numeric_limits<float>::epsilon() * x_max / (cfg.dt * cfg.dt);
+  std::printf(
+      "momentum readout without the load: %.2f mN (float round-off %.2f mN, load %.0f mN)\n",
+      worst * 1e3, round_off * 1e3, n * 1.0);
+  EXPECT_LT(worst, round_off);
   const double a = n * 0.001 / world.totalMass();
   EXPECT_NEAR(centroid(world.nodePositions()).z(), 0.5 * a * seconds * seconds, 0.01 * a);
 }

@@ -222,7 +222,7 @@ PullRun pullRing(double cloth_dt, double seconds) {
 }
 
 TEST(DressingScene, MultiRateCouplingMatchesSingleRate) {
-  const PullRun multi = pullRing(1.0 / 400.0, 0.4);
+  const PullRun multi = pullRing(ClothWorldConfig{}.dt, 0.4);  // 1 or 2 steps a tick
   const PullRun single = pullRing(1e-3, 0.4);
   const double d_ring = (multi.ring - single.ring).norm();
   const double d_pull = (multi.pull_mean - single.pull_mean).norm();
@@ -232,11 +232,12 @@ TEST(DressingScene, MultiRateCouplingMatchesSingleRate) {
       "%.3f N), D's TCP %.3f mm\n",
       d_ring * 1e3, d_pull, single.pull_mean.norm(), d_tcp * 1e3);
   // The difference includes the cloth's own dt sensitivity, not only the zero-order hold and
-  // interpolation of the coupling: the damping is the same per second at both steps, but at
-  // 1 kHz the position solver runs 2.5x the corrections per second, a stiffer sleeve of the same
-  // material (MaterialResponse.SolverSettingChangesTheSameMaterial). Measured: ring 34 mm apart
-  // after the 40 mm pull (under 30 mm while the damping was per step, more at 1 kHz), the pulls
-  // 0.03 N apart.
+  // interpolation of the coupling (1 or 2 cloth steps of 1/1600 s per 1 ms tick): the damping
+  // is the same per second at both steps, but the position solver runs 1.6x the corrections per
+  // second, a stiffer sleeve of the same material
+  // (MaterialResponse.SolverSettingChangesTheSameMaterial). Measured: ring 13 mm apart after the
+  // 40 mm pull, the pulls 0.09 N apart (34 mm and 0.03 N with the cloth at 1/400 s and 10
+  // iterations, 2.5x fewer corrections per second than 1 kHz).
   EXPECT_LT(d_ring, 0.04);
   EXPECT_LT(d_tcp, 0.002);
   EXPECT_LT(d_pull, 0.5 * single.pull_mean.norm() + 0.1);

@@ -5,7 +5,7 @@
 # Bullet parameters differ. Use it as a material file, e.g.
 #   armscye-convergence --joint --materials assets/garments/materials_plate.yaml
 # Calibrated by `armscye-calibrate --fabric assets/garments/materials_plate.yaml --preset NAME`
-# at the scene's defaults (1250 nodes, 1/400 s, 10 iterations). On a grid as coarse as the
+# at the scene's defaults (1250 nodes, 1/1600 s, 5 iterations). On a grid as coarse as the
 # scene's the fitted B is about 2.2-2.6x the measured one: the vertex fits smear the curvature
 # where it changes within a few cells (the cantilever's root), and the ratio falls towards 1 as
 # the grid is refined (1.8x at 8.7 mm; test
@@ -17,13 +17,13 @@ short_rigid_sleeve:
     areal_density_kg_m2: 0.175
     emt: 0.0914
     bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
-  # Fitted at the scene's 1250 nodes (12.2 mm grid): bending length 1.82 cm (target 1.81 cm)
-  # with B 2.18x the measured; EMT 35 % with stretch at its top (structural links alone do not
-  # hold the EMT load on this grid in 10 iterations; 3.6 % at 30 N/m, inside the fabric's
+  # Fitted at the scene's 1250 nodes (12.2 mm grid): bending length 1.79 cm (target 1.81 cm)
+  # with B 2.09x the measured; EMT 18.3 % with stretch at its top (structural links alone do not
+  # hold the EMT load on this grid in 5 iterations; 2.1 % at 30 N/m, inside the fabric's
   # J-curve bounds).
   stretch: 1.0
   bend: 0
-  bending_rigidity: 2.203e-5
+  bending_rigidity: 2.109e-5
   bending_distance: 2
   damping: 0.02
   mu_static: 0.31
@@ -36,9 +36,9 @@ long_rigid_sleeve:
     areal_density_kg_m2: 0.175
     emt: 0.0914
     bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
-  # Fitted at the scene's 1250 nodes (15.6 mm grid): EMT 9.4 %, bending length 1.82 cm
+  # Fitted at the scene's 1250 nodes (15.6 mm grid): EMT 9.2 %, bending length 1.82 cm
   # (target 1.81 cm) with B 2.28x the measured.
-  stretch: 0.8070
+  stretch: 0.8367
   bend: 0
   bending_rigidity: 2.300e-5
   bending_distance: 2
@@ -55,7 +55,7 @@ long_soft_sleeve:
     bending_rigidity_Nm: 2.648e-6  # 0.027 gf cm^2/cm
   # Fitted at the scene's 1250 nodes (15.6 mm grid): EMT 9.3 %, bending length 1.19 cm
   # (target 1.19 cm) with B 2.59x the measured.
-  stretch: 0.8145
+  stretch: 0.8441
   bend: 0
   bending_rigidity: 6.868e-6
   bending_distance: 2

@@ -36,7 +36,7 @@
 #                     (1 gf cm^2/cm = 9.807e-5 N m)
 # Calibrated by `armscye-calibrate --fabric assets/garments/materials.yaml --preset NAME
 # --nodes 1250` at the scene's defaults: 1250-node generated garments (grid 15.6 mm long,
-# 12.2 mm short), cloth step 1/400 s, 10 position iterations.
+# 12.2 mm short), cloth step 1/1600 s, 5 position iterations (the convergence study's pick).
 # Bullet's parameters are not material constants: the same numbers give another fabric at
 # another node count, step or iteration count, and on a longer strip. What they reach, against
 # the measurements (the test FabricPresets.PresetsMeetTheirFabrics asserts it):
@@ -44,22 +44,25 @@
 #     within 30 % (the cantilever's overhang in whole grid cells, interpolated between them);
 #   - the low loads of dressing (3-30 N/m) on the KES strip lie between the secant to the EMT
 #     point and EMT, as a J-shaped curve must;
-#   - NOT reached: over a sleeve's length (0.5 m strip) the Gauss-Seidel links converge far less
-#     in 10 iterations, and 10 N/m (3 N over a flat sleeve) stretches the cloth 12-14 %, 15x the
-#     KES strip's 0.8 % and more than the fabric stretches even at its EMT load (9 %): the
-#     sleeves overstretch under dressing pulls. materials_tethers.yaml caps that stretch at each
-#     fabric's EMT (long-range attachments; README, "Convergence in the discretisation").
+#   - over a sleeve's length (0.5 m strip) the Gauss-Seidel links converge less than on the KES
+#     strip: 10 N/m (3 N over a flat sleeve) stretches it 1.8-2.1 %, inside the band. At 1/400 s
+#     and 10 iterations it was 12-14 %, more than the fabric stretches at its EMT load;
+#   - NOT reached: the short sleeve's finer grid at stretch 1, Bullet's top, is 17.1 % at the
+#     EMT load against 9.14 % (1.9x; 11.7 % at 1/400 s and 10 iterations), and the jersey's
+#     bending length is 14.3 mm against 11.9 mm (+20 %, the fit's smallest bend above 0).
+#   - materials_tethers.yaml caps the stretch from the grasp at each fabric's EMT (long-range
+#     attachments; README, "Convergence in the discretisation").
 short_rigid_sleeve:
   fabric: woven cotton plain-weave shirting
   measured:  # KES-F: Kan & Lam, Materials 6:314 (2013)
     areal_density_kg_m2: 0.175
     emt: 0.0914
     bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
-  # Calibrated at the scene's 1250 nodes (12.2 mm grid): EMT 11.7 % with stretch at its top
-  # (the finer short sleeve is softer than the fabric, 28 % over its EMT), bending length
-  # 1.75 cm (target 1.81 cm).
+  # Calibrated at the scene's 1250 nodes (12.2 mm grid): EMT 17.1 % with stretch at its top
+  # (the finer short sleeve is softer than the fabric, 87 % over its EMT), bending length
+  # 1.83 cm (target 1.81 cm).
   stretch: 1.0
-  bend: 0.3203
+  bend: 0.0391
   bending_distance: 2
   damping: 0.02
   mu_static: 0.31
@@ -73,10 +76,10 @@ long_rigid_sleeve:
     areal_density_kg_m2: 0.175
     emt: 0.0914
     bending_rigidity_Nm: 1.010e-5  # 0.103 gf cm^2/cm
-  # Calibrated at the scene's 1250 nodes (15.6 mm grid): EMT 9.1 %, bending length 1.80 cm
+  # Calibrated at the scene's 1250 nodes (15.6 mm grid): EMT 9.2 %, bending length 1.89 cm
   # (target 1.81 cm).
-  stretch: 0.7477
-  bend: 0.1094
+  stretch: 0.8293
+  bend: 0.0156
   bending_distance: 2
   damping: 0.02
   mu_static: 0.31
@@ -90,12 +93,12 @@ long_soft_sleeve:
     areal_density_kg_m2: 0.162
     emt: 0.0937
     bending_rigidity_Nm: 2.648e-6  # 0.027 gf cm^2/cm
-  # Calibrated at the scene's 1250 nodes (15.6 mm grid), 1/400 s, 10 iterations: EMT 9.37 %,
-  # bending length 1.20 cm (target 1.19 cm). A third of the shirting's bend: the cantilever
-  # measured in whole grid cells, interpolated between them (a strip re-meshed per overhang had
-  # the jersey and the shirting within half a cell of each other).
-  stretch: 0.7922
-  bend: 0.0391
+  # Calibrated at the scene's 1250 nodes (15.6 mm grid), 1/1600 s, 5 iterations: EMT 9.5 %,
+  # bending length 1.43 cm (target 1.19 cm): bend 1/128, the fit's smallest step above 0, is
+  # still too stiff on this grid at this step (at 1/400 s and 10 iterations bend 0.039 gave
+  # 1.20 cm). Half the shirting's bend.
+  stretch: 0.8367
+  bend: 0.0078
   bending_distance: 2
   damping: 0.03
   mu_static: 0.31
