@@ -14,7 +14,8 @@
 // Coordinates of a point x.
 //   s      arc-length fraction of its curve point x_c (0 at the hand, 1 at the shoulder; the
 //          straight segments extend beyond both ends, giving s < 0 past the hand, s > 1 past
-//          the shoulder).
+//          the shoulder: the upper-arm axis continued through the joint, under the top of the
+//          shoulder, which a path over the shoulder follows; controllers/README.md §5).
 //   l      |x - x_c| [m].
 //   theta  signed angle of (x_c - x) about the curve tangent t, measured from v:
 //          theta = atan2((x_c - x) . (t x v), (x_c - x) . v)  in (-pi, pi].

@@ -127,6 +127,9 @@ struct DressingTrainingConfig {
   /// so without it a component fitted to one demonstration is a sliver in psi and GMR cannot
   /// blend neighbouring demonstrations at an elbow angle between them. 0.01 = (5.7 deg)^2.
   double psi_variance = 0.01;
+  /// The goal s_target is the mean of the demonstrations' final progress, so a policy taught
+  /// over the shoulder (s > 1) ends there; false keeps params.s_target.
+  bool s_target_from_demos = true;
 };
 
 /// Per-demonstration reconstruction error of a policy model [m].
@@ -142,7 +145,8 @@ struct DressingTrainingResult {
   std::vector<ReconstructionError> errors;
 };
 
-/// Converts the demonstrations to dressing coordinates and fits the GMMs with BIC. The
+/// Converts the demonstrations to dressing coordinates and fits the GMMs with BIC (and sets
+/// s_target from their ends, DressingTrainingConfig::s_target_from_demos). The
 /// reconstruction error replays each demonstration's s through GMR on its own posture.
 /// Throws std::invalid_argument on no demonstrations or a demonstration with < 2 samples.
 DressingTrainingResult trainDressingCoordinatePolicy(const std::vector<Demonstration>& demos,

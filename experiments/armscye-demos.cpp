@@ -1,9 +1,12 @@
 // armscye-demos: training demonstrations found *in the twin*.
 // For each static training posture (the paper's mannequin elbow angles, Fig. 12) a cross-entropy
 // search over a low-dimensional family of dressing paths — knots of (delta_l, delta_theta) in
-// the dressing coordinate at three progress values — looks for a successful path of low
-// length and low cloth-on-arm force. Nothing about inner or outer strategies is coded in:
-// whichever the search finds is what the physics of this twin rewards. Each candidate is one
+// the dressing coordinate at five progress values from the forearm to past the shoulder, and
+// the path's end s in [1, 1.5] — looks for a successful path of low length and low
+// cloth-on-arm force. The family holds inner, outer and over-the-shoulder paths: delta_theta
+// is free by up to 120 deg on either side of the arm, and l may grow 12 cm (a helper's hands
+// stay within about a hand's breadth of the arm). Nothing about inner or outer strategies is coded
+// in: whichever the search finds is what the physics of this twin rewards. Each candidate is one
 // full episode (static arm, no stretch) run in its own child process, two at a time by
 // default. The best path's executed gripper poses are written as a demonstration CSV in the
 // dressing robot's base frame, with the static posture, exactly as a kinesthetic recording; a
@@ -39,10 +42,15 @@ namespace {
 using namespace armscye;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-// The path family: offsets at three progress knots, held from the last knot to the shoulder.
-const std::vector<double> kKnotS = {0.3, 0.55, 0.8};
-constexpr double kMaxDeltaL = 0.06;        // [m]
-constexpr double kMaxDeltaTheta = 1.5708;  // [rad]
+// The path family: offsets at five progress knots (two past the shoulder joint, s = 1), held
+// beyond the last, and the end of the path, the policy's s_target (the last parameter).
+const std::vector<double> kKnotS = {0.3, 0.55, 0.8, 1.05, 1.3};
+constexpr double kMinDeltaL = -0.04;       // [m]: closer would put the fingers on the skin
+constexpr double kMaxDeltaL = 0.12;        // [m]
+constexpr double kMaxDeltaTheta = 2.0944;  // [rad], 120 deg either way
+constexpr double kMinEndS = 1.0;           // [-]: the shoulder joint
+constexpr double kMaxEndS = 1.5;           // [-]: over the shoulder, onto the back
+const std::size_t kDim = 2 * kKnotS.size() + 1;
 
 KnotPath knotPath(const std::vector<double>& x) {
   KnotPath p;
@@ -57,6 +65,10 @@ KnotPath knotPath(const std::vector<double>& x) {
   return p;
 }
 
+double endS(const std::vector<double>& x) {
+  return x.back();
+}
+
 struct DemosConfig {
   std::string scenario_path;  ///< base scenario (static arm, no stretch); required
   /// Demonstration folder: never the shipped assets/demos by default (copy a search over them
@@ -64,9 +76,9 @@ struct DemosConfig {
   std::string out = "out/demos";
   /// elbow angles of the training postures [deg]
   std::vector<double> postures = {80.48, 81.65, 87.49, 106.07, 131.13, 143.47, 149.3, 160.98};
-  int iterations = 4;      ///< cross-entropy iterations
-  int population = 8;      ///< candidates per iteration
-  int elite = 3;           ///< elite candidates per iteration
+  int iterations = 8;      ///< cross-entropy iterations
+  int population = 24;     ///< candidates per iteration
+  int elite = 6;           ///< elite candidates per iteration
   std::uint64_t seed = 1;  ///< search seed
   int jobs = 0;            ///< episodes side by side (0: all cores)
 };
@@ -84,6 +96,9 @@ struct Candidate {
   double progress = 0.0;     ///< best ring progress [-]
   double path_length = 0.0;  ///< [m]
   double force = 0.0;        ///< peak cloth-on-arm force [N]
+  double pull = 0.0;         ///< peak pull on the gripper [N]
+  double seam_gap = 0.0;     ///< seam to the shoulder at the end [m]
+  double from_elbow = 0.0;   ///< where the seam rests: + up the upper arm, - on the forearm [m]
   std::vector<PathPoint> path;
   ArmPosture posture;                                     ///< the static posture, D frame
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< D's TCP orientation at the end
@@ -105,6 +120,9 @@ nlohmann::json toJson(const Candidate& c) {
           {"progress", c.progress},
           {"path_length", c.path_length},
           {"force", c.force},
+          {"pull", c.pull},
+          {"seam_gap", c.seam_gap},
+          {"from_elbow", c.from_elbow},
           {"path", path},
           {"posture",
            {P.p_s.x(), P.p_s.y(), P.p_s.z(), P.p_e.x(), P.p_e.y(), P.p_e.z(), P.p_h.x(), P.p_h.y(),
@@ -119,6 +137,9 @@ Candidate candidateFromJson(const nlohmann::json& j) {
   c.progress = j.at("progress").get<double>();
   c.path_length = j.at("path_length").get<double>();
   c.force = j.at("force").get<double>();
+  c.pull = j.at("pull").get<double>();
+  c.seam_gap = j.at("seam_gap").get<double>();
+  c.from_elbow = j.at("from_elbow").get<double>();
   for (const auto& row : j.at("path")) {
     const std::vector<double> v = row.get<std::vector<double>>();
     c.path.push_back({v.at(0), Eigen::Vector3d(v.at(1), v.at(2), v.at(3))});
@@ -132,12 +153,13 @@ Candidate candidateFromJson(const nlohmann::json& j) {
   return c;
 }
 
-// Cost: a success costs its path length plus 5 cm per newton of peak cloth-on-arm force; a
-// failure costs more than any success, less the further the ring got.
+// Cost: a success costs its path length plus 5 cm per newton of peak cloth-on-arm force and
+// 2 cm per newton of peak pull (an expert does not haul on the shirt); a failure costs more
+// than any success, less the further the ring got.
 double cost(const EpisodeResult& r) {
   const EpisodeMetrics& m = r.metrics;
   if (r.outcome == Outcome::success)
-    return m.path_length_m + 0.05 * m.peak_force_on_arm_N;
+    return m.path_length_m + 0.05 * m.peak_force_on_arm_N + 0.02 * m.peak_pull_N;
   return 10.0 + 10.0 * (1.0 - std::clamp(m.progress_max, 0.0, 1.0)) + m.path_length_m;
 }
 
@@ -164,6 +186,8 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
   sc.scene.elbow_angle = psi_deg * kDeg;
   sc.policy.type = PolicyType::knot_path;
   sc.policy.knots = knotPath(x);
+  sc.policy.s_target = endS(x);
+  sc.policy.knot_params.s_target = endS(x);
   Episode ep(sc, makePolicy(sc));
   const EpisodeResult& r = ep.run();
   Candidate c;
@@ -172,6 +196,9 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
   c.progress = r.metrics.progress_max;
   c.path_length = r.metrics.path_length_m;
   c.force = r.metrics.peak_force_on_arm_N;
+  c.pull = r.metrics.peak_pull_N;
+  c.seam_gap = r.metrics.seam_gap_final_m;
+  c.from_elbow = r.samples.empty() ? 0.0 : r.samples.back().from_elbow_m;
   c.path = executedPath(r, sc.scene.W_T_B_D.inverse());
   c.posture = ep.scene().initialPostureD();
   const Eigen::Map<const Eigen::Matrix4d> T(ep.scene().stateD().O_T_EE.data());
@@ -179,9 +206,31 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
   return toJson(c).dump();
 }
 
-double knotLimit(std::size_t d) {
-  return d % 2 == 0 ? kMaxDeltaL : kMaxDeltaTheta;
+// Range [lo, hi] of parameter d: delta_l, delta_theta alternating, then the end s.
+std::pair<double, double> knotRange(std::size_t d) {
+  if (d + 1 == kDim)
+    return {kMinEndS, kMaxEndS};
+  return d % 2 == 0 ? std::pair{kMinDeltaL, kMaxDeltaL}
+                    : std::pair{-kMaxDeltaTheta, kMaxDeltaTheta};
 }
+
+double knotSpan(std::size_t d) {
+  const auto [lo, hi] = knotRange(d);
+  return hi - lo;
+}
+
+// The first candidates of the first iteration: the plain path along the arm to over the
+// shoulder, and that path turned a quarter and a half of the way round either side (an
+// expert's first guesses; the search takes it from there).
+std::vector<double> seedCandidate(int k) {
+  std::vector<double> x(kDim, 0.0);
+  x.back() = 1.3;
+  const double turn[] = {0.0, 0.785, -0.785, 1.571, -1.571};
+  for (std::size_t i = 0; i + 1 < kDim; i += 2)
+    x[i + 1] = turn[k];
+  return x;
+}
+constexpr int kSeedCandidates = 5;
 
 // The cross-entropy search's sampling distribution over the knot offsets.
 struct SearchDistribution {
@@ -196,12 +245,13 @@ std::vector<std::vector<double>> sampleCandidates(std::mt19937_64& rng,
   for (int k = 0; k < population; ++k) {
     auto& x = xs[static_cast<std::size_t>(k)];
     x.resize(dim);
+    const bool seeded = iteration == 0 && k < kSeedCandidates;
+    const std::vector<double> seed = seeded ? seedCandidate(k) : std::vector<double>();
     for (std::size_t d = 0; d < dim; ++d) {
-      // the first candidate of the first iteration is the plain path along the arm
-      const double v = (iteration == 0 && k == 0)
-                           ? 0.0
-                           : std::normal_distribution<double>(dist.mean[d], dist.sigma[d])(rng);
-      x[d] = std::clamp(v, -knotLimit(d), knotLimit(d));
+      // draws are made for every candidate, so the seeds do not shift the others' draws
+      const double v = std::normal_distribution<double>(dist.mean[d], dist.sigma[d])(rng);
+      const auto [lo, hi] = knotRange(d);
+      x[d] = std::clamp(seeded ? seed[d] : v, lo, hi);
     }
   }
   return xs;
@@ -223,16 +273,19 @@ void refit(SearchDistribution& dist, const std::vector<std::vector<double>>& xs,
       v += dx * dx / ne;
     }
     dist.mean[d] = m;
-    dist.sigma[d] = std::max(std::sqrt(v), 0.05 * knotLimit(d));
+    dist.sigma[d] = std::max(std::sqrt(v), 0.025 * knotSpan(d));
   }
 }
 
 SearchResult searchPosture(const DemosConfig& c, const Scenario& base, double psi) {
   std::mt19937_64 rng(c.seed * 1000003ULL + static_cast<std::uint64_t>(std::lround(psi * 100)));
-  const std::size_t dim = 2 * kKnotS.size();
+  const std::size_t dim = kDim;
   SearchDistribution dist{std::vector<double>(dim, 0.0), std::vector<double>(dim)};
-  for (std::size_t d = 0; d < dim; ++d)
-    dist.sigma[d] = 0.5 * knotLimit(d);
+  for (std::size_t d = 0; d < dim; ++d) {
+    const auto [lo, hi] = knotRange(d);
+    dist.mean[d] = d + 1 == dim ? 0.5 * (lo + hi) : 0.0;
+    dist.sigma[d] = 0.25 * knotSpan(d);
+  }
   std::optional<SearchResult> best;
   for (int it = 0; it < c.iterations; ++it) {
     const std::vector<std::vector<double>> xs = sampleCandidates(rng, dist, c.population, it);
@@ -240,20 +293,25 @@ SearchResult searchPosture(const DemosConfig& c, const Scenario& base, double ps
         c.population, [&](int k) { return evaluate(base, psi, xs[static_cast<std::size_t>(k)]); },
         {c.jobs, 600.0, ""});
     std::vector<std::pair<double, int>> ranked;
+    int successes = 0;
     for (int k = 0; k < c.population; ++k) {
       const auto& r = res[static_cast<std::size_t>(k)];
       if (!r)
         continue;
       const Candidate cand = candidateFromJson(nlohmann::json::parse(*r));
       ranked.push_back({cand.cost, k});
+      successes += cand.label == "success" ? 1 : 0;
       if (!best || cand.cost < best->best.cost)
         best = SearchResult{cand, xs[static_cast<std::size_t>(k)]};
     }
     if (!best)
       throw std::runtime_error("psi " + std::to_string(psi) + " deg: every candidate crashed");
     refit(dist, xs, ranked, c.elite);
-    std::printf("psi %6.2f deg  iteration %d: best cost %.3f (%s, ring %.3f)\n", psi, it + 1,
-                best->best.cost, best->best.label.c_str(), best->best.progress);
+    std::printf(
+        "psi %6.2f deg  iteration %d/%d (%d candidates): %d of %d succeeded; best cost %.3f (%s, "
+        "ring %.3f, end s %.2f)\n",
+        psi, it + 1, c.iterations, (it + 1) * c.population, successes, c.population,
+        best->best.cost, best->best.label.c_str(), best->best.progress, endS(best->best_x));
     std::fflush(stdout);
   }
   return *best;
@@ -289,7 +347,11 @@ void writeDemonstration(const DemosConfig& c, double psi, const SearchResult& s)
                                 {"ring_progress", best.progress},
                                 {"path_length_m", best.path_length},
                                 {"peak_force_on_arm_N", best.force},
+                                {"peak_pull_N", best.pull},
+                                {"seam_gap_m", best.seam_gap},
+                                {"seam_from_elbow_m", best.from_elbow},
                                 {"knots_s", kKnotS},
+                                {"end_s", endS(s.best_x)},
                                 {"x", s.best_x},
                                 {"seed", c.seed},
                                 {"iterations", c.iterations},

@@ -10,4 +10,4 @@ garment: {preset: long_rigid_sleeve}
 policy:
   type: knot-path
   knots: {s: [0], delta_l_m: [0], delta_theta_deg: [0]}
-limits: {duration_s: 10, start_delay_s: 0.3, settle_max_s: 6.0}
+limits: {duration_s: 14, start_delay_s: 0.3, settle_max_s: 6.0}

@@ -46,6 +46,7 @@ nlohmann::json episodeResultsJson(const Scenario& sc, const EpisodeResult& r) {
       {"policy", policyTypeName(sc.policy.type)},
       {"posture_source", postureSourceName(sc.posture_source)},
       {"grasp_limit_N", 2.0 * c.grasp.grip_force * c.grasp.mu},
+      {"grasp_site", c.grasp_site == GraspSite::seam ? "seam" : "body_edge"},
   };
   return j;
 }

@@ -218,6 +218,9 @@ Scenario parseScenario(const std::string& yaml, const std::string& source,
     c.grasp.mu = s.number("mu", c.grasp.mu, 0.0, 5.0);
     c.grasp.grip_force = s.number("grip_force_N", c.grasp.grip_force, 0.0, 500.0);
     c.grasp_radius = s.number("radius_m", c.grasp_radius, 1e-3, 0.3);
+    c.grasp_site = s.choice("site", "body_edge", {"body_edge", "seam"}) == "seam"
+                       ? GraspSite::seam
+                       : GraspSite::body_edge;
     s.finish();
   }
   {

@@ -22,7 +22,8 @@
 //   material: {stretch, bend, bending_rigidity_Nm, tether_strain, damping, mu_static,
 //              mu_kinetic, mass_kg, margin_m}  # overrides
 //   torso: {enabled: true, stature_m: 0}   # trunk and girdle proxies; 0: from the upper arm
-//   grasp: {mu: 0.3, grip_force_N: 70, radius_m: 0.09}   # slip limit 2 mu grip_force
+//   grasp: {mu: 0.3, grip_force_N: 70, radius_m: 0.09, site: seam|body_edge}
+//                                                # slip limit 2 mu grip_force
 //   cloth: {dt_s: 0.000625, iterations: 5, arm_contact: exact|sparse_sdf, sdf_voxel_m: 0.01}
 //   estimator: {source: estimated|ground_truth, q_weights: paper|identity|fitted|[4 values]}
 //   policy: {type: dressing-coordinate|tpgmm|knot-path, file: policy.json (default: shipped),

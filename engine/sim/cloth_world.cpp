@@ -149,8 +149,12 @@ struct ClothWorld::Bullet {
   std::unique_ptr<RestDistanceGraph> rest_graph;  // built when the material has tethers
   double tether_strain = 0.0;
   std::vector<Tether> tethers;
-  std::vector<btVector3> anchor_x;        // per grasped node: its gripper point, end of step
-  std::vector<btVector3> anchor_impulse;  // per grasped node: sum of m dx of its tethers [kg m]
+  // The grasp as a constraint: grasped node gi sits on its gripper point anchor_x[gi].
+  std::vector<btSoftBody::Node*> grasp_nodes;  // per grasped node
+  std::vector<btVector3> anchor_x;             // per grasped node: its gripper point, end of step
+  // per grasped node: sum of m dx the gripper gave this step (its own node and its tethers)
+  std::vector<btVector3> anchor_impulse;
+  btScalar grasp_limit_impulse = BT_LARGE_FLOAT;  // the pads' friction limit x dt^2 [kg m]
 
   bool active(const Proxy& p) const { return p.body && p.body->isInWorld(); }
 
@@ -253,9 +257,43 @@ struct ClothWorld::Bullet {
     }
   }
 
+  // The step's grasp impulse so far: the held nodes' and their tethers' [kg m].
+  btVector3 graspImpulse() const {
+    btVector3 J(0, 0, 0);
+    for (const btVector3& j : anchor_impulse) {
+      J += j;
+    }
+    return J;
+  }
+
+  // The largest k in [0, 1] with |J + k dJ| <= limit (a root of a quadratic in k): the share of
+  // a pass's corrections dJ the pads' friction can still carry after the impulse J.
+  static btScalar coulombShare(const btVector3& J, const btVector3& dJ, btScalar limit) {
+    if ((J + dJ).length() <= limit) {
+      return 1;
+    }
+    const btScalar a = dJ.length2();
+    const btScalar b = btDot(J, dJ);
+    const btScalar c = J.length2() - limit * limit;
+    const btScalar disc = b * b - a * c;
+    const btScalar k = (a > 0 && disc >= 0) ? (-b + btSqrt(disc)) / a : btScalar(0);
+    return btMin(btMax(k, btScalar(0)), btScalar(1));
+  }
+
   // One pass over the tethers: a node beyond its length is put back on it, towards the
-  // gripper point (kinematic), whose impulse m dx is the gripper's.
-  void solveTethers() {
+  // gripper point (kinematic), whose impulse m dx is the gripper's, within the pads' limit.
+  void solveTethers(btScalar limit_impulse) {
+    btVector3 dJ(0, 0, 0);
+    for (const Tether& t : tethers) {
+      const btSoftBody::Node& n = *t.node;
+      const btVector3 d = n.m_x - anchor_x[static_cast<std::size_t>(t.anchor)];
+      const btScalar d2 = d.length2();
+      if (d2 > t.L2 && n.m_im > 0) {
+        const btScalar len = btSqrt(d2);
+        dJ += d * ((t.L - len) / len) / n.m_im;
+      }
+    }
+    const btScalar k = coulombShare(graspImpulse(), dJ, limit_impulse);
     for (const Tether& t : tethers) {
       btSoftBody::Node& n = *t.node;
       const btVector3 d = n.m_x - anchor_x[static_cast<std::size_t>(t.anchor)];
@@ -264,18 +302,44 @@ struct ClothWorld::Bullet {
         continue;
       }
       const btScalar len = btSqrt(d2);
-      const btVector3 dx = d * ((t.L - len) / len);
+      const btVector3 dx = d * (k * (t.L - len) / len);
       n.m_x += dx;
       anchor_impulse[static_cast<std::size_t>(t.anchor)] += dx / n.m_im;
     }
   }
 
-  // Lets grasped node j's tethers go (it slipped); later anchors move down one place.
+  // One pass over the grasp: each held node is put on its gripper point; the correction's
+  // impulse m dx is the gripper's (the fingers pinch it, they do not pull it like a spring).
+  // Coulomb: the pads' friction carries at most `limit` [N] in all, an impulse of limit dt^2
+  // [kg m] per step; past it every held node gets the same share k of its correction, so the
+  // held patch slides in the fingers with the limit's force.
+  void solveGrasp(btScalar limit_impulse) {
+    btVector3 dJ(0, 0, 0);  // what this pass would add
+    for (std::size_t gi = 0; gi < grasp_nodes.size(); ++gi) {
+      const btSoftBody::Node& n = *grasp_nodes[gi];
+      if (n.m_im > 0) {
+        dJ += (anchor_x[gi] - n.m_x) / n.m_im;
+      }
+    }
+    const btScalar k = coulombShare(graspImpulse(), dJ, limit_impulse);
+    for (std::size_t gi = 0; gi < grasp_nodes.size(); ++gi) {
+      btSoftBody::Node& n = *grasp_nodes[gi];
+      if (n.m_im <= 0) {
+        continue;
+      }
+      const btVector3 dx = (anchor_x[gi] - n.m_x) * k;
+      n.m_x += dx;
+      anchor_impulse[gi] += dx / n.m_im;
+    }
+  }
+
+  // Lets grasped node j and its tethers go (it slipped); later anchors move down one place.
   void dropAnchor(int j) {
     std::erase_if(tethers, [j](const Tether& t) { return t.anchor == j; });
     for (Tether& t : tethers) {
       t.anchor -= t.anchor > j ? 1 : 0;
     }
+    grasp_nodes.erase(grasp_nodes.begin() + j);
     anchor_x.erase(anchor_x.begin() + j);
     anchor_impulse.erase(anchor_impulse.begin() + j);
   }
@@ -327,10 +391,11 @@ struct ClothWorld::Bullet {
       return;
     }
     btSoftBody& sb = *self.body;
-    // Tethers can move a node further than the contact search reaches (a few margins): put
-    // the nodes on their tethers first, so the search starts from where they will be.
+    // The grasp and the tethers can move a node further than the contact search reaches (a
+    // few margins): put the nodes where they hold them first, so the search starts there.
+    self.solveGrasp(self.grasp_limit_impulse);
     if (!self.tethers.empty()) {
-      self.solveTethers();
+      self.solveTethers(self.grasp_limit_impulse);
     }
     self.detect(sb);
     const btScalar margin = sb.getCollisionShape()->getMargin();
@@ -338,9 +403,11 @@ struct ClothWorld::Bullet {
       const btScalar ti = static_cast<btScalar>(it) / static_cast<btScalar>(self.iterations);
       btSoftBody::PSolve_Links(&sb, 1, ti);
       if (!self.tethers.empty()) {
-        self.solveTethers();
+        self.solveTethers(self.grasp_limit_impulse);
       }
       self.solveContacts(margin);
+      // Last: the step ends with every held node on its gripper point (unless it slides).
+      self.solveGrasp(self.grasp_limit_impulse);
     }
     const btScalar vc = sb.m_sst.isdt * (1 - sb.m_cfg.kDP);
     for (int i = 0; i < sb.m_nodes.size(); ++i) {
@@ -385,11 +452,14 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
     throw std::invalid_argument("ArmProxyRadii: radii must be > 0 (shoulder, offset >= 0)");
   }
   if (!(grasp_cfg_.grip_force >= 0.0) || !(grasp_cfg_.mu >= 0.0) ||
-      !finite_pos(grasp_cfg_.grasp_stiffness) || !(grasp_cfg_.grasp_damping >= 0.0) ||
-      !(grasp_cfg_.slip_filter_tau >= 0.0)) {
+      !(grasp_cfg_.slip_filter_tau >= 0.0) || !std::isfinite(grasp_cfg_.grip_force) ||
+      !std::isfinite(grasp_cfg_.mu) || !std::isfinite(grasp_cfg_.slip_filter_tau) ||
+      !finite_pos(grasp_cfg_.slip_distance)) {
     throw std::invalid_argument(
-        "GraspConfig: grip_force, mu, damping, filter >= 0 and stiffness > 0 expected");
+        "GraspConfig: finite grip_force, mu and filter >= 0 and slip_distance > 0 expected");
   }
+  bt_->grasp_limit_impulse =
+      static_cast<btScalar>(2.0 * grasp_cfg_.grip_force * grasp_cfg_.mu * cfg_.dt * cfg_.dt);
   validateMaterial(material, "GarmentMaterial of '" + mesh.name + "'");
   if (mesh.vertices.empty() || mesh.triangles.empty()) {
     throw std::invalid_argument("ClothWorld: garment '" + mesh.name + "' has no triangles");
@@ -807,20 +877,25 @@ void ClothWorld::setGripperPose(const Eigen::Isometry3d& W_T_grip) {
   W_T_grip_ = W_T_grip;
 }
 
-int ClothWorld::grasp(double radius) {
+int ClothWorld::grasp(double radius, GraspSite site) {
   release();
   const Eigen::Vector3d W_p_grip = W_T_grip_.translation();
-  for (int v : held_) {
+  for (int v : site == GraspSite::seam ? armscye_ : held_) {
     const Eigen::Vector3d& W_p = W_p_nodes_[static_cast<std::size_t>(v)];
     if ((W_p - W_p_grip).norm() <= radius) {
       grasped_.push_back(v);
       G_p_grasped_.push_back(W_T_grip_.inverse() * W_p);
     }
   }
-  W_T_grip_prev_ = W_T_grip_;
   pull_filtered_ = 0.0;
   Bullet& b = *bt_;
   b.grasp_force.assign(grasped_.size(), btVector3(0, 0, 0));
+  b.grasp_nodes.clear();
+  for (int v : grasped_) {
+    b.grasp_nodes.push_back(&b.body->m_nodes[v]);
+  }
+  b.anchor_x.assign(grasped_.size(), btVector3(0, 0, 0));
+  b.anchor_impulse.assign(grasped_.size(), btVector3(0, 0, 0));
   if (b.rest_graph) {
     // Every other free node to every grasped node, (1 + strain) x their rest distance.
     btSoftBody& sb = *b.body;
@@ -839,8 +914,6 @@ int ClothWorld::grasp(double radius) {
         b.tethers.push_back({&sb.m_nodes[i], static_cast<int>(gi), Lb, Lb * Lb});
       }
     }
-    b.anchor_x.assign(grasped_.size(), btVector3(0, 0, 0));
-    b.anchor_impulse.assign(grasped_.size(), btVector3(0, 0, 0));
   }
   return static_cast<int>(grasped_.size());
 }
@@ -882,6 +955,7 @@ void ClothWorld::release() {
   G_p_grasped_.clear();
   bt_->grasp_force.clear();
   bt_->tethers.clear();
+  bt_->grasp_nodes.clear();
   bt_->anchor_x.clear();
   bt_->anchor_impulse.clear();
 }
@@ -906,33 +980,12 @@ ClothStepReport ClothWorld::step() {
     }
   }
 
-  // Grasp springs, integrated implicitly per node (see the header), applied as node forces.
+  // The grasp's gripper points at the end of the step; positionSolve holds the nodes there.
   btVector3 F_grip(0, 0, 0);
-  if (!grasped_.empty()) {
-    const double k = grasp_cfg_.grasp_stiffness / static_cast<double>(grasped_.size());
-    const double c = grasp_cfg_.grasp_damping / static_cast<double>(grasped_.size());
-    for (std::size_t gi = 0; gi < grasped_.size(); ++gi) {
-      btSoftBody::Node& nd = sb.m_nodes[grasped_[gi]];
-      const Eigen::Vector3d w_next = W_T_grip_ * G_p_grasped_[gi];
-      const Eigen::Vector3d w_dot = (w_next - W_T_grip_prev_ * G_p_grasped_[gi]) / dt;
-      if (!b.anchor_x.empty()) {
-        b.anchor_x[gi] = toBt(w_next);
-        b.anchor_impulse[gi].setZero();
-      }
-      const double mass = nd.m_im > 0 ? 1.0 / static_cast<double>(nd.m_im) : 0.0;
-      if (mass <= 0.0) {
-        continue;
-      }
-      const Eigen::Vector3d x = toEigen(nd.m_x);
-      const Eigen::Vector3d v = toEigen(nd.m_v);
-      const Eigen::Vector3d v_free = v + dt * cfg_.gravity;
-      const Eigen::Vector3d v_plus = (v_free + dt / mass * (k * (w_next - x) + c * w_dot)) /
-                                     (1.0 + dt * c / mass + dt * dt * k / mass);
-      const btVector3 F = toBt(mass * (v_plus - v_free) / dt);
-      b.grasp_force[gi] = F;
-      F_grip += F;
-      sb.addForce(F, grasped_[gi]);
-    }
+  for (std::size_t gi = 0; gi < grasped_.size(); ++gi) {
+    b.anchor_x[gi] = toBt(W_T_grip_ * G_p_grasped_[gi]);
+    b.anchor_impulse[gi].setZero();
+    b.grasp_force[gi].setZero();
   }
 
   // Plate bending, backward Euler on its linear force (cloth_bending.hpp), as node forces.
@@ -988,8 +1041,7 @@ ClothStepReport ClothWorld::step() {
     b.world.getWorldInfo().m_sparsesdf.GarbageCollect(std::max(1, 256 / cfg_.sdf_gc_interval));
   }
   t_ += dt;
-  W_T_grip_prev_ = W_T_grip_;
-  // The tethers' impulses are the gripper's too: in its pull and in the momentum balance.
+  // The grasp's and its tethers' impulses are the gripper's: its pull, in the momentum balance.
   for (std::size_t gi = 0; gi < b.anchor_impulse.size(); ++gi) {
     const btVector3 F = b.anchor_impulse[gi] / static_cast<btScalar>(dt * dt);
     b.grasp_force[gi] += F;
@@ -1055,27 +1107,29 @@ ClothStepReport ClothWorld::step() {
   rep.W_f_arm = F_arm;
   rep.W_f_torso = F_torso;
 
-  // Slip: low-pass the pull, then let the most loaded node go while over the limit.
+  // Slip: a held node that has slid slip_distance from its gripper point has left the
+  // fingers; the one farthest out goes first, one per step.
   if (!grasped_.empty()) {
     const double alpha =
         grasp_cfg_.slip_filter_tau > 0.0 ? dt / (grasp_cfg_.slip_filter_tau + dt) : 1.0;
     pull_filtered_ += alpha * (rep.W_f_pull.norm() - pull_filtered_);
-    const double limit = 2.0 * grasp_cfg_.grip_force * grasp_cfg_.mu;  // two finger faces
-    if (pull_filtered_ > limit) {
-      std::size_t worst = 0;
-      for (std::size_t gi = 1; gi < grasped_.size(); ++gi) {
-        if (b.grasp_force[gi].length2() > b.grasp_force[worst].length2()) {
-          worst = gi;
-        }
+    std::size_t worst = 0;
+    btScalar worst_d2 = -1;
+    for (std::size_t gi = 0; gi < grasped_.size(); ++gi) {
+      const btScalar d2 = (b.grasp_nodes[gi]->m_x - b.anchor_x[gi]).length2();
+      if (d2 > worst_d2) {
+        worst_d2 = d2;
+        worst = gi;
       }
+    }
+    const double limit = 2.0 * grasp_cfg_.grip_force * grasp_cfg_.mu;  // two finger faces
+    if (static_cast<double>(worst_d2) > grasp_cfg_.slip_distance * grasp_cfg_.slip_distance) {
       SlipEvent ev;
       ev.t = t_;
-      ev.pull = pull_filtered_;
+      ev.pull = rep.W_f_pull.norm();
       ev.limit = limit;
       ev.node = grasped_[worst];
-      if (!b.anchor_x.empty()) {
-        b.dropAnchor(static_cast<int>(worst));
-      }
+      b.dropAnchor(static_cast<int>(worst));
       grasped_.erase(grasped_.begin() + static_cast<std::ptrdiff_t>(worst));
       G_p_grasped_.erase(G_p_grasped_.begin() + static_cast<std::ptrdiff_t>(worst));
       b.grasp_force.erase(b.grasp_force.begin() + static_cast<std::ptrdiff_t>(worst));

@@ -29,24 +29,28 @@
 // material with a bending rigidity (GarmentMaterial::bending_rigidity) also gets the plate
 // bending force of cloth_bending.hpp, integrated by backward Euler before Bullet's step (with
 // gravity, the one other force known before it) and handed to Bullet as node forces, like the
-// grasp springs.
+// rig's loads (setNodeForces).
 //
 // Body. The arm proxies follow setArmPosture; a trunk box and a shoulder-girdle capsule
 // (setTorso) stop the shirt at the shoulder.
 //
-// Grasp. grasp() picks the armscye-ring nodes within a radius of the gripper point and fixes
-// their offsets in the gripper frame. Each grasped node i is pulled towards its target w_i by a
-// spring-damper (k = grasp_stiffness / n, c = grasp_damping / n for n grasped nodes) integrated
-// implicitly over the step, so any stiffness is stable:
-//   v+ (1 + dt c/m + dt^2 k/m) = v + dt g + dt/m (k (w_i - x) + c w_dot_i),  F_i = m (v+ - v - dt
-//   g)/dt.
-// F_i is exactly the momentum per second the gripper puts into the node, so the pull the cloth
-// exerts on the gripper is -sum F_i (ClothStepReport::W_f_pull). Slip: the grasp holds while the
-// low-pass filtered pull |W_f_pull| (time constant slip_filter_tau, so a single-step spike
-// of the position solver does not count) stays below the pinch's friction limit 2 mu grip_force
-// (two finger faces). Past it the grasp slips
-// *progressively*: each step the most loaded node is let go, until the pull is back under the
-// limit or no node is left; every release is recorded as a SlipEvent (time, pull, limit).
+// Grasp. grasp() picks the held edge's nodes within a radius of the gripper point and fixes
+// their offsets in the gripper frame. The fingers pinch: a grasped node is a constraint of the
+// position solve, not a spring. Each iteration, after the links, tethers and contacts, every
+// grasped node i is put on its gripper point w_i (the gripper pose set for the end of the step),
+// so the step ends with the held nodes on the gripper however hard the cloth pulls. The
+// correction's impulse m dx / dt is the gripper's, as for a contact: F_i = m sum(dx) / dt^2 over
+// the step's passes is the force the gripper puts into node i, so the pull the cloth exerts on
+// the gripper is -sum F_i (ClothStepReport::W_f_pull) and the momentum balance below closes with
+// it. (A spring of 2000 N/m lost most of its force to the position solve: the held nodes
+// trailed the gripper by the pull / 120 N/m, 36 mm at 4.9 N.)
+// Slip is Coulomb friction at the pads: their friction carries at most 2 mu grip_force (two
+// finger faces) in all. While the grasp's force this step stays below that, the held nodes sit
+// on their gripper points; past it every held node gets the same fraction of its correction, so
+// the held patch slides through the fingers with the limit's force and lags its points. A node
+// that has slid slip_distance has left the fingers: it is let go (the one farthest out first,
+// one per step) and recorded as a SlipEvent (time, pull, limit). A released node carries no
+// more than its share of the limit, so a slip does not fling it.
 //
 // Tethers (long-range attachments; GarmentMaterial::tether_strain > 0). The links' Gauss-Seidel
 // sweep carries a pull only a few cells per iteration, so a sleeve pulled at one end stretches
@@ -137,6 +141,15 @@ struct TorsoProxy {
   double girdle_radius = 0.0;  ///< [m]
 };
 
+/// Where on the garment the gripper holds.
+enum class GraspSite {
+  /// The armscye seam (GarmentMesh::seamRing), at its top: the shoulder point, where a person
+  /// helping with a shirt holds it and where the paper's robot grips it (near the armscye).
+  seam,
+  /// The shirt body's outer edge (GarmentMesh::heldEdge), body_width outside the seam.
+  body_edge,
+};
+
 /// The force-limited grasp of the armscye.
 struct GraspConfig {
   /// Normal force of each finger on the cloth [N]. Default: the Franka Hand's continuous grasping
@@ -146,9 +159,10 @@ struct GraspConfig {
   /// on metal and hard polymer counterfaces measures in the low tenths (e.g. Das, Kothari,
   /// Vandana, AUTEX Research Journal 5(3), 2005). Slip limit = 2 mu grip_force (two faces).
   double mu = 0.3;
-  double grasp_stiffness = 2000;  ///< total spring stiffness of the grasp [N/m]
-  double grasp_damping = 5.0;     ///< total damping of the grasp [N s/m]
-  double slip_filter_tau = 0.02;  ///< low-pass time constant of the pull used for slip [s]
+  double slip_filter_tau = 0.02;  ///< low-pass time constant of the reported pull [s]
+  /// A held node that has slid this far from its gripper point has left the fingers [m]: half
+  /// the Franka Hand's fingertip pad (about 2 cm across).
+  double slip_distance = 0.01;
 };
 
 /// One node let go because the pull exceeded the friction limit.
@@ -224,9 +238,9 @@ class ClothWorld {
 
   /// Gripper pose at the end of the next step (its velocity is the difference to the last one).
   void setGripperPose(const Eigen::Isometry3d& W_T_grip);
-  /// Grasps the held edge's nodes (GarmentMesh::heldEdge) within `radius` [m] of the gripper
-  /// origin, replacing any earlier grasp; returns their number (0: nothing in reach).
-  int grasp(double radius);
+  /// Grasps the nodes of `site`'s loop (the seam or the held edge) within `radius` [m] of the
+  /// gripper origin, replacing any earlier grasp; returns their number (0: nothing in reach).
+  int grasp(double radius, GraspSite site = GraspSite::body_edge);
   /// Lets every node go.
   void release();
 
@@ -285,7 +299,6 @@ class ClothWorld {
   ArmPosture W_posture_;
   bool arm_set_ = false;
   Eigen::Isometry3d W_T_grip_ = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d W_T_grip_prev_ = Eigen::Isometry3d::Identity();
   double pull_filtered_ = 0.0;
   double total_mass_ = 0.0;
   double t_ = 0.0;

@@ -216,15 +216,18 @@ std::shared_ptr<const SceneModel> buildSceneModel(const DressingSceneConfig& con
       options.grasp_point = c.armscye_point;  // used only when no loop is tagged
       mesh = loadGarmentFile(c.garment_file, options, c.garment_frame);
     }
-    // Top of the held edge (garment +z), where D grasps
-    const Eigen::Vector3d G_c = loopCentroid(mesh, mesh.heldEdge());
-    const double r = loopMeanRadius(mesh, mesh.heldEdge());
+    // Top of the grasped loop (garment +z), where D grasps
+    const std::vector<int>& loop =
+        c.grasp_site == GraspSite::seam ? mesh.seamRing() : mesh.heldEdge();
+    const Eigen::Vector3d G_c = loopCentroid(mesh, loop);
+    const double r = loopMeanRadius(mesh, loop);
     model->W_p_grasp0 = model->W_T_garment * (G_c + r * Eigen::Vector3d::UnitZ());
   } else {
     // No cloth: D still starts where the armscye grasp would be
     const SleeveParams params = sleeveParams(c.garment);
     model->W_p_grasp0 =
-        model->W_T_garment.translation() + (params.r_armscye + params.body_width) * z;
+        model->W_T_garment.translation() +
+        (params.r_armscye + (c.grasp_site == GraspSite::seam ? 0.0 : params.body_width)) * z;
   }
 
   // Robots: IK to the hand and to the grasp point, TCPs pointing down
@@ -290,7 +293,7 @@ DressingScene::DressingScene(std::shared_ptr<const SceneModel> model)
     // it starts outside it, at rest.
     cloth_->resolvePenetrations();
     cloth_->setGripperPose(robot_D_->tcpPoseW());
-    if (cloth_->grasp(c.grasp_radius) == 0) {
+    if (cloth_->grasp(c.grasp_radius, c.grasp_site) == 0) {
       throw std::runtime_error("DressingScene: no armscye node within grasp_radius of D's TCP");
     }
   }

@@ -158,7 +158,11 @@ struct DressingSceneConfig {
   ArmProxyRadii proxy_radii{};
   TorsoConfig torso{};
   GraspConfig grasp{};
-  /// Ring nodes this close to D's TCP are grasped [m]. 0.09 m holds the top third of the
+  /// Where D holds the shirt: the top of the shirt body's edge, body_width (10 cm) outside the
+  /// seam. Held at the seam's top instead, the free shirt body catches on the shoulder girdle as
+  /// the seam passes the shoulder (docs/findings: the pull climbs to the slip limit).
+  GraspSite grasp_site = GraspSite::body_edge;
+  /// Loop nodes this close to D's TCP are grasped [m]. 0.09 m holds the top third of the
   /// armscye, as a gripper on the shoulder seam that the (unmodelled) shirt body keeps in
   /// shape; 0.05 m held 4 nodes and the position-based cloth let the ring stretch from the hand
   /// to the shoulder instead of carrying it.

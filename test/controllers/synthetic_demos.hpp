@@ -33,15 +33,17 @@ inline double dzTruth(double s) {
 }
 inline constexpr double kTheta0 = 0.3;
 
-inline Demonstration syntheticDemo(double psi, int n = 200, double duration = 5.0) {
+/// `s_end` > 1 carries the path past the shoulder joint (controllers/README.md §5).
+inline Demonstration syntheticDemo(double psi, int n = 200, double duration = 5.0,
+                                   double s_end = 1.0) {
   Demonstration d;
   d.name = "psi" + std::to_string(static_cast<int>(std::lround(psi * 180.0 / M_PI)));
   d.posture = planarPosture(psi);
   const DressingFrame f = makeDressingFrame(d.posture, Eigen::Vector3d::UnitZ());
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()));
   for (int i = 0; i < n; ++i) {
-    const double s = static_cast<double>(i) / (n - 1);
-    d.t.push_back(duration * s);
+    const double s = s_end * static_cast<double>(i) / (n - 1);
+    d.t.push_back(duration * s / s_end);
     d.x.push_back(fromDressingCoordinate(f, {s, lTruth(s), kTheta0 + dthetaTruth(s, psi)}));
     d.q.push_back(q0 * Eigen::Quaterniond(Eigen::AngleAxisd(dzTruth(s), Eigen::Vector3d::UnitZ())));
   }

@@ -85,6 +85,8 @@ int train(const std::string& demos_dir, const std::string& policy, const std::st
     bicLines(r, "delta_theta", t.delta_theta, ni);
     if (c.fit_dz)
       bicLines(r, "dz", t.dz, ni);
+    r << "s_target = " << t.model.params.s_target
+      << " (the mean of the demonstrations' final progress)\n";
     errorLines(r, t.errors);
     writePolicyJson(out, t.model);
   } else {

@@ -290,7 +290,8 @@ TEST(ClothWorld, GraspBeyondLimitSlips) {
   ASSERT_FALSE(r.slips.empty());
   EXPECT_EQ(r.grasped_end, 0);
   EXPECT_EQ(r.slips.back().nodes_left, 0);
-  EXPECT_GT(r.slips.front().pull, r.slips.front().limit);
+  // The held patch slid in the fingers with the pads' friction limit, then left them.
+  EXPECT_NEAR(r.slips.front().pull, r.slips.front().limit, 0.02 * r.slips.front().limit);
   EXPECT_DOUBLE_EQ(r.slips.front().limit, 0.2);
   EXPECT_GT(r.slips.front().t, 0.0);
   EXPECT_LT(r.centroid_z, -0.5);  // the released sleeve fell
@@ -303,12 +304,121 @@ TEST(ClothTethers, ASlippingGraspLetsItsTethersGo) {
   ASSERT_GE(r.grasped_start, 3);
   EXPECT_EQ(r.slips.size(), static_cast<std::size_t>(r.grasped_start));  // one node at a time
   EXPECT_EQ(r.grasped_end, 0);
-  EXPECT_GT(r.slips.front().pull, r.slips.front().limit);
+  EXPECT_GT(r.slips.front().pull, 0.9 * r.slips.front().limit);
   EXPECT_LT(r.centroid_z, -0.5);  // nothing holds it any more
   // Below the limit the tethered grasp holds like the plain one.
   const HangResult held = hang(70.0, 0.3, 1.0, 0.0914);
   EXPECT_TRUE(held.slips.empty());
   EXPECT_NEAR(held.mean_pull_end, held.weight, 0.05 * held.weight);
+}
+
+// The grasp as a pinch: a sleeve hangs from the gripper at the shirt body's edge with a load on
+// its cuff (raised over 0.3 s, so it does not overshoot), still or dragged sideways at 0.3 m/s. The
+// held nodes stay on their gripper points at every pull below the slip limit, the pull is the
+// weight and the load (still), and the cloth's momentum balance closes with the grasp's force (no
+// body: nothing else acts).
+struct PinchRun {
+  double worst_lag = 0.0;     // largest distance of a held node from its gripper point [m]
+  double pull = 0.0;          // mean |W_f_pull| over the last 0.1 s [N]
+  double weight = 0.0;        // [N]
+  double momentum_gap = 0.0;  // mean |W_f_body_momentum| over the run [N]
+  int grasped_start = 0;
+  int grasped_end = 0;
+  std::size_t slips = 0;
+  double first_slip_pull = 0.0;  // [N]
+};
+
+PinchRun pinch(double load, double speed, double grip_force, double seconds = 0.8) {
+  const GarmentPreset preset = GarmentPreset::short_rigid_sleeve;
+  SleeveParams params = sleeveParams(preset);
+  params.target_nodes = 400;
+  const GarmentMesh mesh = makeSleeve(params, "short_rigid_sleeve");
+  std::vector<int> cuff;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (std::abs(mesh.vertices[i].x() - params.length) < 1e-9) {
+      cuff.push_back(static_cast<int>(i));
+    }
+  }
+  EXPECT_GT(cuff.size(), 5u);
+  GraspConfig g;
+  g.grip_force = grip_force;
+  ClothWorld world(mesh, materialPreset(preset), hangingPlacement(), ClothWorldConfig{},
+                   ArmProxyRadii{}, g);
+  Eigen::Isometry3d W_T_grip = Eigen::Isometry3d::Identity();
+  W_T_grip.translation() = Eigen::Vector3d(0.0, params.r_armscye + params.body_width, 0.0);
+  world.setGripperPose(W_T_grip);
+  PinchRun out;
+  out.grasped_start = world.grasp(0.1);
+  std::vector<int> held = world.graspedNodes();
+  std::vector<Eigen::Vector3d> G_p;  // the held nodes in the gripper frame
+  for (int v : held) {
+    G_p.push_back(W_T_grip.inverse() * world.nodePositions()[static_cast<std::size_t>(v)]);
+  }
+  out.weight = world.totalMass() * 9.81;
+  const double dt = world.config().dt;
+  const double ramp = 0.3;  // [s]
+  const int steps = static_cast<int>(std::lround(seconds / dt));
+  const int tail = static_cast<int>(std::lround(0.1 / dt));
+  for (int i = 0; i < steps && !world.graspedNodes().empty(); ++i) {
+    const double f = load * std::min(1.0, i * dt / ramp) / static_cast<double>(cuff.size());
+    world.setNodeForces(cuff, std::vector<Eigen::Vector3d>(cuff.size(), Eigen::Vector3d(0, 0, -f)));
+    W_T_grip.translation().x() += speed * dt;
+    world.setGripperPose(W_T_grip);
+    const ClothStepReport r = world.step();
+    EXPECT_TRUE(r.ok) << world.failureReason();
+    out.momentum_gap += r.W_f_body_momentum.norm() / steps;
+    if (i >= steps - tail) {
+      out.pull += r.W_f_pull.norm() / tail;
+    }
+    for (std::size_t j = 0; j < held.size(); ++j) {
+      const auto& still = world.graspedNodes();
+      if (std::find(still.begin(), still.end(), held[j]) == still.end()) {
+        continue;  // slipped: no longer held
+      }
+      const Eigen::Vector3d& x = world.nodePositions()[static_cast<std::size_t>(held[j])];
+      out.worst_lag = std::max(out.worst_lag, (x - W_T_grip * G_p[j]).norm());
+    }
+  }
+  out.grasped_end = static_cast<int>(world.graspedNodes().size());
+  out.slips = world.slipEvents().size();
+  out.first_slip_pull = out.slips > 0 ? world.slipEvents().front().pull : 0.0;
+  std::printf(
+      "pinch: load %.0f N, speed %.1f m/s, limit %.0f N: %d -> %d held, worst lag %.3f mm, pull "
+      "%.2f N (weight + load %.2f N), momentum gap %.3g N\n",
+      load, speed, 2.0 * grip_force * g.mu, out.grasped_start, out.grasped_end, 1e3 * out.worst_lag,
+      out.pull, out.weight + load, out.momentum_gap);
+  return out;
+}
+
+TEST(ClothGrasp, HeldNodesStayOnTheGripperAtEveryPullBelowTheLimit) {
+  for (const double load : {2.0, 10.0, 20.0}) {
+    for (const double speed : {0.0, 0.3}) {
+      const PinchRun r = pinch(load, speed, 70.0);  // limit 42 N
+      ASSERT_GE(r.grasped_start, 3);
+      EXPECT_EQ(r.slips, 0u) << load << " N";
+      EXPECT_EQ(r.grasped_end, r.grasped_start);
+      EXPECT_LE(r.worst_lag, 0.003) << load << " N at " << speed << " m/s";
+      // Momentum: the grasp's force closes the balance (float round-off of the positions).
+      EXPECT_LT(r.momentum_gap, 0.01 * (r.weight + load)) << load << " N";
+      if (speed == 0.0) {  // hanging still, the gripper carries the weight and the load
+        EXPECT_NEAR(r.pull, r.weight + load, 0.05 * (r.weight + load)) << load << " N";
+      }
+    }
+  }
+}
+
+TEST(ClothGrasp, SlipsAtTheFingersCoulombLimitAndNotBelow) {
+  const double grip = 20.0;  // limit 2 x 0.3 x 20 = 12 N
+  const double limit = 2.0 * 0.3 * grip;
+  const PinchRun below = pinch(0.9 * limit, 0.0, grip);
+  EXPECT_EQ(below.slips, 0u);
+  EXPECT_EQ(below.grasped_end, below.grasped_start);
+  EXPECT_NEAR(below.pull, below.weight + 0.9 * limit, 0.05 * limit);
+  const PinchRun above = pinch(1.15 * limit, 0.0, grip);
+  EXPECT_GT(above.slips, 0u);
+  EXPECT_LT(above.grasped_end, above.grasped_start);
+  // The patch slid out with the pads' friction: the pull at the first release is the limit.
+  EXPECT_NEAR(above.first_slip_pull, limit, 0.02 * limit);
 }
 
 TEST(ClothWorld, DeterministicNodePositions) {
