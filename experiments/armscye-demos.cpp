@@ -16,7 +16,7 @@
 //
 //   armscye-demos --scenario assets/scenarios/demo_search.yaml --out out/demos
 //                 [--postures 80.48,81.65,...] [--iterations 4] [--population 8] [--elite 3]
-//                 [--seed 1] [--jobs 2]
+//                 [--seed 1] [--jobs 2] [--warm-start OUT/search.json]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -81,6 +81,8 @@ struct DemosConfig {
   int elite = 6;           ///< elite candidates per iteration
   std::uint64_t seed = 1;  ///< search seed
   int jobs = 0;            ///< episodes side by side (0: all cores)
+  std::string warm_start;  ///< search.json whose successful paths seed the first iteration
+  std::vector<std::vector<double>> warm;  ///< read from warm_start
 };
 
 // A point of an executed path in D's base frame, from the dressing start on.
@@ -220,17 +222,45 @@ double knotSpan(std::size_t d) {
 }
 
 // The first candidates of the first iteration: the plain path along the arm to over the
-// shoulder, and that path turned a quarter and a half of the way round either side (an
-// expert's first guesses; the search takes it from there).
-std::vector<double> seedCandidate(int k) {
-  std::vector<double> x(kDim, 0.0);
-  x.back() = 1.3;
-  const double turn[] = {0.0, 0.785, -0.785, 1.571, -1.571};
-  for (std::size_t i = 0; i + 1 < kDim; i += 2)
-    x[i + 1] = turn[k];
-  return x;
+// shoulder, that path turned a quarter and a half of the way round either side (an expert's
+// first guesses), then the paths that succeeded at other postures (--warm-start; an expert
+// tries at one posture what worked at another). The search takes it from there.
+std::vector<std::vector<double>> seedCandidates(const std::vector<std::vector<double>>& warm) {
+  std::vector<std::vector<double>> seeds;
+  for (const double turn : {0.0, 0.785, -0.785, 1.571, -1.571}) {
+    std::vector<double> x(kDim, 0.0);
+    x.back() = 1.3;
+    for (std::size_t i = 0; i + 1 < kDim; i += 2)
+      x[i + 1] = turn;
+    seeds.push_back(x);
+  }
+  seeds.insert(seeds.end(), warm.begin(), warm.end());
+  return seeds;
 }
-constexpr int kSeedCandidates = 5;
+
+// The best parameters of every successful posture in a search log (search.json).
+std::vector<std::vector<double>> warmStart(const std::string& path) {
+  std::vector<std::vector<double>> out;
+  if (path.empty())
+    return out;
+  std::ifstream in(path);
+  if (!in)
+    throw InputError("--warm-start: cannot read " + path);
+  nlohmann::json log;
+  try {
+    log = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("--warm-start: " + path + ": " + e.what());
+  }
+  for (const auto& entry : log) {
+    if (!entry.is_object() || entry.value("label", "") != "success" || !entry.contains("x"))
+      continue;
+    const std::vector<double> x = entry.at("x").get<std::vector<double>>();
+    if (x.size() == kDim)
+      out.push_back(x);
+  }
+  return out;
+}
 
 // The cross-entropy search's sampling distribution over the knot offsets.
 struct SearchDistribution {
@@ -239,14 +269,15 @@ struct SearchDistribution {
 
 std::vector<std::vector<double>> sampleCandidates(std::mt19937_64& rng,
                                                   const SearchDistribution& dist, int population,
-                                                  int iteration) {
+                                                  int iteration,
+                                                  const std::vector<std::vector<double>>& seeds) {
   const std::size_t dim = dist.mean.size();
   std::vector<std::vector<double>> xs(static_cast<std::size_t>(population));
   for (int k = 0; k < population; ++k) {
     auto& x = xs[static_cast<std::size_t>(k)];
     x.resize(dim);
-    const bool seeded = iteration == 0 && k < kSeedCandidates;
-    const std::vector<double> seed = seeded ? seedCandidate(k) : std::vector<double>();
+    const bool seeded = iteration == 0 && static_cast<std::size_t>(k) < seeds.size();
+    const std::vector<double>& seed = seeded ? seeds[static_cast<std::size_t>(k)] : x;
     for (std::size_t d = 0; d < dim; ++d) {
       // draws are made for every candidate, so the seeds do not shift the others' draws
       const double v = std::normal_distribution<double>(dist.mean[d], dist.sigma[d])(rng);
@@ -288,7 +319,8 @@ SearchResult searchPosture(const DemosConfig& c, const Scenario& base, double ps
   }
   std::optional<SearchResult> best;
   for (int it = 0; it < c.iterations; ++it) {
-    const std::vector<std::vector<double>> xs = sampleCandidates(rng, dist, c.population, it);
+    const std::vector<std::vector<double>> xs =
+        sampleCandidates(rng, dist, c.population, it, seedCandidates(c.warm));
     const auto res = runInChildren(
         c.population, [&](int k) { return evaluate(base, psi, xs[static_cast<std::size_t>(k)]); },
         {c.jobs, 600.0, ""});
@@ -389,9 +421,13 @@ void addOptions(CLI::App& app, DemosConfig& c) {
   app.add_option("--elite", c.elite, "elite candidates per iteration")->check(CLI::Range(1, 100));
   app.add_option("--seed", c.seed, "search seed")->capture_default_str();
   app.add_option("--jobs", c.jobs, "episodes side by side (0: all cores)");
+  app.add_option("--warm-start", c.warm_start,
+                 "search.json of an earlier search: its successful paths are tried first");
 }
 
-int run(const DemosConfig& c) {
+int run(const DemosConfig& config) {
+  DemosConfig c = config;
+  c.warm = warmStart(c.warm_start);
   Scenario base;
   try {
     base = loadScenario(c.scenario_path);

@@ -96,7 +96,8 @@ TransitionPoint transitionPoint(const Demonstration& demo, const DressingCurveCo
 }
 
 // The forced knot path of one strategy: turn the gripper to the inner (+1) or outer (-1) side
-// before the elbow, hold it there past the elbow, return to the start angle at the shoulder.
+// before the elbow, hold it there past the elbow, return to the start angle at the shoulder
+// joint and go on over the shoulder to end_s (controllers/README.md §5).
 // The sign of the turn is computed from the dressing frame of the scene's initial posture.
 struct ForcedPath {
   KnotPath knots;
@@ -104,7 +105,7 @@ struct ForcedPath {
   double psi_deg = 0.0;
 };
 
-ForcedPath forcedPath(const Scenario& scenario, int side, double turn_rad) {
+ForcedPath forcedPath(const Scenario& scenario, int side, double turn_rad, double end_s) {
   DressingSceneConfig c = scenario.scene;
   c.with_cloth = false;  // geometry only: placement and the grasp point's direction
   const std::shared_ptr<const SceneModel> model = buildSceneModel(c);
@@ -133,6 +134,11 @@ ForcedPath forcedPath(const Scenario& scenario, int side, double turn_rad) {
   out.knots.s = {0.0, s1, s2, s3, 1.0};
   out.knots.delta_l = {0.0, 0.0, 0.0, 0.0, 0.0};
   out.knots.delta_theta = {0.0, turn, turn, turn, 0.0};
+  if (end_s > 1.0) {
+    out.knots.s.push_back(end_s);
+    out.knots.delta_l.push_back(0.0);
+    out.knots.delta_theta.push_back(0.0);
+  }
   return out;
 }
 
@@ -146,6 +152,8 @@ struct ElbowAngleConfig {
   double psi_step_deg = 10.0;                              ///< elbow-angle step [deg]
   /// turn of the gripper about the progress curve towards the inner / outer side [deg]
   double turn_deg = 45.0;
+  /// where the forced paths end, past the shoulder joint (s = 1) [-]
+  double end_s = 1.3;
   double psi_cap_deg = 179.0;  ///< largest elbow angle the twin runs (180 has no arm plane) [deg]
   EpisodeSizeOptions size = {.quick_duration_s = 9.0};  ///< --nodes
   int trials() const { return o.trialsOr(1, 1); }
@@ -203,6 +211,11 @@ void addOptions(CLI::App& app, ElbowAngleConfig& c) {
   app.add_option("--turn-deg", c.turn_deg,
                  "turn of the gripper about the progress curve towards the inner / outer side; "
                  "at 90 deg the Panda's fingers reach the arm")
+      ->capture_default_str();
+  app.add_option("--end-s", c.end_s,
+                 "progress where the forced paths end (1: the shoulder joint; past it, over "
+                 "the shoulder)")
+      ->check(CLI::Range(1.0, 1.5))
       ->capture_default_str();
   app.add_option("--psi-cap", c.psi_cap_deg,
                  "largest elbow angle the twin runs (180 has no arm plane)")
@@ -278,12 +291,14 @@ EpisodeJob makeJob(const ElbowAngleConfig& c, const Scenario& base, const Trial&
   }
   ForcedPath fp;
   try {
-    fp = forcedPath(job.scenario, t.side, c.turn_deg * kDeg);
+    fp = forcedPath(job.scenario, t.side, c.turn_deg * kDeg, c.end_s);
   } catch (const std::exception& e) {
     throw InputError(c.scenario_path + ": psi " + fixed(t.psi_deg, 0) + " deg: " + e.what());
   }
   job.scenario.policy.type = PolicyType::knot_path;
   job.scenario.policy.knots = fp.knots;
+  job.scenario.policy.s_target = c.end_s;
+  job.scenario.policy.knot_params.s_target = c.end_s;
   const std::string strategy = t.strategy();
   job.name = "psi" + fixed(t.psi_deg, 0) + "_" + strategy +
              (c.trials() > 1 ? "_t" + std::to_string(t.trial) : "");
@@ -293,6 +308,7 @@ EpisodeJob makeJob(const ElbowAngleConfig& c, const Scenario& base, const Trial&
                 {"strategy", strategy},
                 {"trial", t.trial},
                 {"knots_s", fp.knots.s},
+                {"end_s", c.end_s},
                 {"knots_delta_theta_deg",
                  std::vector<double>{0.0, turn[1] / kDeg, turn[2] / kDeg, turn[3] / kDeg, 0.0}}};
   return job;

@@ -143,6 +143,7 @@ const EpisodeSample& EpisodeRecorder::record(const DressingScene& scene,
   error_sum_ += s.estimator_error;
   ++error_n_;
   m.peak_pull_N = std::max(m.peak_pull_N, s.pull);
+  m.grasp_lag_max_m = std::max(m.grasp_lag_max_m, scene.lastReport().cloth.grasp_lag);
   m.peak_force_on_arm_N = std::max(m.peak_force_on_arm_N, s.force_on_arm);
   m.min_clearance_m = std::min(m.min_clearance_m, s.clearance);
   m.progress_max = result.samples.empty() ? s.s_ring : std::max(m.progress_max, s.s_ring);

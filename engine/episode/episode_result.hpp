@@ -92,6 +92,7 @@ struct EpisodeMetrics {
   double estimator_error_max_m = 0.0;
   double estimator_error_avg_m = 0.0;
   double peak_pull_N = 0.0;
+  double grasp_lag_max_m = 0.0;  ///< held nodes' largest distance from the gripper [m]
   double peak_force_on_arm_N = 0.0;
   double min_clearance_m = 0.0;
   double path_length_m = 0.0;  ///< executed gripper path

@@ -16,7 +16,7 @@ namespace {
 // The metrics written as numbers, by key: one table for writing and reading, so the two cannot
 // drift apart. wall_time_s is a top-level key of the line; cloth_steps is an integer.
 using MetricField = std::pair<const char*, double EpisodeMetrics::*>;
-constexpr std::array<MetricField, 24> kMetricFields = {{
+constexpr std::array<MetricField, 25> kMetricFields = {{
     {"progress_final", &EpisodeMetrics::progress_final},
     {"progress_min_final", &EpisodeMetrics::progress_min_final},
     {"progress_max", &EpisodeMetrics::progress_max},
@@ -27,6 +27,7 @@ constexpr std::array<MetricField, 24> kMetricFields = {{
     {"estimator_error_max_m", &EpisodeMetrics::estimator_error_max_m},
     {"estimator_error_avg_m", &EpisodeMetrics::estimator_error_avg_m},
     {"peak_pull_N", &EpisodeMetrics::peak_pull_N},
+    {"grasp_lag_max_m", &EpisodeMetrics::grasp_lag_max_m},
     {"peak_force_on_arm_N", &EpisodeMetrics::peak_force_on_arm_N},
     {"min_clearance_m", &EpisodeMetrics::min_clearance_m},
     {"path_length_m", &EpisodeMetrics::path_length_m},

@@ -1122,6 +1122,7 @@ ClothStepReport ClothWorld::step() {
         worst = gi;
       }
     }
+    rep.grasp_lag = std::sqrt(std::max(0.0, static_cast<double>(worst_d2)));
     const double limit = 2.0 * grasp_cfg_.grip_force * grasp_cfg_.mu;  // two finger faces
     if (static_cast<double>(worst_d2) > grasp_cfg_.slip_distance * grasp_cfg_.slip_distance) {
       SlipEvent ev;

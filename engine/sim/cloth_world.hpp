@@ -187,8 +187,10 @@ struct ClothStepReport {
   int contact_nodes = 0;      ///< nodes touching any body proxy
   int sticking_contacts = 0;  ///< contacts that ended the step sticking
   int grasped_nodes = 0;      ///< nodes still held
-  int released_nodes = 0;     ///< nodes let go in this step
-  bool ok = true;             ///< false once a physics failure was flagged
+  /// Largest distance of a held node from its gripper point after the step (sliding) [m].
+  double grasp_lag = 0.0;
+  int released_nodes = 0;  ///< nodes let go in this step
+  bool ok = true;          ///< false once a physics failure was flagged
 };
 
 /// A distance constraint between two nodes (mesh vertex indices); bending links carry the bend

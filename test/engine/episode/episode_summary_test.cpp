@@ -30,6 +30,7 @@ EpisodeResult knownResult() {
   m.estimator_error_max_m = 0.03125;
   m.estimator_error_avg_m = 0.015625;
   m.peak_pull_N = 4.5;
+  m.grasp_lag_max_m = 0.0078125;
   m.peak_force_on_arm_N = 2.25;
   m.min_clearance_m = 0.0625;
   m.path_length_m = 0.875;
@@ -66,7 +67,7 @@ TEST(EpisodeSummary, KnownSummaryGivesTheExactLine) {
       R"("winding":-1.0},{"after_s":1.0,"encircles":true,"ring_speed_mps":0.001,)"
       R"("seam_gap_m":0.0625,"t_s":11.0,"upper_arm_ratio":0.75,"whole_arm_ratio":0.875,)"
       R"("winding":-1.0}],"cloth_steps":48000,"encircles_final":true,)"
-      R"("estimator_error_avg_m":0.015625,"estimator_error_max_m":0.03125,)"
+      R"("estimator_error_avg_m":0.015625,"estimator_error_max_m":0.03125,"grasp_lag_max_m":0.0078125,)"
       R"("gripper_path_end_gap_m":0.015625,"min_clearance_m":0.0625,"not_at_rest":false,)"
       R"("path_end_shift_m":0.046875,"path_length_m":0.875,"peak_force_on_arm_N":2.25,)"
       R"("peak_pull_N":4.5,)"

@@ -35,7 +35,7 @@ TEST(Scenario, DefaultsAndOverrides) {
       "format_version: 1\nseed: 7\nposture: {elbow_angle_deg: 120}\n"
       "human: {mode: static}\ninteractive: {stretch: false, k_x: 300}\n"
       "garment: {preset: short_rigid_sleeve, nodes: 800}\n"
-      "grasp: {mu: 0.2}\nestimator: {source: ground_truth, q_weights: identity}\n"
+      "grasp: {mu: 0.2, site: seam}\nestimator: {source: ground_truth, q_weights: identity}\n"
       "cloth: {arm_contact: sparse_sdf}\nmaterial: {bend: 0, bending_rigidity_Nm: 2.3e-5, "
       "tether_strain: 0.09}\n" +
       kKnots);
@@ -50,6 +50,8 @@ TEST(Scenario, DefaultsAndOverrides) {
   EXPECT_EQ(s.scene.garment, GarmentPreset::short_rigid_sleeve);
   EXPECT_EQ(s.scene.target_nodes, 800);
   EXPECT_EQ(s.scene.grasp.mu, 0.2);
+  EXPECT_EQ(s.scene.grasp_site, GraspSite::seam);
+  EXPECT_EQ(parse(kKnots).scene.grasp_site, GraspSite::body_edge);
   EXPECT_EQ(s.scene.cloth.arm_contact, ArmContact::sparse_sdf);
   EXPECT_EQ(s.posture_source, PostureSource::ground_truth);
   EXPECT_EQ(s.q_weights, QWeights::identity);

@@ -3,6 +3,7 @@
 // determinism (same process and a fresh one), NaN -> labelled physics_failure.
 #include "engine/sim/dressing_scene.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -64,6 +65,27 @@ TEST(DressingScene, InitialTcpsAtHandAndArmscyeGrasp) {
   // The known start in D's frame maps back to the world posture
   const ArmPosture P_D = scene.initialPostureD();
   EXPECT_LT((scene.model().config.W_T_B_D * P_D.p_h - scene.groundTruth().p_h).norm(), 1e-12);
+}
+
+// grasp_site: D starts at the top of the seam or of the shirt body's edge (body_width above),
+// and holds nodes of that loop only.
+TEST(DressingScene, GraspSiteChoosesTheHeldLoop) {
+  DressingSceneConfig c = quickConfig(true);
+  c.grasp_site = GraspSite::seam;
+  const DressingScene seam(c);
+  c.grasp_site = GraspSite::body_edge;
+  const DressingScene edge(c);
+  const Eigen::Vector3d up = seam.model().W_T_garment.linear() * Eigen::Vector3d::UnitZ();
+  const double rise = (edge.model().W_p_grasp0 - seam.model().W_p_grasp0).dot(up);
+  EXPECT_NEAR(rise, sleeveParams(c.garment).body_width, 0.01);
+  const auto in = [](const std::vector<int>& loop, int v) {
+    return std::find(loop.begin(), loop.end(), v) != loop.end();
+  };
+  ASSERT_FALSE(seam.cloth()->graspedNodes().empty());
+  for (int v : seam.cloth()->graspedNodes())
+    EXPECT_TRUE(in(seam.cloth()->armscyeRing(), v)) << v;
+  for (int v : edge.cloth()->graspedNodes())
+    EXPECT_TRUE(in(edge.cloth()->heldEdge(), v)) << v;
 }
 
 TEST(DressingScene, LoadsAShippedGarmentFile) {
