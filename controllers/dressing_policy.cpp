@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace armscye {
@@ -162,11 +163,11 @@ DressingTrainingResult trainDressingCoordinatePolicy(const std::vector<Demonstra
     throw std::invalid_argument("dressing-coordinate training: no demonstrations");
   std::vector<Eigen::MatrixXd> parts;
   Eigen::Index n = 0;
-  double s_end_sum = 0.0;
+  double s_end_max = -std::numeric_limits<double>::infinity();
   for (const Demonstration& d : demos) {
     parts.push_back(dressingCoordinateSamples(d, config.params));
     n += parts.back().rows();
-    s_end_sum += parts.back()(parts.back().rows() - 1, 0);
+    s_end_max = std::max(s_end_max, parts.back()(parts.back().rows() - 1, 0));
   }
   Eigen::MatrixXd all(n, 5);
   Eigen::Index row = 0;
@@ -187,7 +188,7 @@ DressingTrainingResult trainDressingCoordinatePolicy(const std::vector<Demonstra
   DressingTrainingResult r;
   r.model.params = config.params;
   if (config.s_target_from_demos) {
-    r.model.params.s_target = s_end_sum / static_cast<double>(demos.size());
+    r.model.params.s_target = s_end_max;
   }
   r.delta_l = selectByBic(columns(2), config.k_min, config.k_max, fit, config.k_limit);
   r.delta_theta = selectByBic(columns(3), config.k_min, config.k_max, fit, config.k_limit);

@@ -127,8 +127,11 @@ struct DressingTrainingConfig {
   /// so without it a component fitted to one demonstration is a sliver in psi and GMR cannot
   /// blend neighbouring demonstrations at an elbow angle between them. 0.01 = (5.7 deg)^2.
   double psi_variance = 0.01;
-  /// The goal s_target is the mean of the demonstrations' final progress, so a policy taught
-  /// over the shoulder (s > 1) ends there; false keeps params.s_target.
+  /// The goal s_target is the largest of the demonstrations' final progress, so a policy taught
+  /// over the shoulder (s > 1) ends there. The largest, not the mean: a demonstration ends as
+  /// soon as its own posture is dressed (an expert, or a search that counts the path's length,
+  /// stops there), so each end is the least its posture needed, and the largest is the least
+  /// that dressed every demonstrated posture. false keeps params.s_target.
   bool s_target_from_demos = true;
 };
 

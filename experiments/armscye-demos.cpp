@@ -17,6 +17,7 @@
 //   armscye-demos --scenario assets/scenarios/demo_search.yaml --out out/demos
 //                 [--postures 80.48,81.65,...] [--iterations 4] [--population 8] [--elite 3]
 //                 [--seed 1] [--jobs 2] [--warm-start OUT/search.json]
+//                 [--replay OUT/search.json]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -82,6 +83,8 @@ struct DemosConfig {
   std::uint64_t seed = 1;  ///< search seed
   int jobs = 0;            ///< episodes side by side (0: all cores)
   std::string warm_start;  ///< search.json whose successful paths seed the first iteration
+  /// search.json whose best paths are run again and written as demonstrations (no search)
+  std::string replay;
   std::vector<std::vector<double>> warm;  ///< read from warm_start
 };
 
@@ -165,8 +168,11 @@ double cost(const EpisodeResult& r) {
   return 10.0 + 10.0 * (1.0 - std::clamp(m.progress_max, 0.0, 1.0)) + m.path_length_m;
 }
 
-// The executed path in D's base frame, from the dressing start on, every 20 ms.
-std::vector<PathPoint> executedPath(const EpisodeResult& r, const Eigen::Isometry3d& B_T_W) {
+// The commanded path (the policy's targets) in D's base frame, from the dressing start on, every
+// 20 ms. The demonstration is what the search's expert asked for: the gripper trails it by the
+// impedance's deflection under the cloth's pull, and a policy trained on the trailing path would
+// command it and trail it once more (the learned goal ended 7 % of the arm short).
+std::vector<PathPoint> commandedPath(const EpisodeResult& r, const Eigen::Isometry3d& B_T_W) {
   double t_start = 0.0;
   for (const EpisodeEvent& e : r.events)
     if (e.type == "dressing_start")
@@ -177,7 +183,7 @@ std::vector<PathPoint> executedPath(const EpisodeResult& r, const Eigen::Isometr
     if (s.t + 1e-9 < next)
       continue;
     next += 0.02;
-    path.push_back({s.t - t_start, B_T_W * s.W_p_gripper});
+    path.push_back({s.t - t_start, B_T_W * s.W_p_target});
   }
   return path;
 }
@@ -201,7 +207,7 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
   c.pull = r.metrics.peak_pull_N;
   c.seam_gap = r.metrics.seam_gap_final_m;
   c.from_elbow = r.samples.empty() ? 0.0 : r.samples.back().from_elbow_m;
-  c.path = executedPath(r, sc.scene.W_T_B_D.inverse());
+  c.path = commandedPath(r, sc.scene.W_T_B_D.inverse());
   c.posture = ep.scene().initialPostureD();
   const Eigen::Map<const Eigen::Matrix4d> T(ep.scene().stateD().O_T_EE.data());
   c.q = Eigen::Quaterniond(T.block<3, 3>(0, 0));
@@ -409,6 +415,52 @@ void writeSearchLog(const std::string& out) {
   writeFileAtomic((std::filesystem::path(out) / "search.json").string(), log.dump(2) + "\n");
 }
 
+// --replay: each posture's best path of an earlier search, run again (deterministic: the same
+// episode) and written as its demonstration; the search record keeps that search's budget.
+void replaySearch(const DemosConfig& c, const Scenario& base) {
+  std::ifstream in(c.replay);
+  if (!in)
+    throw InputError("--replay: cannot read " + c.replay);
+  nlohmann::json log;
+  try {
+    log = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("--replay: " + c.replay + ": " + e.what());
+  }
+  struct Entry {
+    double psi;
+    std::vector<double> x;
+    int iterations, population;
+  };
+  std::vector<Entry> entries;
+  for (const auto& e : log) {
+    if (!e.is_object() || !e.contains("x") || !e.contains("psi_deg"))
+      throw InputError("--replay: " + c.replay + ": every entry needs psi_deg and x");
+    Entry en{e.at("psi_deg").get<double>(), e.at("x").get<std::vector<double>>(),
+             e.value("iterations", c.iterations), e.value("population", c.population)};
+    if (en.x.size() != kDim)
+      throw InputError("--replay: " + c.replay + ": psi " + std::to_string(en.psi) + ": x has " +
+                       std::to_string(en.x.size()) + " values, this path family " +
+                       std::to_string(kDim));
+    entries.push_back(en);
+  }
+  const auto res = runInChildren(static_cast<int>(entries.size()),
+                                 [&](int k) {
+                                   const Entry& en = entries[static_cast<std::size_t>(k)];
+                                   return evaluate(base, en.psi, en.x);
+                                 },
+                                 {c.jobs, 600.0, ""});
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    if (!res[k])
+      throw std::runtime_error("psi " + std::to_string(entries[k].psi) + ": the replay crashed");
+    DemosConfig ck = c;
+    ck.iterations = entries[k].iterations;
+    ck.population = entries[k].population;
+    writeDemonstration(ck, entries[k].psi,
+                       {candidateFromJson(nlohmann::json::parse(*res[k])), entries[k].x});
+  }
+}
+
 void addOptions(CLI::App& app, DemosConfig& c) {
   app.add_option("--scenario", c.scenario_path, "base scenario (static arm, no stretch)")
       ->required();
@@ -421,6 +473,9 @@ void addOptions(CLI::App& app, DemosConfig& c) {
   app.add_option("--elite", c.elite, "elite candidates per iteration")->check(CLI::Range(1, 100));
   app.add_option("--seed", c.seed, "search seed")->capture_default_str();
   app.add_option("--jobs", c.jobs, "episodes side by side (0: all cores)");
+  app.add_option("--replay", c.replay,
+                 "search.json of an earlier search: run each posture's best path again and "
+                 "write it as the demonstration, without searching");
   app.add_option("--warm-start", c.warm_start,
                  "search.json of an earlier search: its successful paths are tried first");
 }
@@ -437,8 +492,12 @@ int run(const DemosConfig& config) {
   if (c.elite > c.population)
     throw InputError("--elite must not exceed --population");
   std::filesystem::create_directories(c.out);
-  for (const double psi : c.postures)
-    writeDemonstration(c, psi, searchPosture(c, base, psi));
+  if (!c.replay.empty()) {
+    replaySearch(c, base);
+  } else {
+    for (const double psi : c.postures)
+      writeDemonstration(c, psi, searchPosture(c, base, psi));
+  }
   writeSearchLog(c.out);
   return 0;
 }

@@ -114,20 +114,20 @@ TEST(DressingPolicy, ConvergesToTheShoulderOnAnUnseenPosture) {
 }
 
 // Demonstrations carried over the shoulder (s to 1.3 and 1.4) teach the goal: s_target is the
-// mean of their ends, and the policy runs on past the shoulder joint, along the upper arm's axis
+// largest of their ends, and the policy runs on past the shoulder joint, along the upper arm's axis
 // continued, with the learned offsets. Without s_target_from_demos the configured goal stays.
 TEST(DressingPolicy, GoalComesFromTheDemonstrationsEnds) {
   std::vector<Demonstration> demos;
   for (double deg : {90.0, 110.0, 130.0, 150.0})
     demos.push_back(syntheticDemo(deg * M_PI / 180.0, 200, 5.0, deg < 120.0 ? 1.3 : 1.4));
   const DressingTrainingResult r = trainDressingCoordinatePolicy(demos, trainingConfig());
-  EXPECT_NEAR(r.model.params.s_target, 1.35, 1e-12);
+  EXPECT_NEAR(r.model.params.s_target, 1.4, 1e-12);
   DressingTrainingConfig fixed = trainingConfig();
   fixed.s_target_from_demos = false;
   fixed.k_max = 2;
   EXPECT_DOUBLE_EQ(trainDressingCoordinatePolicy(demos, fixed).model.params.s_target, 1.0);
 
-  const Demonstration truth = syntheticDemo(120.0 * M_PI / 180.0, 200, 5.0, 1.35);
+  const Demonstration truth = syntheticDemo(120.0 * M_PI / 180.0, 200, 5.0, 1.4);
   DressingCoordinatePolicy policy(r.model);
   PolicyInput in = startInput(truth);
   policy.reset(in);
@@ -137,11 +137,11 @@ TEST(DressingPolicy, GoalComesFromTheDemonstrationsEnds) {
     out = policy.step(in);
   }
   ASSERT_TRUE(out.converged);
-  EXPECT_NEAR(out.s, 1.35, 1e-3);
+  EXPECT_NEAR(out.s, 1.4, 1e-3);
   // The end lies past the shoulder joint: beyond p_s along the upper arm's direction.
   const DressingFrame f = makeDressingFrame(truth.posture, Eigen::Vector3d::UnitZ());
   const DressingCoordinate c = toDressingCoordinate(f, out.x_target);
-  EXPECT_NEAR(c.s, 1.35, 1e-6);
+  EXPECT_NEAR(c.s, 1.4, 1e-6);
   EXPECT_GT((out.x_target - truth.posture.p_s).dot(f.e_upper), 0.1);
   EXPECT_LT((out.x_target - truth.x.back()).norm(), 0.01);
 }

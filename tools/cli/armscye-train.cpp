@@ -86,7 +86,7 @@ int train(const std::string& demos_dir, const std::string& policy, const std::st
     if (c.fit_dz)
       bicLines(r, "dz", t.dz, ni);
     r << "s_target = " << t.model.params.s_target
-      << " (the mean of the demonstrations' final progress)\n";
+      << " (the largest of the demonstrations' final progress)\n";
     errorLines(r, t.errors);
     writePolicyJson(out, t.model);
   } else {
