@@ -43,7 +43,7 @@ struct TpgmmConfig {
   std::string tp_path = sourceTreePath("assets/policies/tpgmm.json");
   EpisodeSizeOptions size;  ///< --nodes, --duration
   /// Nominal starting elbow angles [deg]: across the range the shipped demonstrations cover
-  /// (87.49 to 160.98 deg, assets/demos/), the base scenario's 100 deg among them.
+  /// (80.48 to 160.98 deg, assets/demos/), the base scenario's 100 deg among them.
   std::vector<double> psi_deg = {90.0, 100.0, 120.0, 140.0, 160.0};
   /// Arm presets (Table III); both policies were trained on the mannequin.
   std::vector<std::string> arms = {"mannequin", "human1", "human2"};
