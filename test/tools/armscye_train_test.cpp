@@ -33,7 +33,7 @@ std::string trainCmd(const fs::path& out, const std::string& extra) {
 
 TEST(ArmscyeTrain, ABicChoiceOnTheSearchEdgeIsAWarningInTheReport) {
   const fs::path dir = test::toolTmpDir("train_edge");
-  // Seven demonstrations need more than two components: BIC still falls at K = 2.
+  // Eight demonstrations need more than two components: BIC still falls at K = 2.
   const ToolRun r = runTool(trainCmd(dir / "edge.json", "--k-limit 0"));
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string report = readText(dir / "edge.json.report.txt");
