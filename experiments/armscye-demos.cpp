@@ -194,7 +194,6 @@ std::string evaluate(const Scenario& base, double psi_deg, const std::vector<dou
   sc.scene.elbow_angle = psi_deg * kDeg;
   sc.policy.type = PolicyType::knot_path;
   sc.policy.knots = knotPath(x);
-  sc.policy.s_target = endS(x);
   sc.policy.knot_params.s_target = endS(x);
   Episode ep(sc, makePolicy(sc));
   const EpisodeResult& r = ep.run();
@@ -244,21 +243,24 @@ std::vector<std::vector<double>> seedCandidates(const std::vector<std::vector<do
   return seeds;
 }
 
+// A search log (search.json) named by `option`; bad input is an InputError naming both.
+nlohmann::json readSearchLog(const std::string& path, const std::string& option) {
+  std::ifstream in(path);
+  if (!in)
+    throw InputError(option + ": cannot read " + path);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(option + ": " + path + ": " + e.what());
+  }
+}
+
 // The best parameters of every successful posture in a search log (search.json).
 std::vector<std::vector<double>> warmStart(const std::string& path) {
   std::vector<std::vector<double>> out;
   if (path.empty())
     return out;
-  std::ifstream in(path);
-  if (!in)
-    throw InputError("--warm-start: cannot read " + path);
-  nlohmann::json log;
-  try {
-    log = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("--warm-start: " + path + ": " + e.what());
-  }
-  for (const auto& entry : log) {
+  for (const auto& entry : readSearchLog(path, "--warm-start")) {
     if (!entry.is_object() || entry.value("label", "") != "success" || !entry.contains("x"))
       continue;
     const std::vector<double> x = entry.at("x").get<std::vector<double>>();
@@ -418,15 +420,7 @@ void writeSearchLog(const std::string& out) {
 // --replay: each posture's best path of an earlier search, run again (deterministic: the same
 // episode) and written as its demonstration; the search record keeps that search's budget.
 void replaySearch(const DemosConfig& c, const Scenario& base) {
-  std::ifstream in(c.replay);
-  if (!in)
-    throw InputError("--replay: cannot read " + c.replay);
-  nlohmann::json log;
-  try {
-    log = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError("--replay: " + c.replay + ": " + e.what());
-  }
+  const nlohmann::json log = readSearchLog(c.replay, "--replay");
   struct Entry {
     double psi;
     std::vector<double> x;

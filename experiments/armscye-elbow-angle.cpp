@@ -297,7 +297,6 @@ EpisodeJob makeJob(const ElbowAngleConfig& c, const Scenario& base, const Trial&
   }
   job.scenario.policy.type = PolicyType::knot_path;
   job.scenario.policy.knots = fp.knots;
-  job.scenario.policy.s_target = c.end_s;
   job.scenario.policy.knot_params.s_target = c.end_s;
   const std::string strategy = t.strategy();
   job.name = "psi" + fixed(t.psi_deg, 0) + "_" + strategy +

@@ -128,9 +128,8 @@ struct ClothWorld::Bullet {
   btScalar mu_static = 0.31;
   btScalar mu_kinetic = 0.25;
   btScalar hardness = 1;
-  std::vector<Contact> contacts;       // this step's, reused
-  std::vector<long long> touched;      // per node: the step it was last counted in contact
-  std::vector<btVector3> grasp_force;  // per grasped node, this step [N]
+  std::vector<Contact> contacts;   // this step's, reused
+  std::vector<long long> touched;  // per node: the step it was last counted in contact
   // Plate bending (GarmentMaterial::bending_rigidity): the rest mesh's form, and its implicit
   // step, built with the node masses on the first step after they change (pinNodes).
   std::unique_ptr<BendingModel> bending_model;
@@ -889,7 +888,6 @@ int ClothWorld::grasp(double radius, GraspSite site) {
   }
   pull_filtered_ = 0.0;
   Bullet& b = *bt_;
-  b.grasp_force.assign(grasped_.size(), btVector3(0, 0, 0));
   b.grasp_nodes.clear();
   for (int v : grasped_) {
     b.grasp_nodes.push_back(&b.body->m_nodes[v]);
@@ -953,7 +951,6 @@ void ClothWorld::setNodeForces(const std::vector<int>& nodes,
 void ClothWorld::release() {
   grasped_.clear();
   G_p_grasped_.clear();
-  bt_->grasp_force.clear();
   bt_->tethers.clear();
   bt_->grasp_nodes.clear();
   bt_->anchor_x.clear();
@@ -985,7 +982,6 @@ ClothStepReport ClothWorld::step() {
   for (std::size_t gi = 0; gi < grasped_.size(); ++gi) {
     b.anchor_x[gi] = toBt(W_T_grip_ * G_p_grasped_[gi]);
     b.anchor_impulse[gi].setZero();
-    b.grasp_force[gi].setZero();
   }
 
   // Plate bending, backward Euler on its linear force (cloth_bending.hpp), as node forces.
@@ -1043,9 +1039,7 @@ ClothStepReport ClothWorld::step() {
   t_ += dt;
   // The grasp's and its tethers' impulses are the gripper's: its pull, in the momentum balance.
   for (std::size_t gi = 0; gi < b.anchor_impulse.size(); ++gi) {
-    const btVector3 F = b.anchor_impulse[gi] / static_cast<btScalar>(dt * dt);
-    b.grasp_force[gi] += F;
-    F_grip += F;
+    F_grip += b.anchor_impulse[gi] / static_cast<btScalar>(dt * dt);
   }
 
   // Health check and momentum after the step (kDP damping undone, see the header).
@@ -1133,7 +1127,6 @@ ClothStepReport ClothWorld::step() {
       b.dropAnchor(static_cast<int>(worst));
       grasped_.erase(grasped_.begin() + static_cast<std::ptrdiff_t>(worst));
       G_p_grasped_.erase(G_p_grasped_.begin() + static_cast<std::ptrdiff_t>(worst));
-      b.grasp_force.erase(b.grasp_force.begin() + static_cast<std::ptrdiff_t>(worst));
       ev.nodes_left = static_cast<int>(grasped_.size());
       slips_.push_back(ev);
       rep.released_nodes = 1;

@@ -312,6 +312,17 @@ TEST(ClothTethers, ASlippingGraspLetsItsTethersGo) {
   EXPECT_NEAR(held.mean_pull_end, held.weight, 0.05 * held.weight);
 }
 
+// The sleeve's cuff ring: the vertices at the far end of its axis.
+std::vector<int> cuffNodes(const GarmentMesh& mesh, const SleeveParams& params) {
+  std::vector<int> cuff;
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (std::abs(mesh.vertices[i].x() - params.length) < 1e-9) {
+      cuff.push_back(static_cast<int>(i));
+    }
+  }
+  return cuff;
+}
+
 // The grasp as a pinch: a sleeve hangs from the gripper at the shirt body's edge with a load on
 // its cuff (raised over 0.3 s, so it does not overshoot), still or dragged sideways at 0.3 m/s. The
 // held nodes stay on their gripper points at every pull below the slip limit, the pull is the
@@ -333,12 +344,7 @@ PinchRun pinch(double load, double speed, double grip_force, double seconds = 0.
   SleeveParams params = sleeveParams(preset);
   params.target_nodes = 400;
   const GarmentMesh mesh = makeSleeve(params, "short_rigid_sleeve");
-  std::vector<int> cuff;
-  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-    if (std::abs(mesh.vertices[i].x() - params.length) < 1e-9) {
-      cuff.push_back(static_cast<int>(i));
-    }
-  }
+  const std::vector<int> cuff = cuffNodes(mesh, params);
   EXPECT_GT(cuff.size(), 5u);
   GraspConfig g;
   g.grip_force = grip_force;
@@ -962,12 +968,7 @@ TEST(ClothTethers, CapAHangingSleevesStretchAndCountInTheGrippersPull) {
   SleeveParams params = sleeveParams(preset);
   params.target_nodes = 1250;
   const GarmentMesh mesh = makeSleeve(params, "long_rigid_sleeve");
-  std::vector<int> cuff;
-  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-    if (std::abs(mesh.vertices[i].x() - params.length) < 1e-9) {
-      cuff.push_back(static_cast<int>(i));
-    }
-  }
+  const std::vector<int> cuff = cuffNodes(mesh, params);
   ASSERT_GT(cuff.size(), 10u);
   const double load = 3.0;  // [N], down
   const RestDistanceGraph graph = makeRestDistanceGraph(mesh.vertices, mesh.triangles);
