@@ -1,10 +1,13 @@
 # The twin, one folder and one library per layer. Each layer includes only the layers below it
 # (checked by test/layering: tools/check_layers.cmake):
 #
+#   studies   what experiments share: many episodes side by side, outcome statistics, the
+#             convergence study, the search for a material (each candidate in a child process)
 #   episode   scenario files, the episode loop, its judge and recorder, episode pictures/reports
 #   sim       Bullet cloth, garments (assimp), human arm, Pandas (urdfdom + KDL), FCL, soft hand
 #   report    images, figures and heat maps (OpenCV only: no physics)
 #   batch     child-process runs (experiments, calibration, sweeps), one set of failure labels
+#             (below sim in the build, used from studies up)
 #   io        file formats, the strict YAML reader, the error types
 #   controllers (top-level folder, Eigen only)
 #
@@ -63,18 +66,20 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 armscye_add_layer(report EXPORT armscyeEngineTargets
                   LIBS armscye::io armscye::controllers ${OpenCV_LIBS})
 armscye_add_layer(sim EXPORT armscyeEngineTargets
-                  LIBS armscye::batch armscye::io armscye::controllers PkgConfig::BULLET
+                  LIBS armscye::io armscye::controllers PkgConfig::BULLET
                   assimp::assimp fcl ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} yaml-cpp)
 target_include_directories(armscye_sim SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS}
                            ${urdfdom_INCLUDE_DIRS})
 armscye_add_layer(episode EXPORT armscyeEngineTargets
-                  LIBS armscye::sim armscye::report armscye::batch armscye::io)
+                  LIBS armscye::sim armscye::report armscye::io)
+armscye_add_layer(studies EXPORT armscyeEngineTargets
+                  LIBS armscye::episode armscye::sim armscye::report armscye::batch armscye::io)
 
 # The whole twin in one name, for programs and tests that use every layer.
 add_library(armscye_engine INTERFACE)
 add_library(armscye::engine ALIAS armscye_engine)
 set_target_properties(armscye_engine PROPERTIES EXPORT_NAME engine)
-target_link_libraries(armscye_engine INTERFACE armscye::episode)
+target_link_libraries(armscye_engine INTERFACE armscye::studies)
 install(TARGETS armscye_engine EXPORT armscyeEngineTargets)
 install(EXPORT armscyeEngineTargets NAMESPACE armscye::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armscye)

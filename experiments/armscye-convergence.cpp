@@ -19,7 +19,7 @@
 //
 // The converged answer of an axis is its finest value's; each value's deviation is the largest
 // |difference| over the episodes, and the axis converges from the coarsest value after which
-// every finer value is within the tolerance (engine/episode/convergence_study.hpp states the
+// every finer value is within the tolerance (engine/studies/convergence_study.hpp states the
 // tolerances and why). Nothing here changes the project's defaults: report.md recommends.
 //
 // --joint: every node count at every iteration count, each a nodes axis per iteration count
@@ -55,8 +55,6 @@
 #include <sys/resource.h>
 
 #include "engine/batch/process_pool.hpp"
-#include "engine/episode/convergence_study.hpp"
-#include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/output_folder.hpp"
@@ -64,7 +62,9 @@
 #include "engine/sim/cloth_world.hpp"
 #include "engine/sim/dressing_scene.hpp"
 #include "engine/sim/garment_material.hpp"
-#include "engine/sim/material_response.hpp"
+#include "engine/studies/convergence_study.hpp"
+#include "engine/studies/experiment_support.hpp"
+#include "engine/studies/material_calibration.hpp"
 
 namespace {
 
@@ -1172,7 +1172,7 @@ struct StudyInputs {
 
 StudyInputs loadInputs(const ConvergenceConfig& c) {
   StudyInputs in;
-  in.base = loadScenarioWith(c.scenario_path, {});
+  in.base = loadScenario(c.scenario_path, {});
   in.base.scene.seed = c.o.seed;
   if (!in.base.scene.garment_file.empty())
     throw InputError(c.scenario_path +

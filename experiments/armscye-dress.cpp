@@ -32,7 +32,6 @@
 #include "engine/episode/episode.hpp"
 #include "engine/episode/episode_render.hpp"
 #include "engine/episode/episode_report.hpp"
-#include "engine/episode/experiment_support.hpp"
 #include "engine/episode/open_episode.hpp"
 #include "engine/episode/scenario.hpp"
 #include "engine/episode/scenario_keys.hpp"
@@ -41,6 +40,7 @@
 #include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
 #include "engine/sim/garment_frame.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 #include <nlohmann/json.hpp>
 

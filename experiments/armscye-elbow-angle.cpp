@@ -16,13 +16,13 @@
 #include <vector>
 
 #include "controllers/dressing_coordinate.hpp"
-#include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/demonstration_csv.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
 #include "engine/sim/dressing_scene.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 namespace {
 
@@ -355,7 +355,7 @@ StrategyCheck analyse(const std::vector<double>& psis, const std::vector<Trial>&
           c.path_len += summaries[i].metrics().path_length_m / static_cast<double>(mine.size());
       }
       c.tally = tallyLabels(c.outcomes);
-      c.coverage = meanWithTInterval(metricValuesIf(summaries, check.metric, [&](std::size_t i) {
+      c.coverage = metricMeanInterval(metricValuesIf(summaries, check.metric, [&](std::size_t i) {
         return std::find(mine.begin(), mine.end(), i) != mine.end();
       }));
       check.cells.push_back(c);
@@ -656,7 +656,7 @@ int run(const ElbowAngleConfig& c) {
   const std::filesystem::path out(c.o.out);
   // Table I from the demonstrations
   const std::vector<Demonstration> demos = readDemos(c.demos_dir);
-  Scenario base = loadScenarioWith(c.scenario_path, {"knot-path", std::nullopt});
+  Scenario base = loadScenario(c.scenario_path, {"knot-path", std::nullopt});
   const DressingCurveConfig curve = base.policy.knot_params.curve;
   const std::vector<TransitionPoint> tps = tableI(demos, curve);
   // physics check: forced inner and outer paths

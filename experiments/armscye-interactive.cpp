@@ -5,7 +5,7 @@
 // friction (trial k gets the same draw in every cell, so cells are compared on equal terms).
 // The static-human ablation runs again at smaller elbow angles (compliant and static only, the
 // same draws), where the paper's static arm snags at the elbow. Beside every rate: the coverage
-// metric's mean [95% t]; compliant vs static (and vs non-compliant) compared trial by trial
+// metric's mean [95% bootstrap]; compliant vs static (and vs non-compliant) compared trial by trial
 // (McNemar, Wilcoxon, mean difference); the rate as a function of the coverage threshold.
 // Outputs in --out: results.json, cells.csv, fig15_success.png (per human mode x garment),
 // fig15_failures.png (outcome breakdown per human mode), fig15_arms.png, fig15_ablation.png
@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 namespace {
 
@@ -208,7 +208,7 @@ void analyseMainGrid(const InteractiveConfig& c, const std::vector<Trial>& trial
   const auto group = [&](std::vector<std::string> names, auto keep) {
     const auto k = [&](std::size_t i) { return trials[i].main && keep(trials[i]); };
     Group g{std::move(names), tallyIf(summaries, k), metricValuesIf(summaries, a.metric, k), {}};
-    g.coverage_mean = meanWithTInterval(g.coverage);
+    g.coverage_mean = metricMeanInterval(g.coverage);
     return g;
   };
   for (std::size_t mi = 0; mi < kModes.size(); ++mi) {
@@ -232,7 +232,7 @@ void analyseAblation(const std::vector<Trial>& trials, const std::vector<Episode
   const auto group = [&](std::vector<std::string> names, auto keep) {
     const auto k = [&](std::size_t i) { return keep(trials[i]); };
     Group g{std::move(names), tallyIf(summaries, k), metricValuesIf(summaries, a.metric, k), {}};
-    g.coverage_mean = meanWithTInterval(g.coverage);
+    g.coverage_mean = metricMeanInterval(g.coverage);
     return g;
   };
   const auto paired = [&](std::vector<std::string> names, std::size_t ma, std::size_t mb,
@@ -297,7 +297,7 @@ void writeCellsCsv(const std::filesystem::path& out, const Analysis& a) {
   writeTextCsvAtomic(
       (out / "cells.csv").string(),
       {"human_mode", "garment", "arm", "n", "successes", "success_rate", "wilson95_low",
-       "wilson95_high", "coverage_mean", "coverage_t95_low", "coverage_t95_high"},
+       "wilson95_high", "coverage_mean", "coverage_ci95_low", "coverage_ci95_high"},
       rows);
 }
 
@@ -441,7 +441,7 @@ std::vector<std::vector<std::string>> rateRows(const std::vector<Group>& groups,
 std::vector<std::string> rateHeader(std::vector<std::string> names, const Analysis& a) {
   names.push_back("successes");
   names.push_back("rate [95% Wilson]");
-  names.push_back(std::string(a.metric.name) + " mean [95% t]");
+  names.push_back(std::string(a.metric.name) + " mean [95% bootstrap]");
   return names;
 }
 
@@ -548,7 +548,7 @@ int run(const InteractiveConfig& c) {
     std::printf("armscye-interactive: %s\n", quickNotice(c.o).c_str());
   const double t0 = wallClockSeconds();
   const std::filesystem::path out(c.o.out);
-  Scenario base = loadScenarioWith(c.scenario_path, {"dressing-coordinate", c.policy_path});
+  Scenario base = loadScenario(c.scenario_path, {"dressing-coordinate", c.policy_path});
   applyEpisodeSizeOptions(c.size, c.o.quick, base);
   clearOwnOutputs(out.string(),
                   {"results.json", "report.md", "cells.csv", "fig15_*.png", "episodes/"});

@@ -20,7 +20,6 @@
 #include "controllers/bimanual_controller.hpp"
 #include "controllers/posture_estimator.hpp"
 #include "engine/batch/process_pool.hpp"
-#include "engine/episode/experiment_support.hpp"
 #include "engine/episode/scheme_setup.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
@@ -28,6 +27,7 @@
 #include "engine/io/posture_csv.hpp"
 #include "engine/report/figures.hpp"
 #include "engine/sim/dressing_scene.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 namespace {
 
@@ -548,7 +548,7 @@ int run(const PostureConfig& c) {
   const double t0 = wallClockSeconds();
   const std::filesystem::path out(c.o.out);
   // the policy is irrelevant here: load the base as a knot path so no policy file is needed
-  const Scenario base = loadScenarioWith(c.scenario_path, {"knot-path", std::nullopt});
+  const Scenario base = loadScenario(c.scenario_path, {"knot-path", std::nullopt});
   const std::vector<Pose> poses = makePoses(c);
   clearOwnOutputs(out.string(), {"results.json", "report.md", "table_II.csv", "case*.csv",
                                  "stretch*.csv", "fig11_case*.png", "fig11_errors.png"});

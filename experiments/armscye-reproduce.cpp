@@ -19,10 +19,10 @@
 #include <thread>
 #include <vector>
 
-#include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/output_folder.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 namespace {
 

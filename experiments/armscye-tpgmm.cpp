@@ -3,22 +3,21 @@
 // of the starting posture, calibration and friction; trial k gets the same draw for both
 // policies), over the elbow angles the demonstrations cover and the three arms of Table III.
 // Success rate with Wilson 95% intervals, the rate excluding gripper slips, the coverage
-// metric's mean [95% t], the paired comparison of the two policies on the same trials (McNemar,
-// Wilcoxon, mean difference) overall, per angle, per arm and per cell, and the rate as a function
-// of the coverage threshold.
-// Outputs in --out: results.json, methods.csv, cells.csv, table_IV.png, report.md,
-// episodes/<name>/{results.json,timeseries.csv}.
+// metric's mean [95% bootstrap], the paired comparison of the two policies on the same trials
+// (McNemar, Wilcoxon, mean difference) overall, per angle, per arm and per cell, and the rate as a
+// function of the coverage threshold. Outputs in --out: results.json, methods.csv, cells.csv,
+// table_IV.png, report.md, episodes/<name>/{results.json,timeseries.csv}.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "engine/episode/experiment_support.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 namespace {
 
@@ -104,8 +103,8 @@ void addOptions(CLI::App& app, TpgmmConfig& c) {
 std::vector<Method> loadMethods(const TpgmmConfig& c) {
   std::vector<Method> methods = {
       {"dressing-coordinate", "dressing coordinate",
-       loadScenarioWith(c.scenario_path, {"dressing-coordinate", c.dc_path})},
-      {"tpgmm", "TP-GMM", loadScenarioWith(c.scenario_path, {"tpgmm", c.tp_path})}};
+       loadScenario(c.scenario_path, {"dressing-coordinate", c.dc_path})},
+      {"tpgmm", "TP-GMM", loadScenario(c.scenario_path, {"tpgmm", c.tp_path})}};
   for (Method& m : methods) {
     applyEpisodeSizeOptions(c.size, c.o.quick, m.base);
     m.base.scene.behaviour.mode = HumanMode::compliant;
@@ -156,7 +155,7 @@ template <class Keep>
 Group groupOf(const std::vector<EpisodeSummary>& summaries, const ContinuousMetric& metric,
               Keep keep) {
   Group g{tallyIf(summaries, keep), metricValuesIf(summaries, metric, keep), {}};
-  g.coverage_mean = meanWithTInterval(g.coverage);
+  g.coverage_mean = metricMeanInterval(g.coverage);
   return g;
 }
 
@@ -236,7 +235,7 @@ void writeCsvs(const std::filesystem::path& out, const TpgmmConfig& c,
   writeTextCsvAtomic(
       (out / "methods.csv").string(),
       {"method", "trials", "successes", "success_rate", "wilson95_low", "wilson95_high",
-       "success_rate_excluding_slip", "coverage_mean", "coverage_t95_low", "coverage_t95_high"},
+       "success_rate_excluding_slip", "coverage_mean", "coverage_ci95_low", "coverage_ci95_high"},
       csv);
   std::vector<std::vector<std::string>> cells;
   const std::vector<std::string> arm_names = c.activeArms();
@@ -253,7 +252,7 @@ void writeCsvs(const std::filesystem::path& out, const TpgmmConfig& c,
   writeTextCsvAtomic(
       (out / "cells.csv").string(),
       {"psi_deg", "arm", "method", "trials", "successes", "success_rate", "wilson95_low",
-       "wilson95_high", "coverage_mean", "coverage_t95_low", "coverage_t95_high"},
+       "wilson95_high", "coverage_mean", "coverage_ci95_low", "coverage_ci95_high"},
       cells);
 }
 
@@ -347,7 +346,7 @@ std::string methodsTable(const std::vector<Method>& methods, const Analysis& a) 
   }
   return markdownTable(
       {"method", "trials", "successes", "success rate [95% Wilson]", "excluding gripper slip",
-       std::string(a.metric.name) + " mean [95% t]", "failures"},
+       std::string(a.metric.name) + " mean [95% bootstrap]", "failures"},
       rows);
 }
 
@@ -356,7 +355,7 @@ std::string cellsTable(const TpgmmConfig& c, const std::vector<Method>& methods,
   std::vector<std::string> h = {"psi (deg)", "arm"};
   for (const Method& m : methods) {
     h.push_back(m.label + " rate [95% Wilson]");
-    h.push_back(m.label + " " + a.metric.name + " [95% t]");
+    h.push_back(m.label + " " + a.metric.name + " [95% bootstrap]");
   }
   std::vector<std::vector<std::string>> rows;
   const std::size_t arms = c.activeArms().size();

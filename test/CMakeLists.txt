@@ -59,6 +59,7 @@ if(ARMSCYE_BUILD_ENGINE)
   armscye_add_tests(engine/report LIBS armscye::report)
   armscye_add_tests(engine/sim LIBS armscye::sim)
   armscye_add_tests(engine/episode LIBS armscye::episode)
+  armscye_add_tests(engine/studies LIBS armscye::studies)
   armscye_add_tests(tools LIBS armscye::engine armscye::io)
   armscye_add_tests(experiments LIBS armscye::engine armscye::io)
   # The default episode twice in fresh processes: identical results.json and time series.

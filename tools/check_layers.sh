@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Checks that every include of the project runs downwards between its layers:
-#   controllers < io < {batch, report} < sim < episode < programs (tools/cli, experiments)
+#   controllers < io < {batch, report} < sim < episode < studies < programs (tools/cli,
+#   experiments); sim and episode do not use batch (only studies and the programs run children)
 # and that controllers/ includes no simulator, mesh, image or file library, and report/ no
 # physics. Prints each offending include as FILE:LINE: and exits 1 if there is one.
 #   tools/check_layers.sh [ROOT]    ROOT: the tree to check (default: this checkout)
@@ -14,11 +15,12 @@ declare -A allowed=(
   [engine/io]="controllers engine/io"
   [engine/batch]="controllers engine/io engine/batch"
   [engine/report]="controllers engine/io engine/report"
-  [engine/sim]="controllers engine/io engine/batch engine/sim"
-  [engine/episode]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
-  [tools/cli]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
-  [tools/python]="controllers engine/io engine/batch engine/report engine/sim engine/episode tools/python"
-  [experiments]="controllers engine/io engine/batch engine/report engine/sim engine/episode"
+  [engine/sim]="controllers engine/io engine/sim"
+  [engine/episode]="controllers engine/io engine/report engine/sim engine/episode"
+  [engine/studies]="controllers engine/io engine/batch engine/report engine/sim engine/episode engine/studies"
+  [tools/cli]="controllers engine/io engine/batch engine/report engine/sim engine/episode engine/studies"
+  [tools/python]="controllers engine/io engine/batch engine/report engine/sim engine/episode engine/studies tools/python"
+  [experiments]="controllers engine/io engine/batch engine/report engine/sim engine/episode engine/studies"
 )
 # Third-party headers a layer must not see (extended regular expressions on the include path).
 declare -A forbidden=(

@@ -15,32 +15,6 @@ DressingFrame worldDressingFrame(const ArmPosture& W_posture) {
   return makeDressingFrame(W_posture, Eigen::Vector3d::UnitZ());
 }
 
-double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
-                     const Eigen::Vector3d& axis) {
-  if (loop.size() < 3)
-    return 0.0;
-  const Eigen::Vector3d a = axis.normalized();
-  Eigen::Vector3d b1 = a.unitOrthogonal();
-  const Eigen::Vector3d b2 = a.cross(b1);
-  double sum = 0.0;
-  double prev = 0.0;
-  bool have_prev = false;
-  double first = 0.0;
-  for (const Eigen::Vector3d& x : loop) {
-    const Eigen::Vector3d u = x - origin;
-    const double ang = std::atan2(u.dot(b2), u.dot(b1));
-    if (!have_prev) {
-      first = ang;
-      have_prev = true;
-    } else {
-      sum += std::remainder(ang - prev, 2.0 * kPi);
-    }
-    prev = ang;
-  }
-  sum += std::remainder(first - prev, 2.0 * kPi);
-  return sum / (2.0 * kPi);
-}
-
 RingProgress ringProgress(const DressingFrame& frame, const std::vector<Eigen::Vector3d>& nodes,
                           const std::vector<int>& ring) {
   RingProgress out;

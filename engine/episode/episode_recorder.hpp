@@ -46,10 +46,6 @@ RingProgress ringProgress(const DressingFrame& frame, const std::vector<Eigen::V
 /// shipped policies use v_hint = +z of D's base, and robot bases are only yawed).
 DressingFrame worldDressingFrame(const ArmPosture& W_posture);
 
-/// Winding number of a closed polyline about the line through `origin` along unit `axis`.
-double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
-                     const Eigen::Vector3d& axis);
-
 /// What the controllers knew at the sample (world frame).
 struct ControlSnapshot {
   double s_policy = 0.0;                                 ///< policy progress; 0 before the start

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "engine/episode/episode_summary.hpp"
+#include "engine/episode/scenario_keys.hpp"
 #include "engine/io/csv_table.hpp"
 
 namespace armscye {
@@ -30,32 +31,12 @@ nlohmann::json episodeResultsJson(const Scenario& sc, const EpisodeResult& r) {
   j["metrics"] = episodeMetricsJson(m);
   j["wall_time_s"] = m.wall_time_s;
   j["state_hash"] = stateHashText(r.state_hash);
-  const DressingSceneConfig& c = sc.scene;
-  j["scenario"] = {
-      {"source", sc.source},
-      {"seed", c.seed},
-      {"elbow_angle_deg", c.elbow_angle / kDeg},
-      {"arm_upper_m", c.arm_body.l_upper},
-      {"arm_fore_m", c.arm_body.l_fore},
-      {"arm_radii_m",
-       {{"shoulder", c.arm_body.radii.shoulder},
-        {"upper_arm", c.arm_body.radii.upper_arm},
-        {"elbow", c.arm_body.radii.elbow},
-        {"forearm", c.arm_body.radii.forearm},
-        {"hand", c.arm_body.radii.hand},
-        {"hand_offset", c.arm_body.radii.hand_offset}}},
-      {"human_mode", c.behaviour.mode == HumanMode::compliant       ? "compliant"
-                     : c.behaviour.mode == HumanMode::non_compliant ? "non_compliant"
-                                                                    : "static"},
-      {"stretch", sc.controller.stretch_enabled},
-      {"k_x", sc.controller.stretch.k_x},
-      {"garment", c.garment_file.empty() ? garmentPresetName(c.garment) : c.garment_file},
-      {"policy", policyTypeName(sc.policy.type)},
-      {"posture_source", postureSourceName(sc.posture_source)},
-      {"grasp_limit_N", 2.0 * c.grasp.grip_force * c.grasp.mu},
-      {"grasp_site", c.grasp_site == GraspSite::seam ? "seam" : "body_edge"},
-      {"force_limit_N", sc.force_limit_N},
-  };
+  // The settings as the key table describes them (a scenario file that reproduces the
+  // episode) and the one derived number a reader needs: the grasp's slip limit.
+  const GraspConfig& g = sc.scene.grasp;
+  j["scenario"] = {{"source", sc.source},
+                   {"keys", scenarioKeysJson(sc)},
+                   {"grasp_limit_N", 2.0 * g.grip_force * g.mu}};
   return j;
 }
 

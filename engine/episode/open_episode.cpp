@@ -23,7 +23,7 @@ std::unique_ptr<Episode> openEpisode(const std::string& path, const ScenarioOver
                                      const GeometryConfig& geometry) {
   // The file's own path, not the scenario's source: "PATH (with overrides)" names the edited
   // text whose lines the loader's messages count, but a set-up failure is the file's.
-  return buildEpisode(loadScenarioWith(path, overrides), path, geometry);
+  return buildEpisode(loadScenario(path, overrides), path, geometry);
 }
 
 std::unique_ptr<Episode> openEpisode(const Scenario& scenario, const GeometryConfig& geometry) {

@@ -10,7 +10,6 @@
 #include <string>
 
 #include "engine/episode/episode.hpp"
-#include "engine/episode/experiment_support.hpp"
 #include "engine/episode/geometry_recorder.hpp"
 #include "engine/episode/scenario.hpp"
 #include "engine/io/errors.hpp"

@@ -13,6 +13,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -104,8 +106,28 @@ struct Scenario {
   OutcomeConfig outcome;
 };
 
-/// Reads and validates a scenario file. Throws ScenarioError.
-Scenario loadScenario(const std::string& path);
+/// What an experiment replaces in its base scenario file before it is validated.
+struct ScenarioOverrides {
+  ScenarioOverrides() = default;
+  ScenarioOverrides(std::optional<std::string> type, std::optional<std::string> file)
+      : policy_type(std::move(type)), policy_file(std::move(file)) {}
+  std::optional<std::string> policy_type;  ///< "dressing-coordinate" | "tpgmm" | "knot-path"
+  std::optional<std::string> policy_file;  ///< replaces policy.file (knot-path: removed)
+  std::optional<std::uint64_t> seed;       ///< replaces the top-level seed
+  /// Dotted scenario keys and YAML values set last (`--set posture.elbow_angle_deg=90`),
+  /// validated like the file's own keys; a relative value of a key ending in `file` is relative
+  /// to the working folder. Maps on the way are created.
+  std::vector<std::pair<std::string, std::string>> set;
+};
+
+/// Splits "key=value" (a --set argument); throws InputError naming `option` otherwise.
+std::pair<std::string, std::string> splitKeyValue(const std::string& text,
+                                                  const std::string& option);
+
+/// Reads a scenario file, applies `overrides` to its YAML (so a base file whose policy file is
+/// not there yet still loads with another one) and validates it. Throws ScenarioError
+/// (InputError) with the "file:line:column: key: problem" message.
+Scenario loadScenario(const std::string& path, const ScenarioOverrides& overrides = {});
 /// Same from YAML text; `source` names it in messages, `base_dir` resolves relative paths.
 Scenario parseScenario(const std::string& yaml, const std::string& source,
                        const std::string& base_dir);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <initializer_list>
 #include <optional>
 #include <stdexcept>
@@ -10,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -216,13 +218,19 @@ void visitGarment(V& v, DressingSceneConfig& c) {
         s.fail(k, "only for a garment.file (the presets are in metres along +x)");
     }
   });
-  v.choice("unit", c.garment_frame.scale,
-           parsedOptions<double>(garmentUnitScale, {"m", "cm", "mm"}),
-           "the file's length unit (`file` only; not with `scale`)");
-  v.number("scale", c.garment_frame.scale, {1e-6, 1e3}, "m per file unit",
-           "the file's unit in metres (`file` only; not with `unit`)");
-  v.choice("axis", c.garment_frame.axis, sameNames({"x", "y", "z", "-x", "-y", "-z"}),
-           "the sleeve's direction in the file, armscye to cuff, turned to +x (`file` only)");
+  // `unit` is another way to write `scale`: the tree gives the scale, and only with a file.
+  const bool file = !c.garment_file.empty();
+  v.onlyIf(false, [&](auto& u) {
+    u.choice("unit", c.garment_frame.scale,
+             parsedOptions<double>(garmentUnitScale, {"m", "cm", "mm"}),
+             "the file's length unit (`file` only; not with `scale`)");
+  });
+  v.onlyIf(file, [&](auto& f) {
+    f.number("scale", c.garment_frame.scale, {1e-6, 1e3}, "m per file unit",
+             "the file's unit in metres (`file` only; not with `unit`)");
+    f.choice("axis", c.garment_frame.axis, sameNames({"x", "y", "z", "-x", "-y", "-z"}),
+             "the sleeve's direction in the file, armscye to cuff, turned to +x (`file` only)");
+  });
   v.integer("nodes", c.target_nodes, 100, 20000,
             "node count of a generated garment (sleeve and shirt body)");
   v.number("ring_offset_m", c.ring_offset, {-0.2, 0.2}, "m",
@@ -246,9 +254,9 @@ void visitMaterial(V& v, GarmentMaterial& m) {
   // coefficient above the static one.
   v.readBy([&](YamlSection& s) { readCoulombFriction(s, m); },
            [&](auto& d) {
-             d.number("mu_static", m.mu_static, {0.0, 5.0}, "",
+             d.number("mu_static", m.mu_static, {0.0, kCoulombMuMax}, "",
                       "Coulomb friction of the cloth on skin, static");
-             d.number("mu_kinetic", m.mu_kinetic, {0.0, 5.0}, "",
+             d.number("mu_kinetic", m.mu_kinetic, {0.0, kCoulombMuMax}, "",
                       "Coulomb friction of the cloth on skin, kinetic: at most `mu_static`");
              d.retired("friction",
                        "Bullet's per-step factor kDF: an error naming mu_static and mu_kinetic");
@@ -456,6 +464,9 @@ void visitScenario(V& v, Scenario& sc) {
 //   series(key, std::vector<double>&, const std::vector<double>* same_length_as, scale, unit, doc)
 //   retired(key, message)                  onRead(step(YamlSection&))
 //   readBy(read(YamlSection&), describe(visitor&))
+//   onlyIf(applies, visit(visitor&))      keys that mean something only with other settings:
+//                                          read as always, left out of the key tree unless
+//                                          `applies`
 //   section(key, doc, visit(visitor&), SectionUse)
 
 // An undefined node: what yaml-cpp hands out for a key a map lacks (a default Node is null).
@@ -500,17 +511,11 @@ class KeyReader {
   bool choice(const char* key, T& field, const Options<T>& options, const char*) {
     if (!s_.has(key))
       return false;
-    const std::string text = s_.string(key, "");
-    for (const Option<T>& o : options) {
-      if (o.name == text) {
-        field = o.value;
-        return true;
-      }
-    }
-    std::string names;
+    std::vector<std::string> names;
     for (const Option<T>& o : options)
-      names += (names.empty() ? "" : ", ") + o.name;
-    s_.fail(key, "expected one of " + names + ", got '" + text + "'");
+      names.push_back(o.name);
+    field = options[s_.choiceIndex(key, names)].value;
+    return true;
   }
   void vec3(const char* key, Eigen::Vector3d& field, const char*, const char*) {
     field = s_.vec3(key, field);
@@ -561,6 +566,10 @@ class KeyReader {
   template <class F>
   void onRead(F&& step) {
     step(s_);
+  }
+  template <class F>
+  void onlyIf(bool, F&& visit) {
+    visit(*this);
   }
   template <class F, class D>
   void readBy(F&& read, D&&) {
@@ -726,6 +735,13 @@ class KeyLister {
   void retired(const char* key, const char* message) { add(key, "retired", "", "", message); }
   template <class F>
   void onRead(F&&) {}
+  template <class F>
+  void onlyIf(bool applies, F&& visit) {
+    const std::size_t first = rows_.size();
+    visit(*this);
+    for (std::size_t i = first; i < rows_.size(); ++i)
+      rows_[i].applies = rows_[i].applies && applies;
+  }
   template <class F, class D>
   void readBy(F&&, D&& describe) {
     describe(*this);
@@ -781,6 +797,62 @@ std::vector<ScenarioKeyInfo> scenarioKeys(const Scenario& values) {
   KeyLister lister("", rows);
   visitScenario(lister, walked);
   return rows;
+}
+
+namespace {
+
+// A key's value text (as the reference writes it) as JSON: YAML scalars become numbers,
+// true/false or text; a choice's Markdown quotes are dropped.
+nlohmann::json valueJson(const YAML::Node& n) {
+  if (n.IsSequence()) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const YAML::Node& e : n)
+      a.push_back(valueJson(e));
+    return a;
+  }
+  const std::string text = n.Scalar();
+  if (text == "true" || text == "false")
+    return text == "true";
+  char* end = nullptr;
+  const double x = std::strtod(text.c_str(), &end);
+  if (!text.empty() && end == text.c_str() + text.size())
+    return x == std::floor(x) && std::fabs(x) < 1e15 ? nlohmann::json(static_cast<long long>(x))
+                                                     : nlohmann::json(x);
+  return text;
+}
+
+// Empty: the key is unset (its text "none"), left out so the tree stays a valid scenario.
+std::optional<nlohmann::json> keyValueJson(const ScenarioKeyInfo& k) {
+  const std::string& text = k.default_text;
+  if (text == "none")
+    return std::nullopt;
+  if (text.size() >= 2 && text.front() == '`' && text.back() == '`')
+    return text.substr(1, text.size() - 2);  // a choice's name
+  if (k.type == "file")
+    return text;
+  return valueJson(YAML::Load(text));
+}
+
+}  // namespace
+
+nlohmann::json scenarioKeysJson(const Scenario& values) {
+  nlohmann::json root = nlohmann::json::object();
+  for (const ScenarioKeyInfo& k : scenarioKeys(values)) {
+    if (k.type == "retired" || !k.applies)
+      continue;
+    nlohmann::json* node = &root;
+    std::size_t start = 0;
+    for (std::size_t dot = k.key.find('.'); dot != std::string::npos;
+         start = dot + 1, dot = k.key.find('.', start))
+      node = &(*node)[k.key.substr(start, dot - start)];
+    const std::string leaf = k.key.substr(start);
+    if (k.type == "section") {
+      (*node)[leaf] = nlohmann::json::object();
+    } else if (std::optional<nlohmann::json> v = keyValueJson(k)) {
+      (*node)[leaf] = std::move(*v);
+    }
+  }
+  return root;
 }
 
 std::string scenarioKeyMarkdown() {

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace armscye {
 
 class YamlSection;
@@ -26,6 +28,9 @@ struct ScenarioKeyInfo {
   double lo = 0.0, hi = 0.0;  ///< a number's accepted range (has_range)
   bool has_range = false;     ///< number and integer keys
   std::vector<std::string> choices;  ///< a choice's values
+  /// The key means something with the scenario's other settings (a mesh file's unit without a
+  /// file does not): false leaves it out of scenarioKeysJson.
+  bool applies = true;
 };
 
 /// Every key and section of a scenario file, in the order the reader reads them, with its
@@ -33,6 +38,12 @@ struct ScenarioKeyInfo {
 std::vector<ScenarioKeyInfo> scenarioKeys();
 /// The same with `values`' settings in place of the defaults (a loaded scenario, described).
 std::vector<ScenarioKeyInfo> scenarioKeys(const Scenario& values);
+
+/// The settings of `values` as the tree of a scenario file: sections as maps, every key read
+/// today with its value (numbers, true/false, lists, choice names, file paths), an unset one
+/// left out. What results.json's `scenario.keys` holds; as YAML (JSON is YAML) it is a scenario
+/// file that loads to the same settings.
+nlohmann::json scenarioKeysJson(const Scenario& values);
 
 /// The reference as Markdown: one table per section, between the markers
 /// kScenarioKeysBegin and kScenarioKeysEnd (docs/scenario-keys.md holds a copy).

@@ -2,8 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-
-#include "engine/episode/episode_recorder.hpp"
+#include <numbers>
 
 namespace armscye {
 namespace {
@@ -48,6 +47,32 @@ double segmentDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& a,
 }
 
 }  // namespace
+
+double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& axis) {
+  if (loop.size() < 3)
+    return 0.0;
+  const Eigen::Vector3d a = axis.normalized();
+  Eigen::Vector3d b1 = a.unitOrthogonal();
+  const Eigen::Vector3d b2 = a.cross(b1);
+  double sum = 0.0;
+  double prev = 0.0;
+  bool have_prev = false;
+  double first = 0.0;
+  for (const Eigen::Vector3d& x : loop) {
+    const Eigen::Vector3d u = x - origin;
+    const double ang = std::atan2(u.dot(b2), u.dot(b1));
+    if (!have_prev) {
+      first = ang;
+      have_prev = true;
+    } else {
+      sum += std::remainder(ang - prev, 2.0 * std::numbers::pi);
+    }
+    prev = ang;
+  }
+  sum += std::remainder(first - prev, 2.0 * std::numbers::pi);
+  return sum / (2.0 * std::numbers::pi);
+}
 
 SleeveCoverage sleeveCoverage(const ArmPosture& P, const std::vector<Eigen::Vector3d>& loop,
                               double min_winding) {

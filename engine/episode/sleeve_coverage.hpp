@@ -50,6 +50,10 @@ struct SleeveCoverage {
   Eigen::Vector3d W_p_crossing = Eigen::Vector3d::Zero();  ///< the crossing [m]
 };
 
+/// Winding number of a closed polyline about the line through `origin` along unit `axis`.
+double windingNumber(const std::vector<Eigen::Vector3d>& loop, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& axis);
+
 /// Coverage of the arm by the opening `ring` (indices into `nodes`). `scratch` holds the ring's
 /// points between calls so a caller that keeps it does not allocate per sample.
 SleeveCoverage sleeveCoverage(const ArmPosture& W_posture,

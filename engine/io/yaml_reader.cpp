@@ -114,13 +114,21 @@ std::string YamlSection::string(const std::string& name, std::string value) {
 
 std::string YamlSection::choice(const std::string& name, std::string value,
                                 std::initializer_list<const char*> options) {
-  std::string v = string(name, std::move(value));
-  for (const char* o : options)
-    if (v == o)
-      return v;
+  if (!has(name))
+    return value;
+  return *(options.begin() +
+           choiceIndex(name, std::vector<std::string>(options.begin(), options.end())));
+}
+
+std::size_t YamlSection::choiceIndex(const std::string& name,
+                                     const std::vector<std::string>& options) {
+  const std::string v = string(name, "");
+  for (std::size_t i = 0; i < options.size(); ++i)
+    if (v == options[i])
+      return i;
   std::string list;
-  for (const char* o : options)
-    list += (list.empty() ? "" : ", ") + std::string(o);
+  for (const std::string& o : options)
+    list += (list.empty() ? "" : ", ") + o;
   fail(name, "expected one of " + list + ", got '" + v + "'");
 }
 

@@ -51,6 +51,8 @@ class YamlSection {
   std::string string(const std::string& name, std::string value);
   std::string choice(const std::string& name, std::string value,
                      std::initializer_list<const char*> options);
+  /// The index in `options` of the given key's text ("expected one of a, b, got 'c'" otherwise).
+  std::size_t choiceIndex(const std::string& name, const std::vector<std::string>& options);
   /// A list of finite numbers of `size_or_zero` entries (0: any length).
   std::vector<double> list(const std::string& name, std::size_t size_or_zero);
   Eigen::Vector3d vec3(const std::string& name, const Eigen::Vector3d& value);

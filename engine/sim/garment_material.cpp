@@ -78,8 +78,8 @@ void validateMaterial(const GarmentMaterial& m, const std::string& context) {
   checkRange(m.bending_rigidity, 0.0, 0.01, false, context, "bending_rigidity");
   checkRange(m.tether_strain, 0.0, 1.0, false, context, "tether_strain");
   checkRange(m.damping, 0.0, 0.999, false, context, "damping");
-  checkRange(m.mu_static, 0.0, 5.0, false, context, "mu_static");
-  checkRange(m.mu_kinetic, 0.0, 5.0, false, context, "mu_kinetic");
+  checkRange(m.mu_static, 0.0, kCoulombMuMax, false, context, "mu_static");
+  checkRange(m.mu_kinetic, 0.0, kCoulombMuMax, false, context, "mu_kinetic");
   if (m.mu_kinetic > m.mu_static)
     throw std::runtime_error(context + ": mu_kinetic (" + std::to_string(m.mu_kinetic) +
                              ") must not exceed mu_static (" + std::to_string(m.mu_static) + ")");
@@ -92,8 +92,8 @@ void readCoulombFriction(YamlSection& s, GarmentMaterial& m) {
     s.fail("friction",
            "is gone: it was Bullet's per-step velocity factor kDF; give the Coulomb "
            "coefficients mu_static and mu_kinetic of the cloth on skin instead");
-  m.mu_static = s.number("mu_static", m.mu_static, 0.0, 5.0);
-  m.mu_kinetic = s.number("mu_kinetic", m.mu_kinetic, 0.0, 5.0);
+  m.mu_static = s.number("mu_static", m.mu_static, 0.0, kCoulombMuMax);
+  m.mu_kinetic = s.number("mu_kinetic", m.mu_kinetic, 0.0, kCoulombMuMax);
   if (m.mu_kinetic > m.mu_static)
     s.fail("mu_kinetic", "expected at most mu_static (" + fixedText(m.mu_static, 3) + ")");
 }

@@ -76,9 +76,12 @@ GarmentMaterial materialPreset(GarmentPreset preset);
 /// `context` and the field.
 void validateMaterial(const GarmentMaterial& material, const std::string& context);
 
-/// Reads `mu_static` and `mu_kinetic` from a material section into `m` (range [0, 5], kinetic at
-/// most static); the retired `friction` key is an error naming them. Shared by the material
-/// file and the scenario's `material:` overrides.
+/// The largest Coulomb coefficient a material may give (rubber on glass stays below 5).
+inline constexpr double kCoulombMuMax = 5.0;
+
+/// Reads `mu_static` and `mu_kinetic` from a material section into `m` (range [0,
+/// kCoulombMuMax], kinetic at most static); the retired `friction` key is an error naming them.
+/// Shared by the material file and the scenario's `material:` overrides.
 void readCoulombFriction(YamlSection& section, GarmentMaterial& m);
 
 /// Reads a YAML map `name: {stretch: .., bend: .., ...}`. Keys left out keep the defaults of

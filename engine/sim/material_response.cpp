@@ -11,8 +11,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "engine/batch/process_pool.hpp"
-
 namespace armscye {
 
 namespace {
@@ -51,37 +49,6 @@ void check(const ClothWorld& world, const char* what) {
     throw std::runtime_error(std::string("measureMaterialResponse: ") + what + ": " +
                              world.failureReason());
   }
-}
-
-// The searched parameters: Bullet's two stiffness fractions. Friction is a physical Coulomb
-// coefficient of the material, measured, not fitted.
-std::array<double, 2> params(const GarmentMaterial& m) {
-  return {m.stretch, m.bend};
-}
-
-GarmentMaterial withParams(GarmentMaterial m, const std::array<double, 2>& p) {
-  m.stretch = p[0];
-  m.bend = p[1];
-  return m;
-}
-
-std::string encode(const MaterialResponse& r) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g", r.hang_elongation, r.droop_m,
-                r.drag_per_weight);
-  return buf;
-}
-
-std::optional<MaterialResponse> decode(const std::optional<std::string>& s) {
-  if (!s) {
-    return std::nullopt;
-  }
-  std::istringstream in(*s);
-  MaterialResponse r;
-  if (!(in >> r.hang_elongation >> r.droop_m >> r.drag_per_weight)) {
-    return std::nullopt;
-  }
-  return r;
 }
 
 }  // namespace
@@ -166,80 +133,6 @@ double responseMismatch(const MaterialResponse& r, const MaterialResponse& targe
   const double e2 = rel(r.droop_m, target.droop_m);
   const double e3 = rel(r.drag_per_weight, target.drag_per_weight);
   return std::sqrt((e1 * e1 + e2 * e2 + e3 * e3) / 3.0);
-}
-
-CalibrationResult calibrateMaterial(const GarmentMesh& mesh, const GarmentMaterial& start,
-                                    const ClothWorldConfig& cloth, const MaterialResponse& target,
-                                    const CalibrationConfig& config,
-                                    const MaterialResponseConfig& response) {
-  if (!(config.initial_step > 0.0) || !(config.min_step > 0.0) || config.max_rounds < 0 ||
-      !(config.tolerance >= 0.0)) {
-    throw std::invalid_argument(
-        "CalibrationConfig: initial_step, min_step > 0, max_rounds, tolerance >= 0 expected");
-  }
-  constexpr std::array<double, 2> kLo = {0.05, 0.0};
-  constexpr std::array<double, 2> kHi = {1.0, 1.0};
-  CalibrationResult best;
-  std::array<double, 2> p = params(start);
-  for (std::size_t d = 0; d < p.size(); ++d) {
-    p[static_cast<std::size_t>(d)] =
-        std::clamp(p[static_cast<std::size_t>(d)], kLo[static_cast<std::size_t>(d)],
-                   kHi[static_cast<std::size_t>(d)]);
-  }
-  best.material = withParams(start, p);
-  best.response = measureMaterialResponse(mesh, best.material, cloth, response);
-  best.mismatch = responseMismatch(best.response, target);
-  best.start_response = best.response;
-  best.start_mismatch = best.mismatch;
-  best.measurements = 1;
-  ProcessPoolConfig pool;
-  pool.workers = config.workers;
-  double step = config.initial_step;
-  for (int round = 0;
-       round < config.max_rounds && step >= config.min_step && best.mismatch > config.tolerance;
-       ++round) {
-    std::vector<std::array<double, 2>> candidates;
-    for (std::size_t d = 0; d < p.size(); ++d) {
-      for (double sign : {-1.0, 1.0}) {
-        std::array<double, 2> c = params(best.material);
-        c[d] = std::clamp(c[d] + sign * step, kLo[d], kHi[d]);
-        if (c != params(best.material) &&
-            std::find(candidates.begin(), candidates.end(), c) == candidates.end()) {
-          candidates.push_back(c);
-        }
-      }
-    }
-    const auto results = runInChildren(
-        static_cast<int>(candidates.size()),
-        [&](int i) {
-          return encode(measureMaterialResponse(
-              mesh, withParams(best.material, candidates[static_cast<std::size_t>(i)]), cloth,
-              response));
-        },
-        pool);
-    best.measurements += static_cast<int>(candidates.size());
-    bool improved = false;
-    CalibrationResult next = best;
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      const std::optional<MaterialResponse> r = decode(results[i]);
-      if (!r) {
-        continue;
-      }
-      const double m = responseMismatch(*r, target);
-      if (m < next.mismatch) {
-        next.material = withParams(best.material, candidates[i]);
-        next.response = *r;
-        next.mismatch = m;
-        improved = true;
-      }
-    }
-    if (improved) {
-      best = next;
-    } else {
-      step *= 0.5;
-    }
-  }
-  return best;
 }
 
 }  // namespace armscye
@@ -334,8 +227,40 @@ int stepsOf(double seconds, double dt) {
   return std::max(1, static_cast<int>(std::lround(seconds / dt)));
 }
 
-TensilePoint tensile(const GarmentMaterial& material, double areal_density,
-                     const ClothWorldConfig& cloth, const FabricTestConfig& c, double q) {
+// Tip angle below the platform's edge [deg] of an overhang l at rest.
+double tipAngleDeg(const GarmentMaterial& material, double areal_density,
+                   const ClothWorldConfig& cloth, const FabricTestConfig& c, double l) {
+  const int n = std::max(1, static_cast<int>(std::lround(l / c.spacing_m)));
+  const double s = l / n;
+  const GarmentMesh strip = makeFabricStrip(-2.0 * s, l, c.cantilever_width_m, s);
+  ClothWorld world(strip, onStrip(material, strip, areal_density), Eigen::Isometry3d::Identity(),
+                   cloth);
+  std::vector<int> clamp;
+  for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
+    if (strip.vertices[i].x() <= 1e-9) {
+      clamp.push_back(static_cast<int>(i));
+    }
+  }
+  world.pinNodes(clamp);
+  for (int i = 0, steps = stepsOf(c.cantilever_hold_s, cloth.dt); i < steps; ++i) {
+    world.step();
+  }
+  if (world.failed()) {
+    throw std::runtime_error("measureFabricResponse: cantilever: " + world.failureReason());
+  }
+  const std::vector<int> tip = nodesAtX(strip, l, 1e-9);
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i : tip) {
+    p += world.nodePositions()[static_cast<std::size_t>(i)];
+  }
+  p /= static_cast<double>(tip.size());
+  return std::atan2(-p.z(), p.x()) * 180.0 / std::numbers::pi;
+}
+
+}  // namespace
+
+TensilePoint measureTensile(const GarmentMaterial& material, double areal_density,
+                            const ClothWorldConfig& cloth, const FabricTestConfig& c, double q) {
   const GarmentMesh strip = makeFabricStrip(0.0, c.tensile_gauge_m, c.tensile_width_m, c.spacing_m);
   ClothWorldConfig rig = cloth;
   rig.gravity = Eigen::Vector3d::Zero();  // a horizontal tester: the load dominates
@@ -379,49 +304,14 @@ TensilePoint tensile(const GarmentMaterial& material, double areal_density,
   return p;
 }
 
-// Tip angle below the platform's edge [deg] of an overhang l at rest.
-double tipAngleDeg(const GarmentMaterial& material, double areal_density,
-                   const ClothWorldConfig& cloth, const FabricTestConfig& c, double l) {
-  const int n = std::max(1, static_cast<int>(std::lround(l / c.spacing_m)));
-  const double s = l / n;
-  const GarmentMesh strip = makeFabricStrip(-2.0 * s, l, c.cantilever_width_m, s);
-  ClothWorld world(strip, onStrip(material, strip, areal_density), Eigen::Isometry3d::Identity(),
-                   cloth);
-  std::vector<int> clamp;
-  for (std::size_t i = 0; i < strip.vertices.size(); ++i) {
-    if (strip.vertices[i].x() <= 1e-9) {
-      clamp.push_back(static_cast<int>(i));
-    }
-  }
-  world.pinNodes(clamp);
-  for (int i = 0, steps = stepsOf(c.cantilever_hold_s, cloth.dt); i < steps; ++i) {
-    world.step();
-  }
-  if (world.failed()) {
-    throw std::runtime_error("measureFabricResponse: cantilever: " + world.failureReason());
-  }
-  const std::vector<int> tip = nodesAtX(strip, l, 1e-9);
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  for (int i : tip) {
-    p += world.nodePositions()[static_cast<std::size_t>(i)];
-  }
-  p /= static_cast<double>(tip.size());
-  return std::atan2(-p.z(), p.x()) * 180.0 / std::numbers::pi;
-}
-
-struct Bending {
-  double c = 0.0;
-  bool resolved = true;
-};
-
 // The ASTM D1388 search: the overhang whose tip meets the 41.5 deg line. Overhangs are whole
 // cells of the strip's grid, n x spacing: a strip re-meshed to l / round(l / spacing) would
 // change its grid with l, and the tip angle jumps where the cell count does, so a search on l
 // stalls at a jump and the bending length moves in steps of half a cell whatever the bend. The
 // smallest n whose tip reaches the line is searched (growing, then bisection on n), and the
 // overhang interpolated linearly in tip angle between n - 1 and n cells.
-Bending bendingLength(const GarmentMaterial& material, double areal_density,
-                      const ClothWorldConfig& cloth, const FabricTestConfig& c) {
+CantileverBending measureBendingLength(const GarmentMaterial& material, double areal_density,
+                                       const ClothWorldConfig& cloth, const FabricTestConfig& c) {
   const double s = c.spacing_m;
   const auto angle = [&](int n) { return tipAngleDeg(material, areal_density, cloth, c, n * s); };
   const int n_max = std::max(1, static_cast<int>(std::floor(c.max_overhang_m / s + 1e-9)));
@@ -451,7 +341,7 @@ Bending bendingLength(const GarmentMaterial& material, double areal_density,
   return {0.5 * s * (lo + std::clamp(f, 0.0, 1.0) * (hi - lo)), true};
 }
 
-FabricTestConfig resolved(const GarmentMesh& garment, FabricTestConfig c) {
+FabricTestConfig resolveFabricTests(const GarmentMesh& garment, FabricTestConfig c) {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!(c.spacing_m >= 0.0) || !positive(c.tensile_width_m) || !positive(c.tensile_gauge_m) ||
       !positive(c.ramp_s) || !positive(c.hold_s) || !positive(c.cantilever_width_m) ||
@@ -470,19 +360,17 @@ FabricTestConfig resolved(const GarmentMesh& garment, FabricTestConfig c) {
   return c;
 }
 
-}  // namespace
-
 FabricResponse measureFabricResponse(const GarmentMesh& garment, const GarmentMaterial& material,
                                      const ClothWorldConfig& cloth,
                                      const FabricTestConfig& config) {
-  const FabricTestConfig c = resolved(garment, config);
+  const FabricTestConfig c = resolveFabricTests(garment, config);
   FabricResponse r;
   r.areal_density = material.mass / meshArea(garment);
   r.spacing_m = c.spacing_m;
   for (double q : c.line_loads) {
-    r.tensile.push_back(tensile(material, r.areal_density, cloth, c, q));
+    r.tensile.push_back(measureTensile(material, r.areal_density, cloth, c, q));
   }
-  const Bending b = bendingLength(material, r.areal_density, cloth, c);
+  const CantileverBending b = measureBendingLength(material, r.areal_density, cloth, c);
   r.bending_length_m = b.c;
   r.bending_resolved = b.resolved;
   r.bending_rigidity = r.areal_density * std::abs(cloth.gravity.z()) * b.c * b.c * b.c;
@@ -495,103 +383,6 @@ std::array<double, 2> extensionBounds(const FabricTargets& t, double line_load) 
 
 double targetBendingLength(const FabricTargets& t, double g) {
   return std::cbrt(t.bending_rigidity / (t.areal_density * g));
-}
-
-FabricCalibrationResult calibrateFabric(const GarmentMesh& garment, const GarmentMaterial& start,
-                                        const ClothWorldConfig& cloth, const FabricTargets& targets,
-                                        const FabricCalibrationConfig& config,
-                                        const FabricTestConfig& tests) {
-  if (!(targets.areal_density > 0.0) || !(targets.emt > 0.0) || !(targets.bending_rigidity > 0.0)) {
-    throw std::invalid_argument("calibrateFabric: targets need areal density, EMT and B > 0");
-  }
-  if (!(config.fit_line_load > 0.0) || config.bisections < 0 || config.passes < 1 ||
-      !(config.tolerance >= 0.0)) {
-    throw std::invalid_argument(
-        "FabricCalibrationConfig: fit_line_load > 0, bisections >= 0, passes >= 1, tolerance >= "
-        "0 expected");
-  }
-  const FabricTestConfig c = resolved(garment, tests);
-  FabricCalibrationResult out;
-  out.material = start;
-  out.material.mass = targets.areal_density * meshArea(garment);
-  const std::array<double, 2> bounds = extensionBounds(targets, config.fit_line_load);
-  out.target_extension =
-      config.fit_line_load >= kEmtLineLoad ? targets.emt : std::sqrt(bounds[0] * bounds[1]);
-  out.target_bending_length = targetBendingLength(targets, std::abs(cloth.gravity.z()));
-  // Plate bending (bending_rigidity > 0): the rigidity is fitted in place of the links' bend,
-  // in log2(B / B_measured) on [-2, 6]; the bend links stay as `start` has them.
-  const bool plate = start.bending_rigidity > 0.0;
-  const double rho = targets.areal_density;
-  const auto extension = [&](const GarmentMaterial& m) {
-    ++out.measurements;
-    const TensilePoint p = tensile(m, rho, cloth, c, config.fit_line_load);
-    return p.reached ? p.extension : std::numeric_limits<double>::infinity();
-  };
-  const auto bending = [&](const GarmentMaterial& m) {
-    ++out.measurements;
-    return bendingLength(m, rho, cloth, c).c;
-  };
-  // Bisection of a monotone response f(p) on [lo, hi] towards `target` (`rising`: f grows with
-  // p); returns the measured parameter whose response is nearest the target (log ratio: the
-  // responses step where the strips gain a grid cell) and whether even the stiff end misses.
-  const auto fit = [&](const GarmentMaterial& base, double GarmentMaterial::*field, double lo,
-                       double hi, bool rising, double target, const auto& f) {
-    GarmentMaterial m = base;
-    m.*field = hi;
-    const double f_hi = f(m);
-    const bool hi_short = rising ? f_hi < target : f_hi > target;
-    if (hi_short) {
-      return std::pair{hi, true};
-    }
-    double best = hi;
-    double best_err = std::abs(std::log(f_hi / target));
-    for (int k = 0; k < config.bisections; ++k) {
-      m.*field = 0.5 * (lo + hi);
-      const double v = f(m);
-      const double err = std::abs(std::log(v / target));
-      if (err < best_err) {
-        best = m.*field;
-        best_err = err;
-      }
-      ((rising ? v < target : v > target) ? lo : hi) = m.*field;
-    }
-    return std::pair{best, false};
-  };
-  for (int pass = 0; pass < config.passes && !out.converged; ++pass) {
-    const GarmentMaterial before = out.material;
-    const auto [stretch, s_sat] = fit(out.material, &GarmentMaterial::stretch, 0.05, 1.0, false,
-                                      out.target_extension, extension);
-    out.material.stretch = stretch;
-    out.stretch_saturated = s_sat;
-    ++out.passes;
-    // The bending parameter's change over the pass: log2 of B's ratio for the plate, else bend.
-    double bending_change = 0.0;
-    if (plate) {
-      const auto log_bending = [&](const GarmentMaterial& m) {
-        GarmentMaterial p = m;
-        p.bending_rigidity = targets.bending_rigidity * std::exp2(m.bending_rigidity);
-        return bending(p);
-      };
-      // The field holds log2(B / B_measured) while fitted.
-      const auto [log_ratio, b_sat] = fit(out.material, &GarmentMaterial::bending_rigidity, -2.0,
-                                          6.0, true, out.target_bending_length, log_bending);
-      out.material.bending_rigidity = targets.bending_rigidity * std::exp2(log_ratio);
-      out.bend_saturated = b_sat;
-      bending_change = std::abs(std::log2(out.material.bending_rigidity / before.bending_rigidity));
-    } else {
-      const auto [bend, b_sat] = fit(out.material, &GarmentMaterial::bend, 0.0, 1.0, true,
-                                     out.target_bending_length, bending);
-      out.material.bend = bend;
-      out.bend_saturated = b_sat;
-      bending_change = std::abs(out.material.bend - before.bend);
-    }
-    // The first pass starts from `start`'s guess, so it counts as a change.
-    out.converged = pass > 0 &&
-                    std::abs(out.material.stretch - before.stretch) <= config.tolerance &&
-                    bending_change <= config.tolerance;
-  }
-  out.response = measureFabricResponse(garment, out.material, cloth, tests);
-  return out;
 }
 
 }  // namespace armscye

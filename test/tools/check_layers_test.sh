@@ -17,6 +17,15 @@ if out=$(bash "$check" "$tmp/up"); then
 fi
 grep -q 'engine/sim/cloth.cpp:1: engine/sim includes engine/episode/episode.hpp' <<<"$out"
 
+# the simulator runs no child processes: engine/batch is for the studies floor and up
+mkdir -p "$tmp/pool/engine/sim" "$tmp/pool/engine/batch"
+printf '#pragma once\n' >"$tmp/pool/engine/batch/process_pool.hpp"
+printf '#include "engine/batch/process_pool.hpp"\n' >"$tmp/pool/engine/sim/calibrate.cpp"
+if out=$(bash "$check" "$tmp/pool"); then
+  echo "engine/batch in engine/sim passed"; exit 1
+fi
+grep -q 'engine/sim/calibrate.cpp:1: engine/sim includes engine/batch/process_pool.hpp' <<<"$out"
+
 mkdir -p "$tmp/lib/controllers"
 printf '#include <opencv2/core.hpp>\n' >"$tmp/lib/controllers/model.hpp"
 if bash "$check" "$tmp/lib"; then

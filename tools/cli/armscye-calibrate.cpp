@@ -25,7 +25,7 @@
 #include "engine/io/csv_table.hpp"
 
 #include "engine/sim/dressing_scene.hpp"
-#include "engine/sim/material_response.hpp"
+#include "engine/studies/material_calibration.hpp"
 
 namespace {
 

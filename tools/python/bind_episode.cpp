@@ -13,6 +13,7 @@
 #include "engine/episode/episode_summary.hpp"
 #include "engine/episode/open_episode.hpp"
 #include "engine/episode/scenario.hpp"
+#include "engine/episode/scenario_keys.hpp"
 #include "engine/episode/scheme_setup.hpp"
 #include "tools/python/bindings.hpp"
 #include "tools/python/env_core.hpp"
@@ -138,7 +139,30 @@ void bindScenario(py::module_& m) {
           "W_T_B_D", [](const Scenario& s) { return Eigen::Matrix4d(s.scene.W_T_B_D.matrix()); })
       .def_property_readonly(
           "W_T_B_I", [](const Scenario& s) { return Eigen::Matrix4d(s.scene.W_T_B_I.matrix()); });
-  m.def("load_scenario", &loadScenario, py::arg("path"));
+  m.def(
+      "load_scenario", [](const std::string& path) { return loadScenario(path); }, py::arg("path"));
+  m.def(
+      "scenario_dict", [](const Scenario& s) { return toPython(scenarioKeysJson(s)); },
+      py::arg("scenario"),
+      "The scenario's settings as the dict of a scenario file (results.json's scenario.keys): "
+      "scenario(scenario_dict(s)) has the same settings");
+  m.def(
+      "scenario_keys",
+      [] {
+        py::list rows;
+        for (const ScenarioKeyInfo& k : scenarioKeys()) {
+          py::dict row;
+          row["key"] = k.key;
+          row["type"] = k.type;
+          row["unit"] = k.unit;
+          row["default"] = k.default_text;
+          row["range"] = k.range_text;
+          row["doc"] = k.doc;
+          rows.append(row);
+        }
+        return rows;
+      },
+      "Every scenario key with its type, unit, default, range and meaning (docs/scenario-keys.md)");
   m.def("parse_scenario", &parseScenario, py::arg("yaml"), py::arg("source"), py::arg("base_dir"),
         "A scenario from YAML text; `source` names it in messages");
   m.def("make_policy", &makePolicy, py::arg("scenario"));

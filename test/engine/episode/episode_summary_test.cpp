@@ -9,8 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "engine/batch/job_labels.hpp"
 #include "engine/episode/episode_report.hpp"
-#include "engine/episode/experiment_support.hpp"
 #include "engine/io/csv_table.hpp"
 
 namespace armscye {
@@ -123,7 +123,7 @@ TEST(EpisodeSummary, RoundTripIsExact) {
 }
 
 TEST(EpisodeSummary, FailedEpisodeHasOnlyItsLabel) {
-  const EpisodeSummary s{"bad", {{"k", 1}}, kSetupFailureLabel, "no mesh", {}};
+  const EpisodeSummary s{"bad", {{"k", 1}}, job_label::kSetupFailure, "no mesh", {}};
   const nlohmann::json j = toJson(s);
   EXPECT_EQ(j.dump(),
             R"({"detail":"no mesh","name":"bad","outcome":"setup_failure","params":{"k":1}})");

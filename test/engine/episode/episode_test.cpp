@@ -41,17 +41,6 @@ bool hasEvent(const EpisodeResult& r, const std::string& type) {
   return false;
 }
 
-TEST(Episode, WindingNumberOfACircle) {
-  std::vector<Eigen::Vector3d> ring;
-  for (int i = 0; i < 24; ++i) {
-    const double a = 2 * kPi * i / 24;
-    ring.emplace_back(0.3, 0.1 * std::cos(a), 0.1 * std::sin(a));
-  }
-  EXPECT_NEAR(std::abs(windingNumber(ring, {0, 0, 0}, {1, 0, 0})), 1.0, 1e-12);
-  // a ring beside the axis does not wind round it
-  EXPECT_NEAR(windingNumber(ring, {0, 0.5, 0}, {1, 0, 0}), 0.0, 1e-12);
-}
-
 TEST(Episode, StraightArmWithLongRigidSleeveSucceeds) {
   const EpisodeResult r = run(knotScenario(175.0, "", kStraight));
   std::printf("straight arm: %s (%s), ring %.3f, path %.3f m\n", outcomeName(r.outcome).c_str(),

@@ -16,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "engine/episode/scenario.hpp"
+#include "test/engine/episode/scenario_test_support.hpp"
 
 namespace armscye {
 namespace {
@@ -71,18 +72,8 @@ std::string fileWith(const std::string& key, const std::string& value) {
   return out.c_str();
 }
 
-Scenario parse(const std::string& yaml) {
-  return parseScenario(yaml, "test.yaml", ".");
-}
-
-std::string errorOf(const std::string& yaml) {
-  try {
-    parse(yaml);
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
+using scenario_test::errorOf;
+using scenario_test::parse;
 
 std::string text(double x) {
   char buf[40];
@@ -298,6 +289,33 @@ TEST(ScenarioKeys, MarkdownHasARowPerKey) {
     EXPECT_NE(md.find(line), std::string::npos) << k.key;
     EXPECT_EQ(k.doc.find('|'), std::string::npos) << k.key << ": a '|' breaks the table";
   }
+}
+
+// results.json's scenario.keys is the key table's walk of the loaded scenario: its values in
+// their types, and, written back as a file, the same settings again (a run can be repeated from
+// its results.json alone).
+TEST(ScenarioKeys, TheKeyTreeLoadsToTheSameSettings) {
+  const std::string path = std::string(ARMSCYE_SOURCE_DIR) + "/assets/scenarios/default.yaml";
+  const Scenario shipped = loadScenario(path);
+  const nlohmann::json keys = scenarioKeysJson(shipped);
+  EXPECT_EQ(keys["format_version"], 1);
+  EXPECT_EQ(keys["posture"]["elbow_angle_deg"], 100);
+  EXPECT_EQ(keys["interactive"]["stretch"], true);
+  EXPECT_EQ(keys["garment"]["preset"], "long_rigid_sleeve");
+  EXPECT_EQ(keys["policy"]["type"], "dressing-coordinate");
+  EXPECT_TRUE(keys["arm"]["upper_arm_radius_m"].is_number());
+  EXPECT_FALSE(keys["garment"].contains("file"));  // unset: left out, not null
+  const Scenario again = parseScenario(keys.dump(), "keys.json", ".");
+  EXPECT_EQ(scenarioKeysJson(again), keys);
+  EXPECT_EQ(again.scene.elbow_angle, shipped.scene.elbow_angle);
+  EXPECT_EQ(again.policy.file, shipped.policy.file);
+  // a changed setting shows in its place
+  ScenarioOverrides o;
+  o.set = {{"grasp.mu", "0.25"}, {"posture.upper_arm_yaw_deg", "-20"}};
+  const nlohmann::json changed = scenarioKeysJson(loadScenario(path, o));
+  EXPECT_EQ(changed["grasp"]["mu"], 0.25);
+  EXPECT_EQ(changed["posture"]["upper_arm_yaw_deg"], -20);
+  EXPECT_NE(changed, keys);
 }
 
 }  // namespace

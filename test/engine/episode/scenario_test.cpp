@@ -1,6 +1,7 @@
 // Scenario files: defaults, overrides, relative paths, and the errors a user sees for bad keys,
 // types, values, missing files and unreachable robot bases (file:line:column: key: what).
 #include "engine/episode/scenario.hpp"
+#include "test/engine/episode/scenario_test_support.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -17,18 +18,8 @@ const std::string kKnots =
     "policy:\n  type: knot-path\n  knots: {s: [0, 1], delta_l_m: [0, 0], delta_theta_deg: [0, "
     "0]}\n";
 
-Scenario parse(const std::string& yaml) {
-  return parseScenario(yaml, "test.yaml", ".");
-}
-
-std::string errorOf(const std::string& yaml) {
-  try {
-    parse(yaml);
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
+using scenario_test::errorOf;
+using scenario_test::parse;
 
 TEST(Scenario, DefaultsAndOverrides) {
   const Scenario s = parse(
@@ -222,6 +213,70 @@ TEST(Scenario, GarmentFilesTakeAUnitOrScaleAndAnAxis) {
       << e;
   e = errorOf("garment: {preset: long_soft_sleeve, unit: mm}\n" + kKnots);
   EXPECT_NE(e.find("garment.unit: only for a garment.file"), std::string::npos) << e;
+}
+
+TEST(Scenario, OverridesReplaceThePolicyBeforeValidation) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "armscye_scenario_overrides_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path yaml = dir / "s.yaml";
+  {
+    std::ofstream f(yaml);
+    f << "format_version: 1\npolicy: {type: dressing-coordinate, file: missing.json}\n";
+  }
+  // the named policy file does not exist: the plain load is bad input
+  EXPECT_THROW(loadScenario(yaml.string()), InputError);
+  // as a knot path it loads
+  const Scenario s = loadScenario(yaml.string(), {"knot-path", std::nullopt});
+  EXPECT_EQ(s.policy.type, PolicyType::knot_path);
+  // another policy file that exists replaces the missing one
+  const std::filesystem::path policy = dir / "p.json";
+  {
+    std::ofstream f(policy);
+    f << "{}\n";
+  }
+  const Scenario t = loadScenario(yaml.string(), {"tpgmm", policy.string()});
+  EXPECT_EQ(t.policy.type, PolicyType::tpgmm);
+  EXPECT_EQ(std::filesystem::path(t.policy.file), std::filesystem::absolute(policy));
+  EXPECT_THROW(loadScenario((dir / "absent.yaml").string()), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+// armscye-dress --seed / --set: dotted keys set before validation, so a typo is the loader's
+// own "unknown key" error, a value of the wrong type its "expected" error.
+TEST(Scenario, SeedAndSetOverridesAreValidatedLikeTheFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "armscye_scenario_set_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path yaml = dir / "s.yaml";
+  std::ofstream(yaml) << "format_version: 1\nseed: 3\nposture: {elbow_angle_deg: 100}\n";
+  ScenarioOverrides o;
+  o.seed = 11;
+  o.set = {splitKeyValue("posture.elbow_angle_deg=90", "--set"),
+           splitKeyValue("limits.duration_s=2.5", "--set"),
+           splitKeyValue("posture.shoulder_m=[0, 0.1, 1]", "--set")};
+  const Scenario s = loadScenario(yaml.string(), o);
+  EXPECT_EQ(s.scene.seed, 11u);
+  EXPECT_NEAR(s.scene.elbow_angle, 90.0 * 3.14159265358979323846 / 180.0, 1e-12);
+  EXPECT_EQ(s.limits.duration_s, 2.5);
+  const auto errorOf = [&](const std::string& kv) {
+    ScenarioOverrides bad;
+    bad.set = {splitKeyValue(kv, "--set")};
+    try {
+      loadScenario(yaml.string(), bad);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(errorOf("posture.elbow_angel_deg=90").find("posture.elbow_angel_deg: unknown key"),
+            std::string::npos);
+  EXPECT_NE(errorOf("limits.duration_s=long").find("limits.duration_s: expected a number"),
+            std::string::npos);
+  EXPECT_NE(errorOf("seed.x=1").find("'seed' is not a map"), std::string::npos);
+  EXPECT_THROW(splitKeyValue("no_equals_sign", "--set"), InputError);
+  EXPECT_THROW(splitKeyValue("=1", "--set"), InputError);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

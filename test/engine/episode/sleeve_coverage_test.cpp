@@ -218,5 +218,16 @@ TEST(WindowedSpeed, DisplacementOverTheWindowAveragesJitterOut) {
   EXPECT_DOUBLE_EQ(speed, 0.0);
 }
 
+TEST(SleeveCoverage, WindingNumberOfACircle) {
+  std::vector<Eigen::Vector3d> ring;
+  for (int i = 0; i < 24; ++i) {
+    const double a = 2 * kPi * i / 24;
+    ring.emplace_back(0.3, 0.1 * std::cos(a), 0.1 * std::sin(a));
+  }
+  EXPECT_NEAR(std::abs(windingNumber(ring, {0, 0, 0}, {1, 0, 0})), 1.0, 1e-12);
+  // a ring beside the axis does not wind round it
+  EXPECT_NEAR(windingNumber(ring, {0, 0.5, 0}, {1, 0, 0}), 0.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace armscye

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "engine/episode/experiment_support.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 namespace armscye::python {
 namespace {

@@ -1,5 +1,6 @@
 """The twin from Python: the same episode as armscye-dress (state hash), scenarios from files
-and dicts (the empty one the defaults), bad keys as InputError and a scene that cannot be built
+and dicts (the empty one the defaults; a scenario's dict from the key table loads back to
+it), bad keys as InputError and a scene that cannot be built
 as SetupError, the time series equal to timeseries.csv, stepping, reading the scene, rendering,
 and episodes in threads (the GIL is released while C++ runs)."""
 
@@ -74,6 +75,22 @@ def test_state_hash_is_results_json_text():
     assert r.state_hash == e.results_json()["state_hash"] == e.state_hash()
     assert r.state_hash_int == int(r.state_hash, 16) == e.state_hash_int()
     assert armscye.state_hash_text(r.state_hash_int) == r.state_hash == r.state_hash_text
+
+
+def test_scenario_dict_is_the_key_table_and_results_json_keys():
+    sc = armscye.scenario(short_scenario(0.3))
+    keys = armscye.scenario_dict(sc)
+    assert keys["limits"]["duration_s"] == 0.3
+    # the dict loads to the same settings, and results.json carries the same tree
+    assert armscye.scenario_dict(armscye.scenario(keys)) == keys
+    e = armscye.Episode(sc)
+    assert e.results_json()["scenario"]["keys"] == keys
+    rows = armscye.scenario_keys()
+    names = {r["key"] for r in rows}
+    assert "posture.elbow_angle_deg" in names and "arm.upper_arm_radius_m" in names
+    assert all(set(r) == {"key", "type", "unit", "default", "range", "doc"} for r in rows)
+    with pytest.raises(TypeError):
+        armscye.scenario_dict({"seed": 1})  # a Scenario, not a dict
 
 
 def test_empty_scenario_dict_is_the_defaults(tmp_path):

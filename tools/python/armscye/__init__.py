@@ -22,7 +22,8 @@ import os as _os
 
 from . import _armscye
 from ._armscye import *  # noqa: F401,F403  (the compiled API)
-from ._armscye import InputError, SetupError, SOURCE_DIR, load_scenario, parse_scenario  # noqa: F401
+from ._armscye import (  # noqa: F401
+    InputError, SetupError, SOURCE_DIR, load_scenario, parse_scenario, scenario_dict, scenario_keys)
 
 
 def package_asset_dir(package_dir):
@@ -106,20 +107,11 @@ def scenario(source, base_dir=None):
 
 
 def default_scenario_dict():
-    """The keys of the shipped default scenario (assets/scenarios/default.yaml) as a dict."""
-    return {
-        "format_version": 1,
-        "seed": 1,
-        "arm": {"preset": "mannequin"},
-        "posture": {"elbow_angle_deg": 100, "upper_arm_yaw_deg": -30, "upper_arm_pitch_deg": 0},
-        "human": {"mode": "compliant", "support_fraction": 0.8},
-        "interactive": {"stretch": True, "k_x": 200},
-        "garment": {"preset": "long_rigid_sleeve", "nodes": 1250},
-        "grasp": {"mu": 0.3, "grip_force_N": 70},
-        "estimator": {"source": "estimated", "q_weights": "paper"},
-        "policy": {"type": "dressing-coordinate", "file": "../policies/dressing_coordinate.json"},
-        "limits": {"duration_s": 20, "start_delay_s": 0.3, "settle_max_s": 6.0},
-    }
+    """The settings of the shipped default scenario (assets/scenarios/default.yaml) as the dict
+    of a scenario file: every key, walked from the one key table the reader uses
+    (:func:`scenario_dict` of the loaded file), so ``scenario(default_scenario_dict())`` is the
+    shipped default exactly."""
+    return scenario_dict(load_scenario(_os.path.join(_assets_dir(), "scenarios", "default.yaml")))
 
 
 from .env import DressingEnv  # noqa: E402,F401

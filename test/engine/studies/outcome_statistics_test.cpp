@@ -2,7 +2,7 @@
 // quantiles (any t table), the t interval of a small sample, exact binomial tails of McNemar's
 // test, the exact signed-rank distribution (Hollander & Wolfe's paired example, R's
 // wilcox.test), its brute-force enumeration with ties, and the normal approximation.
-#include "engine/episode/outcome_statistics.hpp"
+#include "engine/studies/outcome_statistics.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // differences, the tolerance is checked per metric, an episode that did not run never counts as
 // converged, and an axis converges from the coarsest value after which every finer one agrees
 // (a coarse value that agrees by chance, with a disagreeing one between, does not count).
-#include "engine/episode/convergence_study.hpp"
+#include "engine/studies/convergence_study.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,11 @@
 // Unit tests of the experiments' shared code: tallies, perturbation determinism, report tables,
 // scenario overrides and the episode runner's failure lines (fast: no long episodes).
-#include "engine/episode/experiment_support.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <optional>
 
 #include "engine/io/csv_table.hpp"
@@ -130,70 +128,6 @@ TEST(ExperimentSupport, NumberFormatting) {
   const LabelTally t = tallyLabels({"success", "success", "success", "slip"});
   const WilsonInterval w = wilsonInterval(3, 4);
   EXPECT_EQ(rateWithInterval(t), "75% [" + percent(w.low) + ", " + percent(w.high) + "]");
-}
-
-TEST(ExperimentSupport, OverridesReplaceThePolicyBeforeValidation) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / "armscye_experiment_support_test";
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path yaml = dir / "s.yaml";
-  {
-    std::ofstream f(yaml);
-    f << "format_version: 1\npolicy: {type: dressing-coordinate, file: missing.json}\n";
-  }
-  // the named policy file does not exist: the plain load is bad input
-  EXPECT_THROW(loadScenarioWith(yaml.string()), InputError);
-  // as a knot path it loads
-  const Scenario s = loadScenarioWith(yaml.string(), {"knot-path", std::nullopt});
-  EXPECT_EQ(s.policy.type, PolicyType::knot_path);
-  // another policy file that exists replaces the missing one
-  const std::filesystem::path policy = dir / "p.json";
-  {
-    std::ofstream f(policy);
-    f << "{}\n";
-  }
-  const Scenario t = loadScenarioWith(yaml.string(), {"tpgmm", policy.string()});
-  EXPECT_EQ(t.policy.type, PolicyType::tpgmm);
-  EXPECT_EQ(std::filesystem::path(t.policy.file), std::filesystem::absolute(policy));
-  EXPECT_THROW(loadScenarioWith((dir / "absent.yaml").string()), InputError);
-  std::filesystem::remove_all(dir);
-}
-
-// armscye-dress --seed / --set: dotted keys set before validation, so a typo is the loader's
-// own "unknown key" error, a value of the wrong type its "expected" error.
-TEST(ExperimentSupport, SeedAndSetOverridesAreValidatedLikeTheFile) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / "armscye_experiment_support_set_test";
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path yaml = dir / "s.yaml";
-  std::ofstream(yaml) << "format_version: 1\nseed: 3\nposture: {elbow_angle_deg: 100}\n";
-  ScenarioOverrides o;
-  o.seed = 11;
-  o.set = {splitKeyValue("posture.elbow_angle_deg=90", "--set"),
-           splitKeyValue("limits.duration_s=2.5", "--set"),
-           splitKeyValue("posture.shoulder_m=[0, 0.1, 1]", "--set")};
-  const Scenario s = loadScenarioWith(yaml.string(), o);
-  EXPECT_EQ(s.scene.seed, 11u);
-  EXPECT_NEAR(s.scene.elbow_angle, 90.0 * 3.14159265358979323846 / 180.0, 1e-12);
-  EXPECT_EQ(s.limits.duration_s, 2.5);
-  const auto errorOf = [&](const std::string& kv) {
-    ScenarioOverrides bad;
-    bad.set = {splitKeyValue(kv, "--set")};
-    try {
-      loadScenarioWith(yaml.string(), bad);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  EXPECT_NE(errorOf("posture.elbow_angel_deg=90").find("posture.elbow_angel_deg: unknown key"),
-            std::string::npos);
-  EXPECT_NE(errorOf("limits.duration_s=long").find("limits.duration_s: expected a number"),
-            std::string::npos);
-  EXPECT_NE(errorOf("seed.x=1").find("'seed' is not a map"), std::string::npos);
-  EXPECT_THROW(splitKeyValue("no_equals_sign", "--set"), InputError);
-  EXPECT_THROW(splitKeyValue("=1", "--set"), InputError);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(ExperimentSupport, RunEpisodesReportsSetupFailuresInJobOrder) {

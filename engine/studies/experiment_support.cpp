@@ -1,17 +1,14 @@
-#include "engine/episode/experiment_support.hpp"
+#include "engine/studies/experiment_support.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-
-#include <yaml-cpp/yaml.h>
 
 #include "engine/batch/process_pool.hpp"
 #include "engine/episode/episode_report.hpp"
@@ -80,101 +77,6 @@ void printProgress(int finished, std::size_t total, const EpisodeSummary& s) {
 std::string sourceTreePath(const std::string& relative) {
   const std::string prefix = "assets/";
   return assetPath(relative.rfind(prefix, 0) == 0 ? relative.substr(prefix.size()) : relative);
-}
-
-namespace {
-
-// Sets a dotted key of a scenario map to a YAML value (a number, a word, a [list] or a {map}).
-void setScenarioKey(YAML::Node& root, const std::string& key, const std::string& value_text) {
-  const std::string where = "--set " + key;
-  YAML::Node value;
-  try {
-    value = YAML::Load(value_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(where + ": the value is not YAML: " + e.what());
-  }
-  const bool is_file = key.size() >= 4 && key.compare(key.size() - 4, 4, "file") == 0;
-  if (is_file && value.IsScalar() && std::filesystem::path(value.Scalar()).is_relative())
-    value = std::filesystem::absolute(value.Scalar()).lexically_normal().string();
-  YAML::Node node = root;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t dot = key.find('.', start);
-    const std::string part = key.substr(start, dot - start);
-    if (part.empty())
-      throw InputError(where + ": expected a dotted key like posture.elbow_angle_deg");
-    if (dot == std::string::npos) {
-      node[part] = value;
-      return;
-    }
-    YAML::Node child = node[part];
-    if (!child || child.IsNull()) {
-      node[part] = YAML::Node(YAML::NodeType::Map);
-      child = node[part];
-    }
-    if (!child.IsMap())
-      throw InputError(where + ": '" + key.substr(0, dot) + "' is not a map in the scenario");
-    node.reset(child);
-    start = dot + 1;
-  }
-}
-
-}  // namespace
-
-std::pair<std::string, std::string> splitKeyValue(const std::string& text,
-                                                  const std::string& option) {
-  const std::size_t eq = text.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError(option + " '" + text + "': expected key=value");
-  return {text.substr(0, eq), text.substr(eq + 1)};
-}
-
-Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& overrides) {
-  std::ifstream in(path);
-  if (!in)
-    throw InputError(path + ": cannot open the scenario file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  const std::string base_dir = dir.empty() ? "." : dir.string();
-  try {
-    if (!overrides.policy_type && !overrides.policy_file && !overrides.seed &&
-        overrides.set.empty())
-      return parseScenario(ss.str(), path, base_dir);
-    // Edit the policy map and the keys, then validate the edited text (line numbers then refer
-    // to it).
-    YAML::Node root = YAML::Load(ss.str());
-    if (root.IsNull())
-      root = YAML::Node(YAML::NodeType::Map);
-    if (!root.IsMap())
-      throw InputError(path + ": the scenario is not a YAML map");
-    if (overrides.policy_type || overrides.policy_file) {
-      YAML::Node policy = root["policy"];
-      if (!policy || !policy.IsMap())
-        policy = YAML::Node(YAML::NodeType::Map);
-      if (overrides.policy_type)
-        policy["type"] = *overrides.policy_type;
-      if (overrides.policy_type && *overrides.policy_type == "knot-path") {
-        policy.remove("file");
-        if (!policy["knots"])
-          policy["knots"] = YAML::Load("{s: [0], delta_l_m: [0], delta_theta_deg: [0]}");
-      } else if (overrides.policy_file) {
-        policy["file"] = std::filesystem::absolute(*overrides.policy_file).string();
-      }
-      root["policy"] = policy;
-    }
-    if (overrides.seed)
-      root["seed"] = *overrides.seed;
-    for (const auto& [key, value] : overrides.set)
-      setScenarioKey(root, key, value);
-    YAML::Emitter out;
-    out << root;
-    return parseScenario(out.c_str(), path + " (with overrides)", base_dir);
-  } catch (const ScenarioError& e) {
-    throw InputError(e.what());
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": " + e.what());
-  }
 }
 
 std::vector<EpisodeSummary> runEpisodes(const std::vector<EpisodeJob>& jobs,
@@ -307,8 +209,13 @@ std::string pValueText(double p) {
   return p < 0.001 ? "< 0.001" : fixed(p, 3);
 }
 
+MeanInterval metricMeanInterval(const std::vector<double>& values) {
+  return meanWithBootstrapInterval(values, 2000, 1);
+}
+
 nlohmann::json meanIntervalJson(const MeanInterval& m) {
-  return {{"n", m.n}, {"mean", m.mean}, {"sd", m.sd}, {"t95_low", m.low}, {"t95_high", m.high}};
+  return {{"n", m.n},          {"mean", m.mean},      {"sd", m.sd},
+          {"ci95_low", m.low}, {"ci95_high", m.high}, {"interval", intervalMethodName(m.method)}};
 }
 
 nlohmann::json pairedComparisonJson(const PairedComparison& c) {

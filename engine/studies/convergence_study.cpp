@@ -1,6 +1,6 @@
-#include "engine/episode/convergence_study.hpp"
+#include "engine/studies/convergence_study.hpp"
 
-#include "engine/episode/outcome_statistics.hpp"
+#include "engine/studies/outcome_statistics.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,9 +1,9 @@
 // Shared code of the experiment binaries (experiments/armscye-*.cpp): loading the base scenario
 // with the experiment's overrides, running a list of episodes side by side in child processes
 // (runInChildren), tallying outcome labels with Wilson 95% intervals, the continuous coverage
-// metric beside the rate (mean [95% t], paired comparisons, rate vs threshold; the statistics
-// are outcome_statistics.hpp's), seeded perturbation of a scenario, and the Markdown tables of
-// report.md.
+// metric beside the rate (mean [95% bootstrap], paired comparisons, rate vs threshold; the
+// statistics are outcome_statistics.hpp's), seeded perturbation of a scenario, and the Markdown
+// tables of report.md.
 //
 // Determinism: an episode's result depends only on its Scenario (seeded), never on the worker
 // count or the scheduling; perturbations depend only on (seed, trial).
@@ -23,38 +23,15 @@
 #include "engine/batch/job_labels.hpp"
 #include "engine/episode/episode.hpp"
 #include "engine/episode/episode_summary.hpp"
-#include "engine/episode/outcome_statistics.hpp"
 #include "engine/episode/scenario.hpp"
 #include "engine/io/sweep_summary.hpp"
+#include "engine/studies/outcome_statistics.hpp"
 
 namespace armscye {
 
 /// A shipped default, `relative` starting with "assets/" (e.g. "assets/policies/x.json"), in the
 /// asset folder found at run time (engine/io/asset_dir.hpp): an installation's or the source's.
 std::string sourceTreePath(const std::string& relative);
-
-/// What an experiment replaces in its base scenario file before it is validated.
-struct ScenarioOverrides {
-  ScenarioOverrides() = default;
-  ScenarioOverrides(std::optional<std::string> type, std::optional<std::string> file)
-      : policy_type(std::move(type)), policy_file(std::move(file)) {}
-  std::optional<std::string> policy_type;  ///< "dressing-coordinate" | "tpgmm" | "knot-path"
-  std::optional<std::string> policy_file;  ///< replaces policy.file (knot-path: removed)
-  std::optional<std::uint64_t> seed;       ///< replaces the top-level seed
-  /// Dotted scenario keys and YAML values set last (`--set posture.elbow_angle_deg=90`),
-  /// validated like the file's own keys; a relative value of a key ending in `file` is relative
-  /// to the working folder. Maps on the way are created.
-  std::vector<std::pair<std::string, std::string>> set;
-};
-
-/// Splits "key=value" (a --set argument); throws InputError naming `option` otherwise.
-std::pair<std::string, std::string> splitKeyValue(const std::string& text,
-                                                  const std::string& option);
-
-/// Loads a scenario file with `overrides` applied to its YAML before validation (so a base file
-/// whose policy file is not there yet still loads with another one). Throws InputError with the
-/// loader's "file:line:column: key: problem" message.
-Scenario loadScenarioWith(const std::string& path, const ScenarioOverrides& overrides = {});
 
 /// One episode of an experiment: a name (also its output folder), the parameters it tests
 /// (copied into its summary) and the scenario. `prepare`, when set, runs in the child just
@@ -135,6 +112,11 @@ struct ContinuousMetric {
 /// judge's coverage metrics are on main, upper_arm_ratio (see the .cpp).
 ContinuousMetric coverageMetric();
 
+/// The metric's mean over a group of episodes with its 95% percentile-bootstrap interval (2000
+/// resamples, seed 1: deterministic), which stays inside the values' range (a ratio's inside
+/// [0, 1]) where a t interval of a skewed group would not.
+MeanInterval metricMeanInterval(const std::vector<double>& values);
+
 /// Thresholds of the rate-vs-threshold tables: success read as metric >= threshold.
 std::vector<double> defaultCoverageThresholds();  // 0.5, 0.6, ..., 1.0
 
@@ -167,6 +149,7 @@ PairedComparison comparePairs(const std::vector<EpisodeSummary>& summaries, cons
 std::string meanIntervalText(const MeanInterval& m, int decimals = 3);
 /// A p-value: three decimals, "< 0.001" below.
 std::string pValueText(double p);
+/// {n, mean, sd, ci95_low, ci95_high, interval: the method's name}.
 nlohmann::json meanIntervalJson(const MeanInterval& m);
 nlohmann::json pairedComparisonJson(const PairedComparison& c);
 nlohmann::json thresholdCurveJson(const std::vector<ThresholdRate>& curve);

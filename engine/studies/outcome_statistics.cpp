@@ -1,4 +1,4 @@
-#include "engine/episode/outcome_statistics.hpp"
+#include "engine/studies/outcome_statistics.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -169,6 +169,10 @@ double normalCdf(double z) {
   return 0.5 * std::erfc(-z / std::sqrt(2.0));
 }
 
+const char* intervalMethodName(IntervalMethod m) {
+  return m == IntervalMethod::bootstrap_percentile ? "bootstrap_percentile" : "student_t";
+}
+
 MeanInterval meanWithTInterval(const std::vector<double>& values, double level) {
   checkLevel(level);
   MeanInterval m;
@@ -197,6 +201,7 @@ MeanInterval meanWithBootstrapInterval(const std::vector<double>& values, int re
   if (resamples < 1)
     throw std::invalid_argument("meanWithBootstrapInterval: resamples must be >= 1");
   MeanInterval m = meanWithTInterval(values, level);
+  m.method = IntervalMethod::bootstrap_percentile;
   if (m.n == 0)
     return m;
   std::mt19937_64 rng(seed);

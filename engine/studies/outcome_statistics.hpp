@@ -34,6 +34,11 @@ double studentTQuantile(double p, double df);
 /// Standard normal distribution function.
 double normalCdf(double z);
 
+/// How a MeanInterval's bounds were found.
+enum class IntervalMethod { student_t, bootstrap_percentile };
+/// "student_t" | "bootstrap_percentile" (results.json's `interval`).
+const char* intervalMethodName(IntervalMethod m);
+
 /// A sample mean with a two-sided interval. NaN bounds where the sample cannot give one (n < 2
 /// for the t interval); NaN mean for an empty sample.
 struct MeanInterval {
@@ -42,6 +47,7 @@ struct MeanInterval {
   double sd = 0.0;  ///< sample standard deviation (n - 1 in the denominator); 0 for n < 2
   double low = 0.0;
   double high = 0.0;
+  IntervalMethod method = IntervalMethod::student_t;
 };
 
 /// Mean with the Student t interval mean +- t_{(1+level)/2, n-1} sd / sqrt(n).
@@ -50,7 +56,9 @@ MeanInterval meanWithTInterval(const std::vector<double>& values, double level =
 /// Mean with the percentile bootstrap interval: `resamples` resamples of the values with
 /// replacement (indices from mt19937_64 seeded with `seed`, so the same inputs give the same
 /// interval on every platform), the (1-level)/2 and (1+level)/2 quantiles of their means (linear
-/// interpolation between order statistics). NaN bounds for an empty sample.
+/// interpolation between order statistics). NaN bounds for an empty sample. The bounds lie
+/// within the sample's range, so the mean of ratios in [0, 1] keeps its interval in [0, 1]
+/// (a t interval does not: 0.9 +- 0.3 for a skewed sample).
 MeanInterval meanWithBootstrapInterval(const std::vector<double>& values, int resamples = 2000,
                                        std::uint64_t seed = 1, double level = kConfidence95);
 
