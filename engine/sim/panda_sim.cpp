@@ -48,6 +48,36 @@ Eigen::Vector3d gravityInBase(const PandaSimConfig& config) {
   return R.transpose() * config.W_g;
 }
 
+// Friction as a non-negative equivalent damping b(dq) per joint: viscous plus the Coulomb
+// term's f tanh(|dq|/v0) / |dq|, whose limit at dq = 0 is f / v0.
+Vector7d frictionDamping(const PandaSimConfig& config, const Vector7d& dq) {
+  Vector7d b = config.viscous_friction;
+  for (int i = 0; i < kPandaDof; ++i) {
+    const double v0 = config.coulomb_velocity(i);
+    const double v = std::abs(dq(i)) / v0;
+    const double coulomb = v < 1e-8 ? 1.0 : std::tanh(v) / v;
+    b(i) += config.coulomb_friction(i) * coulomb / v0;
+  }
+  return b;
+}
+
+// Inelastic stop at the joint position limits; true when a joint is held at one.
+bool stopAtJointLimits(const PandaJointLimits& limits, Vector7d& q, Vector7d& dq) {
+  bool at_limit = false;
+  for (int i = 0; i < kPandaDof; ++i) {
+    if (q(i) > limits.q_max(i)) {
+      q(i) = limits.q_max(i);
+      dq(i) = std::min(dq(i), 0.0);
+      at_limit = true;
+    } else if (q(i) < limits.q_min(i)) {
+      q(i) = limits.q_min(i);
+      dq(i) = std::max(dq(i), 0.0);
+      at_limit = true;
+    }
+  }
+  return at_limit;
+}
+
 }  // namespace
 
 const char* toString(PandaSimFailure failure) {
@@ -159,14 +189,7 @@ void PandaSim::step(const Torques& cmd, const Vector6d& F_ext_W) {
   const Vector7d tau_ext = J.transpose() * F_B;
 
   // 4. Friction as a non-negative equivalent damping b(dq), taken implicitly below.
-  Vector7d b = config_.viscous_friction;
-  for (int i = 0; i < kPandaDof; ++i) {
-    const double v0 = config_.coulomb_velocity(i);
-    const double v = std::abs(dq_(i)) / v0;
-    // f tanh(|dq|/v0) / |dq|, whose limit at dq = 0 is f / v0.
-    const double coulomb = v < 1e-8 ? 1.0 : std::tanh(v) / v;
-    b(i) += config_.coulomb_friction(i) * coulomb / v0;
-  }
+  const Vector7d b = frictionDamping(config_, dq_);
 
   // 5. (M + dt B) dq+ = M dq + dt (tau_motor - G - C + tau_ext); q+ = q + dt dq+.
   Matrix7d A = M;
@@ -177,18 +200,7 @@ void PandaSim::step(const Torques& cmd, const Vector6d& F_ext_W) {
   Vector7d q_next = q_ + dt * dq_next;
 
   // 6. Inelastic stop at the joint position limits.
-  bool at_limit = false;
-  for (int i = 0; i < kPandaDof; ++i) {
-    if (q_next(i) > limits.q_max(i)) {
-      q_next(i) = limits.q_max(i);
-      dq_next(i) = std::min(dq_next(i), 0.0);
-      at_limit = true;
-    } else if (q_next(i) < limits.q_min(i)) {
-      q_next(i) = limits.q_min(i);
-      dq_next(i) = std::max(dq_next(i), 0.0);
-      at_limit = true;
-    }
-  }
+  const bool at_limit = stopAtJointLimits(limits, q_next, dq_next);
 
   // Blow-up check before the state is committed, so a failed robot keeps its last good state.
   if (ldlt.info() != Eigen::Success || !q_next.allFinite() || !dq_next.allFinite()) {
