@@ -8,10 +8,23 @@
 // cloth setting (rate:1600, it:5) and at the former one (rate:400, it:10), for the cost of the
 // change. BM_CouplingError runs the scene once multi-rate (the cloth at its own step) and once
 // single-rate (cloth 1 ms) and reports their differences after 0.5 s as counters.
+// BM_StockBulletCloth is the fixed reference the rows are judged against: the same cloth in
+// stock Bullet (its own solver and soft-rigid collision); it must never change (see there).
 #include <benchmark/benchmark.h>
 
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btCapsuleShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletSoftBody/btSoftBody.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "controllers/bimanual_controller.hpp"
 #include "engine/sim/dressing_scene.hpp"
@@ -153,6 +166,227 @@ BENCHMARK(BM_BareClothOneSecond)
     ->Args({0, 1600, 5})
     ->Args({1, 1600, 5})
     ->Args({0, 400, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Iterations(3)
+    ->Repetitions(3);
+
+// ---------------------------------------------------------------------------------------------
+// BM_StockBulletCloth: the fixed reference. FROZEN: never change this benchmark (its mesh, links,
+// settings, shapes, path or loop), so that its row measures the machine, not the twin; the
+// scene's rows are judged against it. It is the default scene's cloth as a user of stock Bullet
+// would build it: the same placed sleeve (the scene's mesh and node positions after placement),
+// the same links (every mesh edge at the material's stretch; one bending link across each
+// interior edge at its bend), mass spread by area, damping, margin and contact hardness, in a
+// plain btSoftRigidDynamicsWorld with Bullet's own solver (piterations position sweeps of links
+// and contacts) and its own soft-rigid collision (SDF_RS, sparse SDF at the twin's 10 mm voxel;
+// Bullet's 0.25 m default tunnels) against the body as static rigid bodies: the arm's capsules
+// and spheres and the torso's box and capsule at the scene's placement. The held nodes (the
+// scene's grasp) have zero inverse mass and are moved kinematically along the benchmark's
+// gripper path. No twin code runs in the timed loop: one stepSimulation per step.
+struct StockCloth {
+  btSoftBodyRigidBodyCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btSoftRigidDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btRigidBody>> bodies;
+  btSoftBody* cloth = nullptr;
+  std::vector<int> held;
+  std::vector<btVector3> held_start;
+  ~StockCloth() {
+    for (auto& b : bodies)
+      world.removeRigidBody(b.get());
+    if (cloth != nullptr) {
+      world.removeSoftBody(cloth);
+      delete cloth;
+    }
+  }
+};
+
+btVector3 bt(const Eigen::Vector3d& v) {
+  return btVector3(static_cast<btScalar>(v.x()), static_cast<btScalar>(v.y()),
+                   static_cast<btScalar>(v.z()));
+}
+
+// A static body of `shape` at W_p, its x axis along W_x (capsules lie along x).
+void addBody(StockCloth& s, std::unique_ptr<btCollisionShape> shape, const Eigen::Vector3d& W_p,
+             const Eigen::Vector3d& W_x) {
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), W_x).toRotationMatrix();
+  btTransform T;
+  T.setOrigin(bt(W_p));
+  T.setBasis(btMatrix3x3(static_cast<btScalar>(R(0, 0)), static_cast<btScalar>(R(0, 1)),
+                         static_cast<btScalar>(R(0, 2)), static_cast<btScalar>(R(1, 0)),
+                         static_cast<btScalar>(R(1, 1)), static_cast<btScalar>(R(1, 2)),
+                         static_cast<btScalar>(R(2, 0)), static_cast<btScalar>(R(2, 1)),
+                         static_cast<btScalar>(R(2, 2))));
+  shape->setMargin(0);
+  btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
+  info.m_startWorldTransform = T;
+  s.bodies.push_back(std::make_unique<btRigidBody>(info));
+  s.world.addRigidBody(s.bodies.back().get());
+  s.shapes.push_back(std::move(shape));
+}
+
+// The arm's proxies (shoulder, elbow and hand spheres, upper-arm and forearm capsules) and the
+// torso's trunk box and girdle capsule, where the scene puts them.
+void addStockBody(StockCloth& s, const SceneModel& m, const ArmRadii& r) {
+  const ArmPosture& P = m.W_posture0;
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d f = (P.p_h - P.p_e).normalized();
+  const auto sphere = [&](double radius, const Eigen::Vector3d& c) {
+    if (radius > 0.0)
+      addBody(s, std::make_unique<btSphereShape>(static_cast<btScalar>(radius)), c, x);
+  };
+  const auto capsule = [&](double radius, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    addBody(s,
+            std::make_unique<btCapsuleShapeX>(static_cast<btScalar>(radius),
+                                              static_cast<btScalar>((b - a).norm())),
+            0.5 * (a + b), (b - a).normalized());
+  };
+  sphere(r.shoulder, P.p_s);
+  capsule(r.upper_arm, P.p_s, P.p_e);
+  sphere(r.elbow, P.p_e);
+  capsule(r.forearm, P.p_e, P.p_h);
+  sphere(r.hand, P.p_h + r.hand_offset * f);
+  if (m.with_torso) {
+    const TorsoProxy& t = m.W_torso;
+    auto box = std::make_unique<btBoxShape>(bt(t.trunk_half_extents));
+    box->setMargin(0);
+    btTransform T;
+    T.setOrigin(bt(t.W_T_trunk.translation()));
+    const Eigen::Matrix3d R = t.W_T_trunk.linear();
+    T.setBasis(btMatrix3x3(static_cast<btScalar>(R(0, 0)), static_cast<btScalar>(R(0, 1)),
+                           static_cast<btScalar>(R(0, 2)), static_cast<btScalar>(R(1, 0)),
+                           static_cast<btScalar>(R(1, 1)), static_cast<btScalar>(R(1, 2)),
+                           static_cast<btScalar>(R(2, 0)), static_cast<btScalar>(R(2, 1)),
+                           static_cast<btScalar>(R(2, 2))));
+    btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, box.get());
+    info.m_startWorldTransform = T;
+    s.bodies.push_back(std::make_unique<btRigidBody>(info));
+    s.world.addRigidBody(s.bodies.back().get());
+    s.shapes.push_back(std::move(box));
+    capsule(t.girdle_radius, t.W_p_girdle_a, t.W_p_girdle_b);
+  }
+}
+
+// One bending link across each interior edge: the two vertices opposite it.
+std::vector<std::pair<int, int>> acrossEdgePairs(const std::vector<std::array<int, 3>>& tris) {
+  std::vector<std::array<int, 3>> edge_opp;  // (min, max, opposite vertex)
+  for (const auto& t : tris) {
+    for (int e = 0; e < 3; ++e) {
+      const int a = t[static_cast<std::size_t>(e)];
+      const int c = t[static_cast<std::size_t>((e + 1) % 3)];
+      edge_opp.push_back(
+          {std::min(a, c), std::max(a, c), t[static_cast<std::size_t>((e + 2) % 3)]});
+    }
+  }
+  std::sort(edge_opp.begin(), edge_opp.end());
+  std::vector<std::pair<int, int>> pairs;
+  for (std::size_t i = 0; i + 1 < edge_opp.size(); ++i) {
+    if (edge_opp[i][0] == edge_opp[i + 1][0] && edge_opp[i][1] == edge_opp[i + 1][1] &&
+        edge_opp[i][2] != edge_opp[i + 1][2]) {
+      pairs.emplace_back(std::min(edge_opp[i][2], edge_opp[i + 1][2]),
+                         std::max(edge_opp[i][2], edge_opp[i + 1][2]));
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
+// The scene's sleeve as a stock btSoftBody in s.world, held where the scene's grasp holds it.
+void buildStockCloth(StockCloth& s, const DressingSceneConfig& c, const DressingScene& scene,
+                     double dt, int iterations) {
+  const SceneModel& m = scene.model();
+  const GarmentMaterial& mat = c.material;
+  const btVector3 g = bt(c.cloth.gravity);
+  s.world.setGravity(g);
+  btSoftBodyWorldInfo& wi = s.world.getWorldInfo();
+  wi.m_gravity = g;
+  wi.m_sparsesdf.setDefaultVoxelsz(static_cast<btScalar>(ClothWorldConfig{}.sdf_voxel));
+  wi.m_sparsesdf.Reset();
+  addStockBody(s, m, c.arm_body.radii);
+  const std::vector<Eigen::Vector3d>& W_p = scene.cloth()->nodePositions();
+  std::vector<btVector3> x;
+  for (const Eigen::Vector3d& p : W_p)
+    x.push_back(bt(p));
+  std::vector<btScalar> unit(x.size(), 1);
+  s.cloth = new btSoftBody(&wi, static_cast<int>(x.size()), x.data(), unit.data());
+  btSoftBody& sb = *s.cloth;
+  const std::vector<std::pair<int, int>> edges = uniqueEdges(m.garment.triangles);
+  for (const auto& t : m.garment.triangles)
+    sb.appendFace(t[0], t[1], t[2]);
+  sb.m_materials[0]->m_kLST = static_cast<btScalar>(mat.stretch);
+  for (const auto& [a, b] : edges)
+    sb.appendLink(a, b);
+  btSoftBody::Material* bend = sb.appendMaterial();
+  bend->m_kLST = static_cast<btScalar>(mat.bend);
+  for (const auto& pr : acrossEdgePairs(m.garment.triangles)) {
+    if (!std::binary_search(edges.begin(), edges.end(), pr))
+      sb.appendLink(pr.first, pr.second, bend);
+  }
+  sb.m_cfg.piterations = iterations;
+  sb.m_cfg.kDP = static_cast<btScalar>(dampingPerStep(mat.damping, dt));
+  sb.m_cfg.kDF = static_cast<btScalar>(mat.mu_kinetic);
+  sb.m_cfg.kCHR = sb.m_cfg.kKHR = static_cast<btScalar>(c.cloth.contact_hardness);
+  sb.m_cfg.collisions = btSoftBody::fCollision::SDF_RS;
+  sb.setTotalMass(static_cast<btScalar>(mat.mass), true);
+  sb.getCollisionShape()->setMargin(static_cast<btScalar>(mat.margin));
+  sb.setActivationState(DISABLE_DEACTIVATION);
+  s.held = scene.cloth()->graspedNodes();
+  for (int i : s.held) {
+    sb.setMass(i, 0);
+    s.held_start.push_back(sb.m_nodes[i].m_x);
+  }
+  s.world.addSoftBody(&sb);
+}
+
+void BM_StockBulletCloth(benchmark::State& state) {
+  DressingSceneConfig c;
+  const double dt = 1.0 / static_cast<double>(state.range(0));
+  const int iterations = static_cast<int>(state.range(1));
+  double links = 0.0, nodes = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Run r = makeRun(c);  // the scene's placement, mesh and grasp
+    auto s = std::make_unique<StockCloth>();
+    buildStockCloth(*s, c, *r.scene, dt, iterations);
+    const ArmPosture& P = r.scene->model().W_posture0;
+    const btVector3 W_dir = bt((P.p_e - P.p_h).normalized());
+    const int steps = static_cast<int>(std::lround(1.0 / dt));
+    const btScalar sdt = static_cast<btScalar>(dt);
+    state.ResumeTiming();
+    for (int k = 0; k < steps; ++k) {
+      const btScalar d = static_cast<btScalar>(kPullSpeed * (k + 1) * dt);
+      for (std::size_t h = 0; h < s->held.size(); ++h) {
+        btSoftBody::Node& n = s->cloth->m_nodes[s->held[h]];
+        n.m_v = (s->held_start[h] + W_dir * d - n.m_x) / sdt;  // lands on the path this step
+      }
+      s->world.stepSimulation(sdt, 0, sdt);
+    }
+    state.PauseTiming();
+    for (int i = 0; i < s->cloth->m_nodes.size(); ++i) {
+      if (!std::isfinite(s->cloth->m_nodes[i].m_x.length2())) {
+        state.SkipWithError("stock cloth: non-finite node");
+        break;
+      }
+    }
+    links = static_cast<double>(s->cloth->m_links.size());
+    nodes = static_cast<double>(s->cloth->m_nodes.size());
+    s.reset();  // tear-down outside the timing
+    r = Run{};
+    state.ResumeTiming();
+  }
+  state.counters["nodes"] = nodes;
+  state.counters["links"] = links;
+}
+BENCHMARK(BM_StockBulletCloth)
+    ->ArgNames({"rate", "it"})
+    ->Args({1600, 5})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime()
