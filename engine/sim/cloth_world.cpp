@@ -17,6 +17,7 @@
 
 #include "engine/sim/cloth_bending.hpp"
 #include "engine/sim/rest_geodesics.hpp"
+#include "engine/sim/twin_soft_body_solver.hpp"
 
 namespace armscye {
 
@@ -118,7 +119,11 @@ struct ClothWorld::Bullet {
   btCollisionDispatcher dispatcher{&collision_config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
-  btSoftRigidDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config};
+  // Bullet's soft-body passes less the ones whose results the twin never reads (the header of
+  // twin_soft_body_solver.hpp): the tick callback below runs the position loop.
+  TwinSoftBodySolver soft_solver;
+  btSoftRigidDynamicsWorld world{&dispatcher, &broadphase, &solver, &collision_config,
+                                 &soft_solver};
   btSoftBody* body = nullptr;
   std::array<Proxy, kProxyCount> proxies;
   bool arm_in_world = false;
@@ -617,6 +622,7 @@ ClothWorld::ClothWorld(const GarmentMesh& mesh, const GarmentMaterial& material,
   wi.m_dispatcher = &b.dispatcher;
   b.world.setInternalTickCallback(&Bullet::positionSolve, &b);
   b.detection = cfg_.arm_contact;
+  b.soft_solver.setBulletCollision(cfg_.arm_contact == ArmContact::sparse_sdf);
   b.iterations = cfg_.piterations;
   b.mu_static = static_cast<btScalar>(material.mu_static);
   b.mu_kinetic = static_cast<btScalar>(material.mu_kinetic);
