@@ -19,10 +19,15 @@ void integrate(btSoftBody& sb, btScalar dt) {
   sst.velmrg = sst.sdt * 3;
   sst.radmrg = sb.getCollisionShape()->getMargin();
   sst.updmrg = sst.radmrg * btScalar(0.25);
-  sb.addVelocity(sb.m_worldInfo->m_gravity * sst.sdt);
+  // Gravity as Bullet's addVelocity adds it (free nodes only), fused into the one node loop:
+  // each node's operations are its own, in Bullet's order.
+  const btVector3 dv_gravity = sb.m_worldInfo->m_gravity * sst.sdt;
   const btScalar clamp_dv = sb.m_worldInfo->m_maxDisplacement / sst.sdt;
   for (int i = 0; i < sb.m_nodes.size(); ++i) {
     btSoftBody::Node& n = sb.m_nodes[i];
+    if (n.m_im > 0) {
+      n.m_v += dv_gravity;
+    }
     n.m_q = n.m_x;
     btVector3 dv = n.m_f * n.m_im * sst.sdt;
     for (int c = 0; c < 3; ++c) {  // as Bullet's: a NaN stays a NaN
