@@ -387,8 +387,8 @@ struct ClothWorld::Bullet {
 
   // Internal tick callback: runs after Bullet's collision detection (predicted node positions in
   // m_x, the previous ones in m_q, kinematic proxy velocities known) and before Bullet's own
-  // soft-body solve, which is left with nothing to do (piterations 0). Solves links and
-  // contacts and sets the velocities.
+  // soft-body solve, which is left with nothing to do (piterations 0; TwinSoftBodySolver skips
+  // it). Solves links and contacts and sets the velocities.
   static void positionSolve(btDynamicsWorld* w, btScalar /*dt*/) {
     Bullet& self = *static_cast<Bullet*>(w->getWorldUserInfo());
     if (self.body == nullptr) {
