@@ -58,12 +58,50 @@ ArmAngles minNormStep(const HandJacobian& J, const EstimatorConfig& config,
   return w.cwiseProduct(z);
 }
 
+namespace {
+
+bool shoulderIsFree(const EstimatorConfig& config) {
+  return config.Q_shoulder.allFinite();
+}
+
+// The bounded variant's step (see the header): joints and shoulder together, 3 x 3 solve.
+ArmAngles shoulderStep(const HandJacobian& J, const EstimatorConfig& config,
+                       const Eigen::Vector3d& dp, EstimatorState& state) {
+  // pull = kappa / (1 + kappa), the share of the offset the prior asks back per tick.
+  const double pull = -std::expm1(-config.tick_s / config.shoulder_return_s);
+  const Eigen::Vector4d Q_inv = config.Q_diag.cwiseInverse();
+  const Eigen::Vector3d Ws_inv = (config.Q_shoulder / (1.0 - pull)).cwiseInverse();
+  Eigen::Matrix3d A = J * Q_inv.asDiagonal() * J.transpose();
+  A.diagonal() += Ws_inv;
+  const Eigen::Vector3d mu = A.ldlt().solve(dp + pull * state.o_shoulder);
+  Eigen::Vector3d dy = Ws_inv.cwiseProduct(mu) - pull * state.o_shoulder;
+  const double n = dy.cwiseAbs().maxCoeff();
+  if (n > config.max_shoulder_step)
+    dy *= config.max_shoulder_step / n;
+  if (dy.allFinite())
+    state.o_shoulder += dy;
+  // The smallest singular value of J Q^-1/2 stays the rank diagnostic of the joints' part.
+  const HandJacobian J_w = J * config.Q_diag.cwiseSqrt().cwiseInverse().asDiagonal();
+  state.min_singular_value = Eigen::JacobiSVD<HandJacobian>(J_w).singularValues()[2];
+  return Q_inv.cwiseProduct(J.transpose() * mu);
+}
+
+ArmPosture shifted(ArmPosture p, const Eigen::Vector3d& o) {
+  p.p_s += o;
+  p.p_e += o;
+  p.p_h += o;
+  return p;
+}
+
+}  // namespace
+
 void estimateStep(const ArmModel& model, const EstimatorConfig& config, EstimatorState& state,
                   const Eigen::Vector3d& p_h) {
   const Eigen::Vector3d dp = config.feedback ? Eigen::Vector3d(p_h - state.posture.p_h)
                                              : Eigen::Vector3d(p_h - state.p_h_prev);
   const HandJacobian J = handJacobian(model, state.q);
-  ArmAngles dq = minNormStep(J, config, dp, &state.min_singular_value);
+  ArmAngles dq = shoulderIsFree(config) ? shoulderStep(J, config, dp, state)
+                                        : minNormStep(J, config, dp, &state.min_singular_value);
   // A non-finite measurement must not poison the recursion: skip the step.
   if (dq.allFinite()) {
     const double n = dq.cwiseAbs().maxCoeff();
@@ -79,7 +117,32 @@ void estimateStep(const ArmModel& model, const EstimatorConfig& config, Estimato
     state.p_h_prev = p_h;
   }
   state.posture = forwardKinematics(model, state.q);
+  if (shoulderIsFree(config))
+    state.posture = shifted(state.posture, state.o_shoulder);
   ++state.steps;
+}
+
+Eigen::Vector3d fitShoulderQ(const std::vector<Eigen::Vector3d>& W_p_shoulder,
+                             double still_factor) {
+  if (W_p_shoulder.size() < 2)
+    throw std::invalid_argument("fitShoulderQ: need at least two samples of the movement");
+  Eigen::Vector3d sum_sq = Eigen::Vector3d::Zero();
+  for (std::size_t i = 1; i < W_p_shoulder.size(); ++i)
+    sum_sq += (W_p_shoulder[i] - W_p_shoulder[i - 1]).cwiseAbs2();
+  Eigen::Vector3d Q = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  double q_max = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    if (sum_sq[a] > 1e-18) {
+      Q[a] = 1.0 / sum_sq[a];
+      q_max = std::max(q_max, Q[a]);
+    }
+  }
+  if (q_max == 0.0)
+    return Q;  // a still shoulder: the paper's fixed one
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(Q[a]))
+      Q[a] = q_max * still_factor;
+  return Q;
 }
 
 Eigen::Vector4d fitQ(const std::vector<ArmAngles>& angles, double still_factor) {

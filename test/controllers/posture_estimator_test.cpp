@@ -4,7 +4,10 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <utility>
+#include <vector>
 
 namespace armscye {
 namespace {
@@ -168,6 +171,110 @@ TEST(PostureEstimator, CalibrationMapsTheHand) {
   EXPECT_NEAR(p.x(), 0.7, 1e-12);
   EXPECT_NEAR(p.y(), 0.1, 1e-12);
   EXPECT_NEAR(p.z(), 0.5, 1e-12);
+}
+
+// A stretch by the estimator's own rule while the whole arm drifts by d(t) (the person leans or
+// is pulled): the measured hand is the true hand plus d. Returns the largest elbow error of the
+// paper's estimator (fixed shoulder) and of the bounded variant with Q and Q_shoulder fitted on
+// the same movement, and the variant's largest shoulder error.
+struct DriftErrors {
+  double paper_m = 0.0;
+  double variant_m = 0.0;
+  double variant_shoulder_m = 0.0;
+};
+DriftErrors driftRun(const Eigen::Vector3d& drift, bool sway) {
+  const ArmPosture start = posture(85.0);
+  const ArmModel m = makeArmModel(start);
+  const EstimatorConfig gen;
+  const Eigen::Vector3d dir = (start.p_h - start.p_s).normalized();
+  const int n = 2000;
+  std::vector<ArmPosture> truth;
+  std::vector<ArmAngles> angles;
+  std::vector<Eigen::Vector3d> shoulder;
+  ArmAngles q = inverseKinematics(m, start);
+  for (int k = 0; k <= n; ++k) {
+    const double f = static_cast<double>(k) / n;
+    const Eigen::Vector3d d =
+        sway ? Eigen::Vector3d(drift * std::sin(2.0 * kPi * 2.0 * f)) : Eigen::Vector3d(drift * f);
+    ArmPosture p = forwardKinematics(m, q);
+    p.p_s += d;
+    p.p_e += d;
+    p.p_h += d;
+    truth.push_back(p);
+    angles.push_back(q);
+    shoulder.push_back(p.p_s);
+    q += minNormStep(handJacobian(m, q), gen, 1e-4 * dir);
+  }
+  EstimatorConfig paper;
+  paper.Q_diag = fitQ(angles);
+  EstimatorConfig variant = paper;
+  variant.Q_shoulder = fitShoulderQ(shoulder);
+  EstimatorState a = initEstimator(m, start);
+  EstimatorState b = initEstimator(m, start);
+  DriftErrors e;
+  for (int k = 1; k <= n; ++k) {
+    const ArmPosture& p = truth[static_cast<std::size_t>(k)];
+    estimateStep(m, paper, a, p.p_h);
+    estimateStep(m, variant, b, p.p_h);
+    e.paper_m = std::max(e.paper_m, (a.posture.p_e - p.p_e).norm());
+    e.variant_m = std::max(e.variant_m, (b.posture.p_e - p.p_e).norm());
+    e.variant_shoulder_m = std::max(e.variant_shoulder_m, (b.posture.p_s - p.p_s).norm());
+  }
+  std::printf("drift %.3f m %s: elbow error paper %.1f mm, variant %.1f mm (shoulder %.1f mm)\n",
+              drift.norm(), sway ? "sway" : "ramp", 1e3 * e.paper_m, 1e3 * e.variant_m,
+              1e3 * e.variant_shoulder_m);
+  return e;
+}
+
+// What the hand alone can tell (docs/findings.md, "A person who moves"): a forward drift past a
+// few centimetres pulls the hand beyond what the fixed-shoulder arm explains, and the free
+// shoulder keeps the elbow error from growing with the drift; a drift the arm can explain by
+// turning (sideways, a sway) it cannot tell from the arm's own motion.
+TEST(PostureEstimator, AFreeShoulderBoundsTheErrorOfAForwardDrift) {
+  const ArmPosture start = posture(85.0);
+  const Eigen::Vector3d dir = (start.p_h - start.p_s).normalized();
+  const Eigen::Vector3d side = dir.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const DriftErrors d4 = driftRun(0.04 * dir, false);
+  const DriftErrors d10 = driftRun(0.10 * dir, false);
+  EXPECT_GT(d4.paper_m, 0.5 * 0.04);  // the fixed shoulder takes the drift for the arm
+  EXPECT_LT(d10.variant_m, d10.paper_m);
+  // from 4 to 10 cm of drift the variant's error grows by less than half the paper's growth
+  EXPECT_LT(d10.variant_m - d4.variant_m, 0.5 * (d10.paper_m - d4.paper_m));
+  for (double d : {0.01, 0.02, 0.06, 0.08})  // the curve the findings quote
+    driftRun(d * dir, false);
+  for (double d : {0.01, 0.02, 0.04, 0.08})
+    driftRun(d * side, false);
+  for (double d : {0.01, 0.02, 0.04})
+    driftRun(d * side, true);
+}
+
+TEST(PostureEstimator, AStillShoulderIsTheFixedOne) {
+  // fitted on a still shoulder, Q_shoulder is infinite: exactly the paper's estimator
+  EXPECT_FALSE(
+      fitShoulderQ({Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0.1, 0.2, 0.3)}).allFinite());
+  const Eigen::Vector3d Q = fitShoulderQ(
+      {Eigen::Vector3d::Zero(), Eigen::Vector3d(0.01, 0.0, 0.0), Eigen::Vector3d(0.03, 0.0, 0.0)});
+  EXPECT_NEAR(Q.x(), 1.0 / (1e-4 + 4e-4), 1e-9);
+  EXPECT_DOUBLE_EQ(Q.y(), 10.0 * Q.x());  // a still axis is the stiffest, not free
+  EXPECT_THROW(fitShoulderQ({Eigen::Vector3d::Zero()}), std::invalid_argument);
+  const DriftErrors e = driftRun(Eigen::Vector3d::Zero(), false);
+  EXPECT_EQ(e.variant_m, e.paper_m);
+  EXPECT_EQ(e.variant_shoulder_m, 0.0);
+}
+
+TEST(PostureEstimator, TheVariantsPriorPullsAnUnexplainedOffsetBack) {
+  const ArmPosture start = posture(90.0);
+  const ArmModel m = makeArmModel(start);
+  EstimatorConfig cfg;
+  cfg.Q_shoulder = Eigen::Vector3d::Constant(1e4);
+  cfg.shoulder_return_s = 0.5;
+  EstimatorState est = initEstimator(m, start);
+  est.o_shoulder = Eigen::Vector3d(0.02, 0.0, 0.0);  // as if a drift had been taken up
+  for (int k = 0; k < 3000; ++k)                     // 3 s at 1 kHz, the hand held still
+    estimateStep(m, cfg, est, start.p_h);
+  EXPECT_LT(est.o_shoulder.norm(), 0.002);
+  EXPECT_LT((est.posture.p_h - start.p_h).norm(), 1e-6);  // the hand stays explained
+  EXPECT_NEAR(upperArmLength(est.posture), m.l_upper, 1e-12);
 }
 
 }  // namespace

@@ -114,11 +114,16 @@ void bindEstimator(py::module_& m) {
       .def_readwrite("singular_threshold", &EstimatorConfig::singular_threshold)
       .def_readwrite("max_damping", &EstimatorConfig::max_damping)
       .def_readwrite("max_step", &EstimatorConfig::max_step)
-      .def_readwrite("no_hyperextension", &EstimatorConfig::no_hyperextension);
+      .def_readwrite("no_hyperextension", &EstimatorConfig::no_hyperextension)
+      .def_readwrite("Q_shoulder", &EstimatorConfig::Q_shoulder)
+      .def_readwrite("shoulder_return_s", &EstimatorConfig::shoulder_return_s)
+      .def_readwrite("tick_s", &EstimatorConfig::tick_s)
+      .def_readwrite("max_shoulder_step", &EstimatorConfig::max_shoulder_step);
   py::class_<EstimatorState>(m, "EstimatorState")
       .def_readwrite("q", &EstimatorState::q)
       .def_readwrite("posture", &EstimatorState::posture)
       .def_readonly("min_singular_value", &EstimatorState::min_singular_value)
+      .def_readonly("o_shoulder", &EstimatorState::o_shoulder)
       .def_readonly("steps", &EstimatorState::steps);
   m.def(
       "init_estimator",
@@ -156,6 +161,22 @@ void bindEstimator(py::module_& m) {
       },
       py::arg("model"), py::arg("postures"), py::arg("still_factor") = 10.0,
       "Q (17)-(19) from a posture sequence");
+  m.def(
+      "fit_shoulder_q",
+      [](const Eigen::Ref<const RowMatrix>& p_s, double still_factor) {
+        if (p_s.cols() != 3)
+          throw py::value_error("fit_shoulder_q: p_s must be N x 3, got " +
+                                std::to_string(p_s.cols()) + " columns");
+        std::vector<Vector3d> track;
+        for (Eigen::Index i = 0; i < p_s.rows(); ++i) {
+          track.push_back(p_s.row(i).transpose());
+          requireFinite(track.back(), "fit_shoulder_q: p_s row " + std::to_string(i));
+        }
+        return fitShoulderQ(track, still_factor);
+      },
+      py::arg("p_s"), py::arg("still_factor") = 10.0,
+      "Q_shoulder of the free-shoulder estimator from an N x 3 shoulder track (infinite for a "
+      "still one)");
 }
 
 void bindDressingCoordinate(py::module_& m) {

@@ -169,3 +169,21 @@ def test_controller_periods_are_checked(posture):
             ctrl.update(state, dt)
         with pytest.raises(ValueError, match="dt"):
             stretch.update(state, dt)
+
+
+def test_free_shoulder_estimator_is_bound(posture):
+    still = np.tile([0.1, 0.2, 0.3], (5, 1))
+    assert np.all(np.isinf(armscye.fit_shoulder_q(still)))  # the paper's fixed shoulder
+    moving = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.03, 0.0, 0.0]])
+    q = armscye.fit_shoulder_q(moving)
+    assert q[0] == pytest.approx(1.0 / 5e-4) and q[1] == pytest.approx(10.0 * q[0])
+    with pytest.raises(ValueError):
+        armscye.fit_shoulder_q(np.zeros((4, 2)))
+    with pytest.raises(ValueError):
+        armscye.fit_shoulder_q(np.array([[0.0, 0.0, np.nan], [0.0, 0.0, 0.0]]))
+    model = armscye.make_arm_model(posture)
+    config = armscye.EstimatorConfig()
+    config.Q_shoulder = np.array([1e4, 1e4, 1e4])
+    state = armscye.init_estimator(model, posture)
+    armscye.estimate_step(model, config, state, np.asarray(posture)[2] + [0.001, 0.0, 0.0])
+    assert np.linalg.norm(state.o_shoulder) > 0.0
