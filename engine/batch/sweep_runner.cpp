@@ -521,26 +521,151 @@ fs::path findExecutable(const std::string& name_or_path) {
   return {};
 }
 
+namespace {
+
+void logPlan(const SweepPlan& plan, const SweepRunConfig& config) {
+  if (!config.log)
+    return;
+  std::fprintf(config.log, "armscye-sweep: checked %zu scenarios with %s in %.2f s\n", plan.checked,
+               config.episode.filename().c_str(), plan.check_s);
+  for (const auto& w : plan.warnings)
+    std::fprintf(config.log, "armscye-sweep: warning: %s\n", w.c_str());
+  if (plan.foreign_rows)
+    std::fprintf(config.log,
+                 "armscye-sweep: note: %zu result rows belong to no job of this spec; they "
+                 "are not counted\n",
+                 plan.foreign_rows);
+  if (!plan.stale.empty())
+    std::fprintf(config.log, "armscye-sweep: running %zu stale job(s) again; first: %s\n",
+                 plan.stale.size(), plan.stale.front().c_str());
+}
+
+/// A running sweep: its episodes in flight, the results file they append to and the progress
+/// bar. runSweep owns the file descriptor and the signal handlers around it.
+struct SweepLoop {
+  const SweepSpec& spec;
+  const std::vector<SweepJob>& jobs;
+  const SweepRunConfig& config;
+  const SweepPlan& plan;
+  SweepRunStats& stats;
+  Clock::time_point t0;
+  fs::path dir;
+  fs::path results_path;
+  int results_fd = -1;
+  double timeout_s = 0.0;
+  std::vector<Child> running{};
+  std::map<pid_t, std::size_t> job_of{};  // index into jobs
+  std::size_t total = 0;
+  std::size_t done = 0;
+  Clock::time_point last_draw = Clock::now() - std::chrono::seconds(10);
+
+  void draw(bool force);
+  void start(std::size_t i);
+  void finish(const ChildEnd& end);
+  void run(std::deque<std::size_t>& pending, int workers);
+};
+
+void SweepLoop::draw(bool force) {
+  if (!config.log || !config.progress_bar)
+    return;
+  if (!force && secondsSince(last_draw) < 0.5)
+    return;
+  last_draw = Clock::now();
+  const double frac = total ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
+  const int width = 30;
+  const int filled = static_cast<int>(frac * width);
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar += std::string(static_cast<std::size_t>(width - filled), '-');
+  const double elapsed = secondsSince(t0);
+  const double eta =
+      stats.ran ? elapsed / static_cast<double>(stats.ran) * static_cast<double>(total - done)
+                : NAN;
+  std::string counts;
+  for (const auto& [l, n] : stats.labels)
+    counts += " " + l + " " + std::to_string(n);
+  std::fprintf(config.log, "\r\033[K[%s] %zu/%zu %3.0f%% ETA %s running %zu%s", bar.c_str(), done,
+               total, 100.0 * frac, formatDuration(eta).c_str(), running.size(), counts.c_str());
+  std::fflush(config.log);
+}
+
+void SweepLoop::start(std::size_t i) {
+  const SweepJob* job = &jobs[i];
+  const fs::path job_dir = dir / "jobs" / job->id;
+  fs::remove_all(job_dir);  // a killed earlier attempt's (or a stale run's) leftovers
+  fs::create_directories(job_dir);
+  std::ofstream(job_dir / "scenario.yaml") << plan.scenario_yaml[i];
+  ChildOptions options;
+  options.wall_limit_s = timeout_s;
+  options.log_file = job_dir / "episode.log";
+  options.null_stdin = true;
+  // --no-geometry: a sweep of hundreds of episodes would write megabytes of cloth nodes each
+  const Child c =
+      startCommand({config.episode.string(), "--scenario", (job_dir / "scenario.yaml").string(),
+                    "--out", job_dir.string(), "--render", spec.render, "--no-geometry"},
+                   options);
+  running.push_back(c);
+  job_of[c.pid] = i;
+}
+
+void SweepLoop::finish(const ChildEnd& end) {
+  const auto it = job_of.find(end.pid);
+  const std::size_t i = it->second;
+  const SweepJob* job = &jobs[i];
+  job_of.erase(it);
+  const double process_s = end.wall_s;
+  const json line = outcome(*job, plan.inputs[i], config.shard, dir / "jobs" / job->id, end);
+  const std::string text = line.dump() + "\n";
+  // One write per line (O_APPEND) and an fsync: a finished job survives a kill or power cut.
+  if (::write(results_fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
+    throw std::runtime_error(results_path.string() + ": write failed");
+  ::fsync(results_fd);
+  const std::string label = line["label"].get<std::string>();
+  ++stats.labels[label];
+  ++stats.ran;
+  ++done;
+  stats.process_sum_s += process_s;
+  if (line.contains("episode_wall_time_s")) {
+    ++stats.timed;
+    stats.episode_sum_s += line["episode_wall_time_s"].get<double>();
+    stats.timed_process_sum_s += process_s;
+  }
+  if (config.log && !config.progress_bar) {
+    std::fprintf(config.log, "armscye-sweep: [%zu/%zu] %s %s %.2f s\n", done, total,
+                 job->id.c_str(), label.c_str(), process_s);
+    std::fflush(config.log);
+  }
+  draw(true);
+}
+
+void SweepLoop::run(std::deque<std::size_t>& pending, int workers) {
+  while (!pending.empty() || !running.empty()) {
+    if (g_stop) {
+      // Interrupted jobs are not finished: they run again on resume.
+      stats.interrupted = true;
+      killAll(running);
+      break;
+    }
+    while (static_cast<int>(running.size()) < workers && !pending.empty()) {
+      start(pending.front());
+      pending.pop_front();
+    }
+    // A short wait: the stop flag and the progress bar are looked at between waits.
+    if (const std::optional<ChildEnd> end = waitAny(running, 0.05))
+      finish(*end);
+    else
+      draw(false);
+  }
+}
+
+}  // namespace
+
 SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
                        const SweepRunConfig& config) {
   const auto t0 = Clock::now();
   SweepRunStats stats;
   // Everything is checked before the folder is touched: scenarios, inputs, stale results.
   const SweepPlan plan = planSweep(spec, jobs, config);
-  if (config.log) {
-    std::fprintf(config.log, "armscye-sweep: checked %zu scenarios with %s in %.2f s\n",
-                 plan.checked, config.episode.filename().c_str(), plan.check_s);
-    for (const auto& w : plan.warnings)
-      std::fprintf(config.log, "armscye-sweep: warning: %s\n", w.c_str());
-    if (plan.foreign_rows)
-      std::fprintf(config.log,
-                   "armscye-sweep: note: %zu result rows belong to no job of this spec; they "
-                   "are not counted\n",
-                   plan.foreign_rows);
-    if (!plan.stale.empty())
-      std::fprintf(config.log, "armscye-sweep: running %zu stale job(s) again; first: %s\n",
-                   plan.stale.size(), plan.stale.front().c_str());
-  }
+  logPlan(plan, config);
   const fs::path dir = fs::absolute(config.out_dir);
   fs::create_directories(dir / "jobs");
   writeSweepManifest(dir, spec, jobs.size(), &plan, &jobs);
@@ -569,9 +694,6 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
   if (results_fd < 0)
     throw std::runtime_error(results_path.string() + ": cannot open: " + std::strerror(errno));
 
-  const std::string episode = config.episode.string();
-  const std::string render = spec.render;
-
   struct sigaction sa {};
   sa.sa_handler = onStopSignal;
   sigemptyset(&sa.sa_mask);
@@ -581,103 +703,15 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
   ::sigaction(SIGINT, &sa, &old_int);
   ::sigaction(SIGTERM, &sa, &old_term);
 
-  std::vector<Child> running;
-  std::map<pid_t, std::size_t> job_of;  // index into jobs
-  const std::size_t total = plan.shard.size();
-  std::size_t done = stats.skipped;
-  auto last_draw = Clock::now() - std::chrono::seconds(10);
-
-  const auto draw = [&](bool force) {
-    if (!config.log || !config.progress_bar)
-      return;
-    if (!force && secondsSince(last_draw) < 0.5)
-      return;
-    last_draw = Clock::now();
-    const double frac = total ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
-    const int width = 30;
-    const int filled = static_cast<int>(frac * width);
-    std::string bar(static_cast<std::size_t>(filled), '#');
-    bar += std::string(static_cast<std::size_t>(width - filled), '-');
-    const double elapsed = secondsSince(t0);
-    const double eta =
-        stats.ran ? elapsed / static_cast<double>(stats.ran) * static_cast<double>(total - done)
-                  : NAN;
-    std::string counts;
-    for (const auto& [l, n] : stats.labels)
-      counts += " " + l + " " + std::to_string(n);
-    std::fprintf(config.log, "\r\033[K[%s] %zu/%zu %3.0f%% ETA %s running %zu%s", bar.c_str(), done,
-                 total, 100.0 * frac, formatDuration(eta).c_str(), running.size(), counts.c_str());
-    std::fflush(config.log);
-  };
-
-  const auto start = [&](std::size_t i) {
-    const SweepJob* job = &jobs[i];
-    const fs::path job_dir = dir / "jobs" / job->id;
-    fs::remove_all(job_dir);  // a killed earlier attempt's (or a stale run's) leftovers
-    fs::create_directories(job_dir);
-    std::ofstream(job_dir / "scenario.yaml") << plan.scenario_yaml[i];
-    ChildOptions options;
-    options.wall_limit_s = timeout_s;
-    options.log_file = job_dir / "episode.log";
-    options.null_stdin = true;
-    // --no-geometry: a sweep of hundreds of episodes would write megabytes of cloth nodes each
-    const Child c = startCommand({episode, "--scenario", (job_dir / "scenario.yaml").string(),
-                                  "--out", job_dir.string(), "--render", render, "--no-geometry"},
-                                 options);
-    running.push_back(c);
-    job_of[c.pid] = i;
-  };
-
-  const auto finish = [&](const ChildEnd& end) {
-    const auto it = job_of.find(end.pid);
-    const std::size_t i = it->second;
-    const SweepJob* job = &jobs[i];
-    job_of.erase(it);
-    const double process_s = end.wall_s;
-    const json line = outcome(*job, plan.inputs[i], config.shard, dir / "jobs" / job->id, end);
-    const std::string text = line.dump() + "\n";
-    // One write per line (O_APPEND) and an fsync: a finished job survives a kill or power cut.
-    if (::write(results_fd, text.data(), text.size()) != static_cast<ssize_t>(text.size()))
-      throw std::runtime_error(results_path.string() + ": write failed");
-    ::fsync(results_fd);
-    const std::string label = line["label"].get<std::string>();
-    ++stats.labels[label];
-    ++stats.ran;
-    ++done;
-    stats.process_sum_s += process_s;
-    if (line.contains("episode_wall_time_s")) {
-      ++stats.timed;
-      stats.episode_sum_s += line["episode_wall_time_s"].get<double>();
-      stats.timed_process_sum_s += process_s;
-    }
-    if (config.log && !config.progress_bar) {
-      std::fprintf(config.log, "armscye-sweep: [%zu/%zu] %s %s %.2f s\n", done, total,
-                   job->id.c_str(), label.c_str(), process_s);
-      std::fflush(config.log);
-    }
-    draw(true);
-  };
-
+  SweepLoop loop{spec, jobs, config, plan, stats, t0, dir, results_path};
+  loop.results_fd = results_fd;
+  loop.timeout_s = timeout_s;
+  loop.total = plan.shard.size();
+  loop.done = stats.skipped;
   try {
-    while (!pending.empty() || !running.empty()) {
-      if (g_stop) {
-        // Interrupted jobs are not finished: they run again on resume.
-        stats.interrupted = true;
-        killAll(running);
-        break;
-      }
-      while (static_cast<int>(running.size()) < workers && !pending.empty()) {
-        start(pending.front());
-        pending.pop_front();
-      }
-      // A short wait: the stop flag and the progress bar are looked at between waits.
-      if (const std::optional<ChildEnd> end = waitAny(running, 0.05))
-        finish(*end);
-      else
-        draw(false);
-    }
+    loop.run(pending, workers);
   } catch (...) {
-    killAll(running);  // a failed write or start: no episode outlives the sweep
+    killAll(loop.running);  // a failed write or start: no episode outlives the sweep
     ::close(results_fd);
     ::sigaction(SIGINT, &old_int, nullptr);
     ::sigaction(SIGTERM, &old_term, nullptr);
@@ -687,7 +721,7 @@ SweepRunStats runSweep(const SweepSpec& spec, const std::vector<SweepJob>& jobs,
   ::sigaction(SIGINT, &old_int, nullptr);
   ::sigaction(SIGTERM, &old_term, nullptr);
   if (config.log && config.progress_bar) {
-    draw(true);
+    loop.draw(true);
     std::fprintf(config.log, "\n");
   }
   stats.wall_s = secondsSince(t0);
