@@ -193,19 +193,17 @@ void zeroOffBlocks(const Blocks& blocks, Eigen::MatrixXd& cov) {
   cov = out;
 }
 
-// M-step from responsibilities (N x K). Empty components are re-seeded at the worst explained
-// samples; past `max_reseeds` they are removed instead, so a fit always terminates.
-void mStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Eigen::MatrixXd& resp,
-           const Eigen::VectorXd& ll, const Eigen::VectorXd& reg, const Eigen::MatrixXd& global_cov,
-           int max_reseeds, Params& p, Counters& counters, Workspace& ws) {
+// The M-step's weights and means: a component with samples is fitted (its covariance zeroed for
+// accumulateCovariances), an empty one re-seeded at the worst explained samples or, past
+// `max_reseeds`, removed. Appends the fitted and the kept components to `fitted` and `keep`.
+void fitOrReseed(const Eigen::MatrixXd& x, const Eigen::MatrixXd& resp, const Eigen::VectorXd& nk,
+                 const Eigen::VectorXd& ll, const Eigen::MatrixXd& global_cov, int max_reseeds,
+                 Params& p, Counters& counters, std::vector<int>& fitted, std::vector<int>& keep) {
   const Eigen::Index n = x.rows();
   const Eigen::Index d = x.cols();
-  const Eigen::VectorXd nk = resp.colwise().sum().transpose();
   const Eigen::MatrixXd weighted_sums = x.transpose() * resp;  // D x K
   std::vector<Eigen::Index> worst;  // samples by ascending log-likelihood, built on demand
   std::size_t next_worst = 0;
-  std::vector<int> keep;
-  std::vector<int> fitted;  // components whose covariance is estimated from their samples
   for (int k = 0; k < p.k(); ++k) {
     if (nk(k) >= kEmptyComponent) {
       p.w(k) = nk(k) / static_cast<double>(n);
@@ -240,8 +238,16 @@ void mStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Eigen::MatrixXd
     }
     keep.push_back(k);
   }
-  // Sigma_k = (X - mu)^T diag(r_k) (X - mu) / N_k on centred data, chunk by chunk: dot products
-  // of contiguous chunk columns, within the diagonal blocks only (cross-block terms are zero).
+}
+
+// Sigma_k = (X - mu)^T diag(r_k) (X - mu) / N_k on centred data, chunk by chunk: dot products
+// of contiguous chunk columns, within the diagonal blocks only (cross-block terms are zero).
+void accumulateCovariances(const Eigen::MatrixXd& x, const Blocks& blocks,
+                           const Eigen::MatrixXd& resp, const Eigen::VectorXd& nk,
+                           const Eigen::VectorXd& reg, const std::vector<int>& fitted, Params& p,
+                           Workspace& ws) {
+  const Eigen::Index n = x.rows();
+  const Eigen::Index d = x.cols();
   for (Eigen::Index r0 = 0; r0 < n; r0 += kChunk) {
     const Eigen::Index m = std::min(kChunk, n - r0);
     const auto xc = x.middleRows(r0, m);
@@ -272,6 +278,19 @@ void mStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Eigen::MatrixXd
     }
     cov.diagonal() += reg;
   }
+}
+
+// M-step from responsibilities (N x K). Empty components are re-seeded at the worst explained
+// samples; past `max_reseeds` they are removed instead, so a fit always terminates.
+void mStep(const Eigen::MatrixXd& x, const Blocks& blocks, const Eigen::MatrixXd& resp,
+           const Eigen::VectorXd& ll, const Eigen::VectorXd& reg, const Eigen::MatrixXd& global_cov,
+           int max_reseeds, Params& p, Counters& counters, Workspace& ws) {
+  const Eigen::Index d = x.cols();
+  const Eigen::VectorXd nk = resp.colwise().sum().transpose();
+  std::vector<int> keep;
+  std::vector<int> fitted;  // components whose covariance is estimated from their samples
+  fitOrReseed(x, resp, nk, ll, global_cov, max_reseeds, p, counters, fitted, keep);
+  accumulateCovariances(x, blocks, resp, nk, reg, fitted, p, ws);
   if (static_cast<int>(keep.size()) < p.k()) {
     Params q;
     q.w.resize(static_cast<Eigen::Index>(keep.size()));
@@ -291,8 +310,10 @@ struct KmeansResult {
   double inertia = 0.0;  // sum of squared distances to the assigned centres
 };
 
-// k-means++ seeding followed by Lloyd iterations on N x D data.
-KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64& rng) {
+// Greedy k-means++ seeding (as scikit-learn): each next centre is, of 2 + ln K candidates
+// drawn proportional to the squared distance to the nearest chosen centre, the one that lowers
+// the potential most. Returns the centres as columns (D x K).
+Eigen::MatrixXd seedCentres(const Eigen::MatrixXd& x, int k, std::mt19937_64& rng) {
   const Eigen::Index n = x.rows();
   const Eigen::Index d = x.cols();
   Eigen::MatrixXd centers(d, k);
@@ -302,8 +323,6 @@ KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64&
   auto dist2 = [&](Eigen::Index i) { return (x.rowwise() - x.row(i)).rowwise().squaredNorm(); };
   centers.col(0) = x.row(pick(uniform01(rng))).transpose();
   Eigen::VectorXd d2 = (x.rowwise() - centers.col(0).transpose()).rowwise().squaredNorm();
-  // Greedy k-means++ (as scikit-learn): of 2 + ln K candidates drawn proportional to the
-  // squared distance to the nearest chosen centre, keep the one that lowers the potential most.
   const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k)));
   Eigen::VectorXd best_d2(n), cand(n);
   for (int c = 1; c < k; ++c) {
@@ -335,6 +354,14 @@ KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64&
     }
     d2 = best_d2;
   }
+  return centers;
+}
+
+// Lloyd iterations from `centers` (D x K) on N x D data.
+KmeansResult lloyd(const Eigen::MatrixXd& x, Eigen::MatrixXd& centers, int iters) {
+  const Eigen::Index n = x.rows();
+  const Eigen::Index d = x.cols();
+  const int k = static_cast<int>(centers.cols());
   KmeansResult res;
   std::vector<int>& labels = res.labels;
   labels.assign(static_cast<std::size_t>(n), -1);
@@ -348,7 +375,7 @@ KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64&
                            (x.rowwise() - x.colwise().mean()).colwise().squaredNorm().mean() /
                            static_cast<double>(n);
   bool last = false;
-  for (int it = 0; it < std::max(iters, 1) || last; ++it) {  // Lloyd
+  for (int it = 0; it < std::max(iters, 1) || last; ++it) {
     // ||x - c||^2 = ||x||^2 - 2 x.c + ||c||^2, the cross term as one matrix product.
     dist.noalias() = -2.0 * x * centers;
     dist.rowwise() += centers.colwise().squaredNorm();
@@ -388,6 +415,12 @@ KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64&
   }
   res.inertia = inertia;
   return res;
+}
+
+// k-means++ seeding followed by Lloyd iterations on N x D data.
+KmeansResult kmeans(const Eigen::MatrixXd& x, int k, int iters, std::mt19937_64& rng) {
+  Eigen::MatrixXd centers = seedCentres(x, k, rng);
+  return lloyd(x, centers, iters);
 }
 
 // One split-and-merge move: components i and j merge into i; component s splits into s and j.
@@ -531,6 +564,164 @@ int countDistinct(const Eigen::MatrixXd& data) {
   return distinct;
 }
 
+Blocks makeBlocks(const std::vector<int>& block_sizes) {
+  Blocks blocks;
+  for (int o = 0; int s : block_sizes) {
+    blocks.offset.push_back(o);
+    blocks.size.push_back(s);
+    o += s;
+  }
+  return blocks;
+}
+
+// Degenerate data: duplicates are reported, K is reduced to the number of distinct points.
+int usableK(const Eigen::MatrixXd& data, const GmmFitConfig& config, GmmFitResult& result) {
+  const int distinct = countDistinct(data);
+  result.duplicate_points = static_cast<int>(data.rows()) - distinct;
+  if (result.duplicate_points > 0) {
+    result.events.push_back(std::to_string(result.duplicate_points) + " duplicate samples");
+  }
+  const int k = std::min(config.k, distinct);
+  if (k < config.k) {
+    result.events.push_back("only " + std::to_string(distinct) + " distinct samples for K = " +
+                            std::to_string(config.k) + ": K reduced to " + std::to_string(k));
+  }
+  return k;
+}
+
+// The covariance regularisation added to every diagonal: reg_covar plus reg_covar_dims.
+Eigen::VectorXd regularisation(const GmmFitConfig& config, Eigen::Index d) {
+  Eigen::VectorXd reg = Eigen::VectorXd::Constant(d, config.reg_covar);
+  if (!config.reg_covar_dims.empty())
+    reg += Eigen::Map<const Eigen::VectorXd>(config.reg_covar_dims.data(), d);
+  return reg;
+}
+
+// The data's block-diagonal covariance, regularised: a re-seeded component starts from it.
+Eigen::MatrixXd globalCovariance(const Eigen::MatrixXd& x, const Blocks& blocks,
+                                 const Eigen::VectorXd& reg) {
+  const Eigen::RowVectorXd mean = x.colwise().mean();
+  const Eigen::MatrixXd centred = x.rowwise() - mean;
+  Eigen::MatrixXd global_cov = centred.transpose() * centred / static_cast<double>(x.rows());
+  zeroOffBlocks(blocks, global_cov);
+  global_cov.diagonal() += reg;
+  return global_cov;
+}
+
+// What every EM run of one fit shares: data, settings, scratch, and the responsibilities and
+// per-sample log-likelihoods that the last E-step left.
+struct EmRun {
+  const Eigen::MatrixXd& x;
+  const Blocks& blocks;
+  const GmmFitConfig& config;
+  const Eigen::VectorXd& reg;
+  const Eigen::MatrixXd& global_cov;
+  int max_reseeds;
+  Counters& counters;
+  Workspace& ws;
+  Eigen::MatrixXd& resp;
+  Eigen::VectorXd& ll;
+};
+
+// One EM run's mean log-likelihood per E-step, whether it met tol, and its M-steps.
+struct EmTrace {
+  std::vector<double> history;
+  bool converged = false;
+  int iterations = 0;
+};
+
+// EM from `q` until tol or max_iter; leaves resp and ll of the final E-step.
+void runEm(EmRun& em, Params& q, EmTrace& trace) {
+  trace.history.clear();
+  trace.converged = false;
+  trace.iterations = 0;
+  double prev = 0.0;
+  for (int it = 0;; ++it) {
+    const double mean_ll =
+        eStep(em.x, em.blocks, q, em.config.reg_covar, &em.counters, em.ws, em.resp, em.ll);
+    trace.history.push_back(mean_ll);
+    if (it > 0 && std::abs(mean_ll - prev) < em.config.tol) {
+      trace.converged = true;
+      break;
+    }
+    if (it == em.config.max_iter)
+      break;
+    prev = mean_ll;
+    mStep(em.x, em.blocks, em.resp, em.ll, em.reg, em.global_cov, em.max_reseeds, q, em.counters,
+          em.ws);
+    trace.iterations = it + 1;
+  }
+}
+
+// Initial parameters: an M-step on a hard assignment, either equal bins of `init_column`
+// (Calinon's time-based initialisation) or the best of kmeans_n_init k-means++ runs.
+Params initialParams(EmRun& em, int k, int init_column, std::mt19937_64& rng) {
+  const Eigen::MatrixXd& x = em.x;
+  const Eigen::Index n = x.rows();
+  const Eigen::Index d = x.cols();
+  std::vector<int> labels;
+  if (init_column >= 0) {
+    // Equal bins of one column (Calinon's time-based initialisation).
+    const double lo = x.col(init_column).minCoeff();
+    const double span = x.col(init_column).maxCoeff() - lo;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double u = span > 0.0 ? (x(i, init_column) - lo) / span : 0.0;
+      labels.push_back(std::clamp(static_cast<int>(u * k), 0, k - 1));
+    }
+  } else {
+    // As scikit-learn's KMeans(n_init): several k-means++ runs, the lowest inertia wins.
+    double best_inertia = std::numeric_limits<double>::infinity();
+    for (int restart = 0; restart < em.config.kmeans_n_init; ++restart) {
+      KmeansResult km = kmeans(x, k, em.config.kmeans_iter, rng);
+      if (km.inertia < best_inertia) {
+        best_inertia = km.inertia;
+        labels = std::move(km.labels);
+      }
+    }
+  }
+  em.resp = Eigen::MatrixXd::Zero(n, k);
+  for (Eigen::Index i = 0; i < n; ++i)
+    em.resp(i, labels[static_cast<std::size_t>(i)]) = 1.0;
+  em.ll = Eigen::VectorXd::Zero(n);
+  Params p{Eigen::VectorXd::Constant(k, 1.0 / k), Eigen::MatrixXd::Zero(d, k),
+           std::vector<Eigen::MatrixXd>(static_cast<std::size_t>(k), em.global_cov)};
+  mStep(x, em.blocks, em.resp, em.ll, em.reg, em.global_cov, em.max_reseeds, p, em.counters, em.ws);
+  return p;
+}
+
+// Split-and-merge EM (Ueda et al. 2000): EM only climbs to the nearest optimum; moving a
+// component from where two overlap to where one is too broad, then EM again, reaches optima
+// that no restart from k-means++ may find. Kept only when the LL rises. Returns the moves kept.
+int splitAndMerge(EmRun& em, Params& p, EmTrace& trace) {
+  int split_merge_moves = 0;
+  Eigen::MatrixXd best_resp = em.resp;
+  Eigen::VectorXd best_ll_n = em.ll;
+  EmTrace trial;
+  for (int round = 0; round < em.config.split_merge_rounds; ++round) {
+    const std::vector<SplitMerge> moves =
+        splitMergeCandidates(best_resp, best_ll_n, p, em.config.split_merge_candidates);
+    bool accepted = false;
+    for (const SplitMerge& mv : moves) {
+      Params q = mergeAndSplit(p, mv, em.blocks);
+      runEm(em, q, trial);
+      if (q.k() == p.k() && trial.history.back() > trace.history.back()) {
+        p = std::move(q);
+        std::swap(trace.history, trial.history);
+        trace.converged = trial.converged;
+        trace.iterations = trial.iterations;
+        best_resp = em.resp;
+        best_ll_n = em.ll;
+        ++split_merge_moves;
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted)
+      break;
+  }
+  return split_merge_moves;
+}
+
 }  // namespace
 
 void validateGmm(const Gmm& gmm) {
@@ -616,34 +807,12 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
   result.k_requested = config.k;
   const Eigen::Index n = data.rows();
   const Eigen::Index d = data.cols();
-  Blocks blocks;
-  for (int o = 0; int s : block_sizes) {
-    blocks.offset.push_back(o);
-    blocks.size.push_back(s);
-    o += s;
-  }
-
-  // Degenerate data: duplicates are reported, K is reduced to the number of distinct points.
-  const int distinct = countDistinct(data);
-  result.duplicate_points = static_cast<int>(n) - distinct;
-  if (result.duplicate_points > 0) {
-    result.events.push_back(std::to_string(result.duplicate_points) + " duplicate samples");
-  }
-  const int k = std::min(config.k, distinct);
-  if (k < config.k) {
-    result.events.push_back("only " + std::to_string(distinct) + " distinct samples for K = " +
-                            std::to_string(config.k) + ": K reduced to " + std::to_string(k));
-  }
+  const Blocks blocks = makeBlocks(block_sizes);
+  const int k = usableK(data, config, result);
 
   const Eigen::MatrixXd& x = data;  // N x D, column-major: each column contiguous
-  const Eigen::RowVectorXd mean = x.colwise().mean();
-  const Eigen::MatrixXd centred = x.rowwise() - mean;
-  Eigen::MatrixXd global_cov = centred.transpose() * centred / static_cast<double>(n);
-  zeroOffBlocks(blocks, global_cov);
-  Eigen::VectorXd reg = Eigen::VectorXd::Constant(d, config.reg_covar);
-  if (!config.reg_covar_dims.empty())
-    reg += Eigen::Map<const Eigen::VectorXd>(config.reg_covar_dims.data(), d);
-  global_cov.diagonal() += reg;
+  const Eigen::VectorXd reg = regularisation(config, d);
+  const Eigen::MatrixXd global_cov = globalCovariance(x, blocks, reg);
 
   Workspace ws;
   ws.resize(n, d);
@@ -656,110 +825,29 @@ GmmFitResult fitBlockGmm(const Eigen::MatrixXd& data, const std::vector<int>& bl
     std::mt19937_64 rng(splitMix64(config.seed + static_cast<std::uint64_t>(init)));
     std::vector<std::string> events;
     Counters counters{0, 0, &events};
-    const int max_reseeds = 2 * k + 2;
+    EmRun em{x, blocks, config, reg, global_cov, 2 * k + 2, counters, ws, resp, ll};
+    Params p = initialParams(em, k, init_column, rng);
+    EmTrace trace;
+    runEm(em, p, trace);
+    // Not for the binned initialisation, whose components follow the time column by
+    // construction.
     int split_merge_moves = 0;
-
-    // Initial parameters: an M-step on the hard k-means assignment.
-    std::vector<int> labels;
-    if (init_column >= 0) {
-      // Equal bins of one column (Calinon's time-based initialisation).
-      const double lo = x.col(init_column).minCoeff();
-      const double span = x.col(init_column).maxCoeff() - lo;
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double u = span > 0.0 ? (x(i, init_column) - lo) / span : 0.0;
-        labels.push_back(std::clamp(static_cast<int>(u * k), 0, k - 1));
-      }
-    } else {
-      // As scikit-learn's KMeans(n_init): several k-means++ runs, the lowest inertia wins.
-      double best_inertia = std::numeric_limits<double>::infinity();
-      for (int restart = 0; restart < config.kmeans_n_init; ++restart) {
-        KmeansResult km = kmeans(x, k, config.kmeans_iter, rng);
-        if (km.inertia < best_inertia) {
-          best_inertia = km.inertia;
-          labels = std::move(km.labels);
-        }
-      }
-    }
-    resp = Eigen::MatrixXd::Zero(n, k);
-    for (Eigen::Index i = 0; i < n; ++i)
-      resp(i, labels[static_cast<std::size_t>(i)]) = 1.0;
-    ll = Eigen::VectorXd::Zero(n);
-    Params p{Eigen::VectorXd::Constant(k, 1.0 / k), Eigen::MatrixXd::Zero(d, k),
-             std::vector<Eigen::MatrixXd>(static_cast<std::size_t>(k), global_cov)};
-    mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, p, counters, ws);
-
-    // EM from `p` until tol or max_iter; leaves resp and ll of the final E-step.
-    auto run_em = [&](Params& q, std::vector<double>& history, bool& converged, int& iterations) {
-      history.clear();
-      converged = false;
-      iterations = 0;
-      double prev = 0.0;
-      for (int it = 0;; ++it) {
-        const double mean_ll = eStep(x, blocks, q, config.reg_covar, &counters, ws, resp, ll);
-        history.push_back(mean_ll);
-        if (it > 0 && std::abs(mean_ll - prev) < config.tol) {
-          converged = true;
-          break;
-        }
-        if (it == config.max_iter)
-          break;
-        prev = mean_ll;
-        mStep(x, blocks, resp, ll, reg, global_cov, max_reseeds, q, counters, ws);
-        iterations = it + 1;
-      }
-    };
-    std::vector<double> history;
-    bool converged = false;
-    int iterations = 0;
-    run_em(p, history, converged, iterations);
-
-    // Split-and-merge EM (Ueda et al. 2000): EM only climbs to the nearest optimum; moving a
-    // component from where two overlap to where one is too broad, then EM again, reaches
-    // optima that no restart from k-means++ may find. Kept only when the LL rises. Not for
-    // the binned initialisation, whose components follow the time column by construction.
-    if (init_column < 0 && config.split_merge_candidates > 0 && p.k() >= 3) {
-      Eigen::MatrixXd best_resp = resp;
-      Eigen::VectorXd best_ll_n = ll;
-      std::vector<double> trial_history;
-      bool trial_converged = false;
-      int trial_iterations = 0;
-      for (int round = 0; round < config.split_merge_rounds; ++round) {
-        const std::vector<SplitMerge> moves =
-            splitMergeCandidates(best_resp, best_ll_n, p, config.split_merge_candidates);
-        bool accepted = false;
-        for (const SplitMerge& mv : moves) {
-          Params q = mergeAndSplit(p, mv, blocks);
-          run_em(q, trial_history, trial_converged, trial_iterations);
-          if (q.k() == p.k() && trial_history.back() > history.back()) {
-            p = std::move(q);
-            std::swap(history, trial_history);
-            converged = trial_converged;
-            iterations = trial_iterations;
-            best_resp = resp;
-            best_ll_n = ll;
-            ++split_merge_moves;
-            accepted = true;
-            break;
-          }
-        }
-        if (!accepted)
-          break;
-      }
-    }
+    if (init_column < 0 && config.split_merge_candidates > 0 && p.k() >= 3)
+      split_merge_moves = splitAndMerge(em, p, trace);
     result.reseeded_components += counters.reseeded;
     for (auto& e : events) {
       result.events.push_back((n_init > 1 ? "init " + std::to_string(init) + ": " : "") + e);
     }
-    const double total = history.back() * static_cast<double>(n);
+    const double total = trace.history.back() * static_cast<double>(n);
     result.split_merge_moves += split_merge_moves;
     if (init == 0 || total > best_ll) {
       best_ll = total;
       result.model.weights = p.w;
       result.model.means = p.mu.transpose();
       result.model.covariances = p.cov;
-      result.log_likelihood_history = std::move(history);
-      result.converged = converged;
-      result.iterations = iterations;
+      result.log_likelihood_history = std::move(trace.history);
+      result.converged = trace.converged;
+      result.iterations = trace.iterations;
       result.k_used = p.k();
     }
   }
