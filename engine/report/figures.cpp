@@ -876,15 +876,17 @@ cv::Mat pathPlot(const std::vector<Series>& paths, const std::vector<PointAnnota
   return plotSeries(paths, points, config, "pathPlot");
 }
 
-cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& config) {
-  const PlotConfig& c = config.plot;
-  requireLayout(c, "panelPlot");
-  if (panels.empty())
-    throw std::invalid_argument("panelPlot: no panels");
-  if (config.panel_gap_px < 0 || config.panel_gap_px > 200)
-    throw std::invalid_argument("panelPlot: panel_gap_px must be 0..200");
+namespace {
+
+// The shared x range and each panel's y range, with the panels and markers checked.
+struct PanelRanges {
+  std::pair<double, double> x;
+  std::vector<std::pair<double, double>> y;
+};
+
+PanelRanges panelRanges(const std::vector<Panel>& panels, const PanelPlotConfig& config) {
+  PanelRanges out;
   Bounds all;
-  std::vector<std::pair<double, double>> y_ranges;
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const std::string fn = "panelPlot: panel " + std::to_string(p) +
                            (panels[p].y_label.empty() ? "" : " '" + panels[p].y_label + "'");
@@ -896,95 +898,135 @@ cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& confi
     b.add(panels[p].series);
     all.add(b.xlo, b.ylo);
     all.add(b.xhi, b.yhi);
-    y_ranges.push_back(r.value_or(paddedRange(b.ylo, b.yhi, 0.08)));
+    out.y.push_back(r.value_or(paddedRange(b.ylo, b.yhi, 0.08)));
   }
   for (const auto& m : config.x_markers) {
     if (!std::isfinite(m.x))
       throw std::invalid_argument("panelPlot: non-finite x marker '" + m.label + "'");
   }
-  const auto xr = c.x_range.value_or(paddedRange(all.xlo, all.xhi, 0.02));
-  const double fs = c.font_scale;
-  const int n = static_cast<int>(panels.size());
+  out.x = config.plot.x_range.value_or(paddedRange(all.xlo, all.xhi, 0.02));
+  return out;
+}
 
-  // Panels: the plot area split top to bottom.
-  auto split = [&](const Axes& outer) {
-    std::vector<Axes> out;
-    const int h = std::max(30, (outer.area.height - config.panel_gap_px * (n - 1)) / n);
-    for (int p = 0; p < n; ++p) {
-      Axes a = outer;
-      a.area.y = outer.area.y + p * (h + config.panel_gap_px);
-      a.area.height = h;
-      a.y0 = y_ranges[static_cast<std::size_t>(p)].first;
-      a.y1 = y_ranges[static_cast<std::size_t>(p)].second;
-      out.push_back(a);
-    }
-    return out;
-  };
+// Panels: the plot area split top to bottom.
+std::vector<Axes> splitPanels(const Axes& outer, const std::vector<std::pair<double, double>>& y,
+                              int gap_px) {
+  const int n = static_cast<int>(y.size());
+  std::vector<Axes> out;
+  const int h = std::max(30, (outer.area.height - gap_px * (n - 1)) / n);
+  for (int p = 0; p < n; ++p) {
+    Axes a = outer;
+    a.area.y = outer.area.y + p * (h + gap_px);
+    a.area.height = h;
+    a.y0 = y[static_cast<std::size_t>(p)].first;
+    a.y1 = y[static_cast<std::size_t>(p)].second;
+    out.push_back(a);
+  }
+  return out;
+}
+
+// The panels' axes and legends: each legend inside its panel where it fits, else all beside
+// their panels, so the panels keep one width.
+struct PanelLayout {
+  std::vector<Axes> axes;
   std::vector<std::vector<LegendEntry>> legends;
+  std::vector<std::optional<cv::Rect>> boxes;
+};
+
+PanelLayout layoutPanels(const std::vector<Panel>& panels, const PanelPlotConfig& config,
+                         const PanelRanges& ranges) {
+  const PlotConfig& c = config.plot;
+  const double fs = c.font_scale;
+  PanelLayout out;
   int widest_legend = 0;
   for (const auto& p : panels) {
-    legends.push_back(c.legend ? seriesLegend(p.series, p.legend_extra)
-                               : std::vector<LegendEntry>{});
-    widest_legend = std::max(widest_legend, legendSize(legends.back(), fs).width);
+    out.legends.push_back(c.legend ? seriesLegend(p.series, p.legend_extra)
+                                   : std::vector<LegendEntry>{});
+    widest_legend = std::max(widest_legend, legendSize(out.legends.back(), fs).width);
   }
   PlotConfig no_equal = c;
   no_equal.equal_aspect = false;
-  std::vector<Axes> axes = split(layoutAxes(no_equal, 0, xr, {0.0, 1.0}));
-  std::vector<std::optional<cv::Rect>> boxes(panels.size());
+  out.axes =
+      splitPanels(layoutAxes(no_equal, 0, ranges.x, {0.0, 1.0}), ranges.y, config.panel_gap_px);
+  out.boxes.resize(panels.size());
   bool outside = false;
   for (std::size_t p = 0; p < panels.size(); ++p) {
-    if (legends[p].empty())
+    if (out.legends[p].empty())
       continue;
-    cv::Mat mask = seriesMask(axes[p], panels[p].series, {});
+    cv::Mat mask = seriesMask(out.axes[p], panels[p].series, {});
     if (p == 0) {
-      for (const auto& ml : markerLabels(axes[0], config.x_markers, fs)) {
+      for (const auto& ml : markerLabels(out.axes[0], config.x_markers, fs)) {
         cv::Rect r = ml.second;
-        r.x -= axes[0].area.x;
-        r.y -= axes[0].area.y;
+        r.x -= out.axes[0].area.x;
+        r.y -= out.axes[0].area.y;
         cv::rectangle(mask, r, cv::Scalar(255), cv::FILLED);
       }
     }
-    const cv::Size size = legendSize(legends[p], fs);
-    boxes[p] = placeLegend(c.legend_position, axes[p].area, size, mask);
-    if (!boxes[p] && !fitsBeside({widest_legend, 0}, c.width_px))
-      boxes[p] = leastCoveredCorner(axes[p].area, size, mask);
-    outside = outside || !boxes[p];
+    const cv::Size size = legendSize(out.legends[p], fs);
+    out.boxes[p] = placeLegend(c.legend_position, out.axes[p].area, size, mask);
+    if (!out.boxes[p] && !fitsBeside({widest_legend, 0}, c.width_px))
+      out.boxes[p] = leastCoveredCorner(out.axes[p].area, size, mask);
+    outside = outside || !out.boxes[p];
   }
-  if (outside) {  // all legends beside their panels, so the panels keep one width
-    axes = split(layoutAxes(no_equal, widest_legend + 18, xr, {0.0, 1.0}));
+  if (outside) {
+    out.axes = splitPanels(layoutAxes(no_equal, widest_legend + 18, ranges.x, {0.0, 1.0}), ranges.y,
+                           config.panel_gap_px);
     for (std::size_t p = 0; p < panels.size(); ++p) {
-      if (!legends[p].empty())
-        boxes[p] = outsideBox(axes[p].area, legendSize(legends[p], fs), axes[p].area.y);
+      if (!out.legends[p].empty())
+        out.boxes[p] =
+            outsideBox(out.axes[p].area, legendSize(out.legends[p], fs), out.axes[p].area.y);
     }
   }
+  return out;
+}
+
+// One panel's axes, markers and series; x tick labels under the last panel only.
+void drawPanel(cv::Mat& img, const Panel& panel, const Axes& ax, const std::vector<Tick>& xt,
+               bool last, const PanelPlotConfig& config) {
+  const PlotConfig& c = config.plot;
+  const double fs = c.font_scale;
+  drawXAxis(img, ax, xt, fs, c.grid, last, false);
+  const int widest = drawYAxis(img, ax, autoYTicks(ax, fs), fs, c.grid);
+  drawYLabel(img, ax, panel.y_label, widest, fs);
+  cv::Mat view = img(ax.area);
+  const Axes local = ax.local();
+  for (const auto& m : config.x_markers) {
+    const double x = local.px(m.x, ax.y0).x;
+    dashedPolyline(view, {cv::Point2d(x, 0), cv::Point2d(x, view.rows)}, bgr(m.colour), 1, 5.0,
+                   4.0);
+  }
+  for (std::size_t k = 0; k < panel.series.size(); ++k) {
+    const Series& s = panel.series[k];
+    drawSeries(view, local, s, bgr(s.colour.value_or(paletteColour(k))));
+  }
+  cv::rectangle(img, ax.area, kInk, 1);
+}
+
+}  // namespace
+
+cv::Mat panelPlot(const std::vector<Panel>& panels, const PanelPlotConfig& config) {
+  const PlotConfig& c = config.plot;
+  requireLayout(c, "panelPlot");
+  if (panels.empty())
+    throw std::invalid_argument("panelPlot: no panels");
+  if (config.panel_gap_px < 0 || config.panel_gap_px > 200)
+    throw std::invalid_argument("panelPlot: panel_gap_px must be 0..200");
+  const PanelRanges ranges = panelRanges(panels, config);
+  const double fs = c.font_scale;
+  const PanelLayout layout = layoutPanels(panels, config, ranges);
+  const std::vector<Axes>& axes = layout.axes;
 
   cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
   const std::vector<Tick> xt = autoXTicks(axes.front(), fs);
-  for (std::size_t p = 0; p < panels.size(); ++p) {
-    const Axes& ax = axes[p];
-    drawXAxis(img, ax, xt, fs, c.grid, p + 1 == panels.size(), false);
-    const int widest = drawYAxis(img, ax, autoYTicks(ax, fs), fs, c.grid);
-    drawYLabel(img, ax, panels[p].y_label, widest, fs);
-    cv::Mat view = img(ax.area);
-    const Axes local = ax.local();
-    for (const auto& m : config.x_markers) {
-      const double x = local.px(m.x, ax.y0).x;
-      dashedPolyline(view, {cv::Point2d(x, 0), cv::Point2d(x, view.rows)}, bgr(m.colour), 1, 5.0,
-                     4.0);
-    }
-    for (std::size_t k = 0; k < panels[p].series.size(); ++k) {
-      const Series& s = panels[p].series[k];
-      drawSeries(view, local, s, bgr(s.colour.value_or(paletteColour(k))));
-    }
-    cv::rectangle(img, ax.area, kInk, 1);
-  }
+  for (std::size_t p = 0; p < panels.size(); ++p)
+    drawPanel(img, panels[p], axes[p], xt, p + 1 == panels.size(), config);
   for (const auto& [m, rect] : markerLabels(axes.front(), config.x_markers, fs)) {
     cv::rectangle(img, rect, kWhite, cv::FILLED);
     text(img, m->label, {rect.x + 2, rect.y + rect.height - 3}, 0.85 * fs, -1, -1, bgr(m->colour));
   }
   for (std::size_t p = 0; p < panels.size(); ++p) {
-    if (boxes[p])
-      drawLegendBox(img, *boxes[p], legends[p], fs);
+    if (layout.boxes[p])
+      drawLegendBox(img, *layout.boxes[p], layout.legends[p], fs);
   }
   cv::Rect whole = axes.front().area;
   whole.height = axes.back().area.y + axes.back().area.height - whole.y;
@@ -1250,11 +1292,11 @@ cv::Mat heatMap(const Grid2D& grid, const HeatMapConfig& config) {
   return img;
 }
 
-cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
-  const PlotConfig& c = config.plot;
-  requireLayout(c, "barChart");
-  if (bars.empty())
-    throw std::invalid_argument("barChart: no bars");
+namespace {
+
+// The bars checked; the value range their totals and intervals span (never empty).
+std::pair<double, double> barValueRange(const std::vector<Bar>& bars,
+                                        const BarChartConfig& config) {
   const std::size_t ns = bars.front().stack.size();
   if (!config.stack_labels.empty() && config.stack_labels.size() != ns) {
     throw std::invalid_argument("barChart: " + std::to_string(config.stack_labels.size()) +
@@ -1293,12 +1335,11 @@ cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
   }
   if (hi - lo < 1e-12)
     hi = lo + 1.0;
-  const double fs = c.font_scale;
-  const double n = static_cast<double>(bars.size());
-  const auto xr = c.x_range.value_or(std::make_pair(0.0, n));
-  // Room above the tallest bar for its total.
-  const auto yr = c.y_range.value_or(
-      std::make_pair(lo < 0.0 ? lo - 0.1 * (hi - lo) : 0.0, hi + 0.15 * (hi - lo)));
+  return {lo, hi};
+}
+
+std::vector<LegendEntry> barLegend(const BarChartConfig& config) {
+  const PlotConfig& c = config.plot;
   std::vector<LegendEntry> legend;
   if (c.legend) {
     for (std::size_t k = 0; k < config.stack_labels.size(); ++k) {
@@ -1308,54 +1349,106 @@ cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
     for (const auto& e : c.legend_extra)
       legend.push_back(legendEntry(e));
   }
+  return legend;
+}
+
+// The bars' pixels (with their error bars and totals), as a mask of the plot area, for the
+// legend's placement.
+cv::Mat barMask(const std::vector<Bar>& bars, const Axes& ax, double fs) {
+  cv::Mat mask(ax.area.height, ax.area.width, CV_8UC1, cv::Scalar(0));
+  for (std::size_t i = 0; i < bars.size(); ++i) {
+    const Bar& b = bars[i];
+    const double xc = static_cast<double>(i) + 0.5;
+    double total = 0.0;
+    for (double v : b.stack)
+      total += v;
+    double top = std::max(total, 0.0), bottom = std::min(total, 0.0);
+    if (b.interval) {
+      top = std::max(top, b.interval->second);
+      bottom = std::min(bottom, b.interval->first);
+    }
+    const int xa = ax.pt(xc - 0.3, 0.0).x, xb = ax.pt(xc + 0.3, 0.0).x;
+    const int top_px = ax.pt(0.0, top).y - lineHeight(0.9 * fs) - 6;
+    const int bottom_px = ax.pt(0.0, bottom).y;
+    cv::rectangle(mask, cv::Point(xa - ax.area.x - 4, top_px - ax.area.y),
+                  cv::Point(xb - ax.area.x + 4, bottom_px - ax.area.y), cv::Scalar(255),
+                  cv::FILLED);
+  }
+  return mask;
+}
+
+// The axes for `right_extra` pixels beside the plot, and whether the bar names need two rows.
+std::pair<Axes, bool> barLayout(const PlotConfig& c, int right_extra, std::pair<double, double> xr,
+                                std::pair<double, double> yr, const std::vector<Tick>& names) {
+  Axes ax = layoutAxes(c, right_extra, xr, yr);
+  const bool st = needsStagger(ax, names, c.font_scale);
+  if (st)
+    ax = layoutAxes(c, right_extra, xr, yr, lineHeight(c.font_scale));
+  return std::make_pair(ax, st);
+}
+
+// Bar i: its stacked segments, its error bar and its total above.
+void drawBar(cv::Mat& img, const Axes& ax, const Bar& b, std::size_t i,
+             const BarChartConfig& config) {
+  const double fs = config.plot.font_scale;
+  const std::size_t ns = b.stack.size();
+  const double xc = static_cast<double>(i) + 0.5;
+  const int xa = ax.pt(xc - 0.3, 0.0).x, xb = ax.pt(xc + 0.3, 0.0).x;
+  double base = 0.0;
+  for (std::size_t k = 0; k < ns; ++k) {
+    const Colour col =
+        config.stack_colours.empty() ? paletteColour(ns > 1 ? k : 0) : config.stack_colours[k];
+    const int y0 = ax.pt(0.0, base).y, y1 = ax.pt(0.0, base + b.stack[k]).y;
+    cv::rectangle(img, cv::Point(xa, std::min(y0, y1)), cv::Point(xb, std::max(y0, y1)), bgr(col),
+                  cv::FILLED);
+    cv::rectangle(img, cv::Point(xa, std::min(y0, y1)), cv::Point(xb, std::max(y0, y1)), kInk, 1);
+    base += b.stack[k];
+  }
+  int top = ax.pt(0.0, std::max(base, 0.0)).y;
+  if (b.interval) {
+    const cv::Point lo_p = ax.pt(xc, b.interval->first), hi_p = ax.pt(xc, b.interval->second);
+    const int cap = std::max(4, (xb - xa) / 6);
+    cv::line(img, lo_p, hi_p, kInk, 2, cv::LINE_AA);
+    cv::line(img, {lo_p.x - cap, lo_p.y}, {lo_p.x + cap, lo_p.y}, kInk, 2, cv::LINE_AA);
+    cv::line(img, {hi_p.x - cap, hi_p.y}, {hi_p.x + cap, hi_p.y}, kInk, 2, cv::LINE_AA);
+    top = std::min(top, hi_p.y);
+  }
+  if (config.annotate_totals) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.*f", std::clamp(config.annotate_decimals, 0, 6), base);
+    text(img, buf, {(xa + xb) / 2, top - 6}, 0.9 * fs, 0);
+  }
+}
+
+}  // namespace
+
+cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
+  const PlotConfig& c = config.plot;
+  requireLayout(c, "barChart");
+  if (bars.empty())
+    throw std::invalid_argument("barChart: no bars");
+  const auto [lo, hi] = barValueRange(bars, config);
+  const double fs = c.font_scale;
+  const double n = static_cast<double>(bars.size());
+  const auto xr = c.x_range.value_or(std::make_pair(0.0, n));
+  // Room above the tallest bar for its total.
+  const auto yr = c.y_range.value_or(
+      std::make_pair(lo < 0.0 ? lo - 0.1 * (hi - lo) : 0.0, hi + 0.15 * (hi - lo)));
+  const std::vector<LegendEntry> legend = barLegend(config);
   const cv::Size lsz = legendSize(legend, fs);
   std::vector<Tick> names;
   for (std::size_t i = 0; i < bars.size(); ++i)
     names.push_back({static_cast<double>(i) + 0.5, bars[i].label});
 
-  // The bars' pixels (with their error bars and totals) for the legend's placement.
-  struct BarPixels {
-    int xa, xb, top, bottom;
-  };
-  auto barPixels = [&](const Axes& ax) {
-    std::vector<BarPixels> out;
-    for (std::size_t i = 0; i < bars.size(); ++i) {
-      const Bar& b = bars[i];
-      const double xc = static_cast<double>(i) + 0.5;
-      double total = 0.0;
-      for (double v : b.stack)
-        total += v;
-      double top = std::max(total, 0.0), bottom = std::min(total, 0.0);
-      if (b.interval) {
-        top = std::max(top, b.interval->second);
-        bottom = std::min(bottom, b.interval->first);
-      }
-      out.push_back({ax.pt(xc - 0.3, 0.0).x, ax.pt(xc + 0.3, 0.0).x,
-                     ax.pt(0.0, top).y - lineHeight(0.9 * fs) - 6, ax.pt(0.0, bottom).y});
-    }
-    return out;
-  };
-  auto layout = [&](int right_extra) {
-    Axes ax = layoutAxes(c, right_extra, xr, yr);
-    const bool st = needsStagger(ax, names, fs);
-    if (st)
-      ax = layoutAxes(c, right_extra, xr, yr, lineHeight(fs));
-    return std::make_pair(ax, st);
-  };
-  auto [ax, stagger] = layout(0);
+  auto [ax, stagger] = barLayout(c, 0, xr, yr, names);
   std::optional<cv::Rect> box;
   if (!legend.empty()) {
-    cv::Mat mask(ax.area.height, ax.area.width, CV_8UC1, cv::Scalar(0));
-    for (const auto& p : barPixels(ax)) {
-      cv::rectangle(mask, cv::Point(p.xa - ax.area.x - 4, p.top - ax.area.y),
-                    cv::Point(p.xb - ax.area.x + 4, p.bottom - ax.area.y), cv::Scalar(255),
-                    cv::FILLED);
-    }
+    const cv::Mat mask = barMask(bars, ax, fs);
     box = placeLegend(c.legend_position, ax.area, lsz, mask);
     if (!box && !fitsBeside(lsz, c.width_px))
       box = leastCoveredCorner(ax.area, lsz, mask);
     if (!box)
-      std::tie(ax, stagger) = layout(outsideWidth(lsz));
+      std::tie(ax, stagger) = barLayout(c, outsideWidth(lsz), xr, yr, names);
   }
   cv::Mat img(c.height_px, c.width_px, CV_8UC3, bgr(c.background));
   const int widest = drawYAxis(img, ax, autoYTicks(ax, fs), fs, c.grid);
@@ -1364,35 +1457,8 @@ cv::Mat barChart(const std::vector<Bar>& bars, const BarChartConfig& config) {
   drawLabels(img, ax.area, c, stagger);
   drawXAxis(img, ax, names, fs, false, true, stagger);
   const int zero_y = ax.pt(0.0, 0.0).y;
-  for (std::size_t i = 0; i < bars.size(); ++i) {
-    const Bar& b = bars[i];
-    const double xc = static_cast<double>(i) + 0.5;
-    const int xa = ax.pt(xc - 0.3, 0.0).x, xb = ax.pt(xc + 0.3, 0.0).x;
-    double base = 0.0;
-    for (std::size_t k = 0; k < ns; ++k) {
-      const Colour col =
-          config.stack_colours.empty() ? paletteColour(ns > 1 ? k : 0) : config.stack_colours[k];
-      const int y0 = ax.pt(0.0, base).y, y1 = ax.pt(0.0, base + b.stack[k]).y;
-      cv::rectangle(img, cv::Point(xa, std::min(y0, y1)), cv::Point(xb, std::max(y0, y1)), bgr(col),
-                    cv::FILLED);
-      cv::rectangle(img, cv::Point(xa, std::min(y0, y1)), cv::Point(xb, std::max(y0, y1)), kInk, 1);
-      base += b.stack[k];
-    }
-    int top = ax.pt(0.0, std::max(base, 0.0)).y;
-    if (b.interval) {
-      const cv::Point lo_p = ax.pt(xc, b.interval->first), hi_p = ax.pt(xc, b.interval->second);
-      const int cap = std::max(4, (xb - xa) / 6);
-      cv::line(img, lo_p, hi_p, kInk, 2, cv::LINE_AA);
-      cv::line(img, {lo_p.x - cap, lo_p.y}, {lo_p.x + cap, lo_p.y}, kInk, 2, cv::LINE_AA);
-      cv::line(img, {hi_p.x - cap, hi_p.y}, {hi_p.x + cap, hi_p.y}, kInk, 2, cv::LINE_AA);
-      top = std::min(top, hi_p.y);
-    }
-    if (config.annotate_totals) {
-      char buf[32];
-      std::snprintf(buf, sizeof(buf), "%.*f", std::clamp(config.annotate_decimals, 0, 6), base);
-      text(img, buf, {(xa + xb) / 2, top - 6}, 0.9 * fs, 0);
-    }
-  }
+  for (std::size_t i = 0; i < bars.size(); ++i)
+    drawBar(img, ax, bars[i], i, config);
   cv::line(img, {ax.area.x, zero_y}, {ax.area.x + ax.area.width, zero_y}, kInk, 1);
   if (!legend.empty())
     drawLegendBox(img, box.value_or(outsideBox(ax.area, lsz, ax.area.y)), legend, fs);
