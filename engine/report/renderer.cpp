@@ -558,7 +558,9 @@ void drawOverlay(cv::Mat& image, const SceneOverlay& overlay, double font_scale)
   }
 }
 
-cv::Mat renderScene(const RenderScene& scene, const Camera& camera, const RenderConfig& config) {
+namespace {
+
+void checkRenderInputs(const Camera& camera, const RenderConfig& config) {
   if (config.width_px < 8 || config.height_px < 8 || config.width_px > 16384 ||
       config.height_px > 16384) {
     throw std::invalid_argument("renderScene: image size must be 8..16384 px, got " +
@@ -579,71 +581,88 @@ cv::Mat renderScene(const RenderScene& scene, const Camera& camera, const Render
   requireFinite(camera.W_target, "camera target");
   requireFinite(camera.W_up, "camera up");
   requirePositive(camera.near_m, "camera near_m");
+}
 
-  const int ss = config.supersample;
-  Rasteriser r(camera, config, ss);
-  const UnitSurface sphere = unitSphere(config.sphere_segments);
-  const UnitSurface tube = unitCylinder(config.sphere_segments, false);
-  const UnitSurface cylinder = unitCylinder(config.sphere_segments, true);
-  const UnitSurface box = unitBox();
+// The unit shapes every primitive of one render is scaled from.
+struct UnitShapes {
+  UnitSurface sphere;
+  UnitSurface tube;
+  UnitSurface cylinder;
+  UnitSurface box;
+};
+
+// Whether a primitive of opacity `a` is drawn in this pass (opaque or see-through); if so its
+// alpha is set.
+bool inPass(Rasteriser& r, double a, bool translucent) {
+  if (!(a >= 0.0 && a <= 1.0))
+    throw std::invalid_argument("renderScene: opacity must be in [0, 1]");
+  if (a <= 0.0 || (a < 1.0) != translucent)
+    return false;
+  r.setAlpha(a);
+  return true;
+}
+
+// One pass over the primitives in fixed order: meshes, spheres, capsules, boxes, cylinders.
+void rasterisePass(Rasteriser& r, const RenderScene& scene, const UnitShapes& unit,
+                   bool translucent) {
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-
-  // Fixed order: meshes, spheres, capsules, boxes, cylinders, opaque ones first, then the
-  // see-through ones over them, then lines on top of the z-buffer.
-  auto requireOpacity = [](double a) {
-    if (!(a >= 0.0 && a <= 1.0))
-      throw std::invalid_argument("renderScene: opacity must be in [0, 1]");
-  };
-  auto pass = [&](double a, bool translucent) {
-    requireOpacity(a);
-    if (a <= 0.0 || (a < 1.0) != translucent)
-      return false;
-    r.setAlpha(a);
-    return true;
-  };
-  for (bool translucent : {false, true}) {
-    for (const auto& m : scene.meshes) {
-      if (pass(m.opacity, translucent))
-        r.mesh(m);
+  for (const auto& m : scene.meshes) {
+    if (inPass(r, m.opacity, translucent))
+      r.mesh(m);
+  }
+  for (const auto& s : scene.spheres) {
+    requireFinite(s.W_centre, "sphere centre");
+    requirePositive(s.radius_m, "sphere radius_m");
+    if (inPass(r, s.opacity, translucent))
+      r.surface(unit.sphere, I, s.W_centre, Vector3d::Constant(s.radius_m), s.colour);
+  }
+  for (const auto& c : scene.capsules) {
+    requireFinite(c.W_a, "capsule end");
+    requireFinite(c.W_b, "capsule end");
+    requirePositive(c.radius_m, "capsule radius_m");
+    if (!inPass(r, c.opacity, translucent))
+      continue;
+    const Vector3d axis = c.W_b - c.W_a;
+    const double len = axis.norm();
+    if (len > 1e-9) {
+      r.surface(unit.tube, frameAlong(axis / len), 0.5 * (c.W_a + c.W_b),
+                Vector3d(c.radius_m, c.radius_m, len), c.colour);
     }
-    for (const auto& s : scene.spheres) {
-      requireFinite(s.W_centre, "sphere centre");
-      requirePositive(s.radius_m, "sphere radius_m");
-      if (pass(s.opacity, translucent))
-        r.surface(sphere, I, s.W_centre, Vector3d::Constant(s.radius_m), s.colour);
-    }
-    for (const auto& c : scene.capsules) {
-      requireFinite(c.W_a, "capsule end");
-      requireFinite(c.W_b, "capsule end");
-      requirePositive(c.radius_m, "capsule radius_m");
-      if (!pass(c.opacity, translucent))
-        continue;
-      const Vector3d axis = c.W_b - c.W_a;
-      const double len = axis.norm();
-      if (len > 1e-9) {
-        r.surface(tube, frameAlong(axis / len), 0.5 * (c.W_a + c.W_b),
-                  Vector3d(c.radius_m, c.radius_m, len), c.colour);
-      }
-      r.surface(sphere, I, c.W_a, Vector3d::Constant(c.radius_m), c.colour);
-      if (len > 1e-9)
-        r.surface(sphere, I, c.W_b, Vector3d::Constant(c.radius_m), c.colour);
-    }
-    for (const auto& b : scene.boxes) {
-      requireFinitePose(b.W_T_B, "box");
-      requirePositive(b.size_m.minCoeff(), "box size_m");
-      if (pass(b.opacity, translucent))
-        r.surface(box, b.W_T_B.linear(), b.W_T_B.translation(), b.size_m, b.colour);
-    }
-    for (const auto& c : scene.cylinders) {
-      requireFinitePose(c.W_T_C, "cylinder");
-      requirePositive(c.radius_m, "cylinder radius_m");
-      requirePositive(c.length_m, "cylinder length_m");
-      if (pass(c.opacity, translucent)) {
-        r.surface(cylinder, c.W_T_C.linear(), c.W_T_C.translation(),
-                  Vector3d(c.radius_m, c.radius_m, c.length_m), c.colour);
-      }
+    r.surface(unit.sphere, I, c.W_a, Vector3d::Constant(c.radius_m), c.colour);
+    if (len > 1e-9)
+      r.surface(unit.sphere, I, c.W_b, Vector3d::Constant(c.radius_m), c.colour);
+  }
+  for (const auto& b : scene.boxes) {
+    requireFinitePose(b.W_T_B, "box");
+    requirePositive(b.size_m.minCoeff(), "box size_m");
+    if (inPass(r, b.opacity, translucent))
+      r.surface(unit.box, b.W_T_B.linear(), b.W_T_B.translation(), b.size_m, b.colour);
+  }
+  for (const auto& c : scene.cylinders) {
+    requireFinitePose(c.W_T_C, "cylinder");
+    requirePositive(c.radius_m, "cylinder radius_m");
+    requirePositive(c.length_m, "cylinder length_m");
+    if (inPass(r, c.opacity, translucent)) {
+      r.surface(unit.cylinder, c.W_T_C.linear(), c.W_T_C.translation(),
+                Vector3d(c.radius_m, c.radius_m, c.length_m), c.colour);
     }
   }
+}
+
+}  // namespace
+
+cv::Mat renderScene(const RenderScene& scene, const Camera& camera, const RenderConfig& config) {
+  checkRenderInputs(camera, config);
+  const int ss = config.supersample;
+  Rasteriser r(camera, config, ss);
+  const UnitShapes unit{unitSphere(config.sphere_segments),
+                        unitCylinder(config.sphere_segments, false),
+                        unitCylinder(config.sphere_segments, true), unitBox()};
+
+  // Opaque primitives first, then the see-through ones over them, then lines on top of the
+  // z-buffer.
+  for (bool translucent : {false, true})
+    rasterisePass(r, scene, unit, translucent);
   r.setAlpha(1.0);
   for (const auto& l : scene.polylines)
     r.polyline(l, ss);
