@@ -257,7 +257,9 @@ double sleeveArea(const SleeveParams& p) {
          pi * (r_out * r_out - p.r_armscye * p.r_armscye);
 }
 
-GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
+namespace {
+
+void checkSleeveParams(const SleeveParams& params, const std::string& name) {
   const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(params.length) || !positive(params.r_armscye) || !positive(params.r_biceps) ||
       !positive(params.r_cuff) || !positive(params.cap_height) || !positive(params.body_width)) {
@@ -273,6 +275,18 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
   if (params.target_nodes < 50) {
     throw std::invalid_argument("makeSleeve '" + name + "': target_nodes must be >= 50");
   }
+}
+
+// The sleeve's ring and segment counts.
+struct SleeveGrid {
+  int n_around = 0;
+  int n_cap = 0;    // segments from the seam to the biceps line
+  int n_below = 0;  // segments from the biceps line to the cuff
+  int n_body = 0;
+  int along() const { return n_cap + n_below; }
+};
+
+SleeveGrid sleeveGrid(const SleeveParams& params) {
   const double pi = std::numbers::pi;
   const double area = sleeveArea(params);
   const double cap = params.cap_height;
@@ -286,51 +300,59 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
 
   // Pick a square-ish spacing h whose ring/segment counts give about target_nodes nodes.
   double h = std::sqrt(area / params.target_nodes);
-  int n_around = 0;
-  int n_cap = 0;    // segments from the seam to the biceps line
-  int n_below = 0;  // segments from the biceps line to the cuff
-  int n_body = 0;
+  SleeveGrid g;
   for (int iter = 0; iter < 8; ++iter) {
-    n_around = std::max(8, static_cast<int>(std::lround(2.0 * pi * r_mean / h)));
-    n_cap = std::max(1, static_cast<int>(std::lround(cap / h)));
-    n_below = std::max(1, static_cast<int>(std::lround(below / h)));
-    n_body = std::max(1, static_cast<int>(std::lround(params.body_width / h)));
-    const double nodes = static_cast<double>(n_around) * (n_cap + n_below + 1 + n_body);
+    g.n_around = std::max(8, static_cast<int>(std::lround(2.0 * pi * r_mean / h)));
+    g.n_cap = std::max(1, static_cast<int>(std::lround(cap / h)));
+    g.n_below = std::max(1, static_cast<int>(std::lround(below / h)));
+    g.n_body = std::max(1, static_cast<int>(std::lround(params.body_width / h)));
+    const double nodes = static_cast<double>(g.n_around) * (g.n_cap + g.n_below + 1 + g.n_body);
     h *= std::sqrt(nodes / params.target_nodes);
   }
-  const int n_along = n_cap + n_below;
+  return g;
+}
 
-  // Tube rings j = 0 (seam) .. n_cap (biceps line) .. n_along (cuff), then body rings
-  // m = 1 .. n_body at x = 0. The body's rings share the tube's n_around, so its triangles
-  // stretch radially by up to r_out / r_armscye in the tangential direction; that keeps the seam
-  // a plain ring of the tube.
+// Tube rings j = 0 (seam) .. n_cap (biceps line) .. n_along (cuff), then body rings
+// m = 1 .. n_body at x = 0. The body's rings share the tube's n_around, so its triangles
+// stretch radially by up to r_out / r_armscye in the tangential direction; that keeps the seam
+// a plain ring of the tube.
+std::vector<Eigen::Vector3d> sleeveVertices(const SleeveParams& params, const SleeveGrid& g) {
+  const double pi = std::numbers::pi;
+  const double cap = params.cap_height;
+  const double below = params.length - cap;
+  const int n_around = g.n_around;
   std::vector<Eigen::Vector3d> verts;
   const auto ring_point = [&](double x, double r, int k) {
     const double th = 2.0 * pi * k / n_around;
     return Eigen::Vector3d(x, r * std::cos(th), r * std::sin(th));
   };
-  for (int j = 0; j <= n_along; ++j) {
+  for (int j = 0; j <= g.along(); ++j) {
     // Each part spaced evenly, so a ring lies exactly on the biceps line.
-    const double x = j <= n_cap ? cap * j / n_cap : cap + below * (j - n_cap) / n_below;
+    const double x = j <= g.n_cap ? cap * j / g.n_cap : cap + below * (j - g.n_cap) / g.n_below;
     const double r = sleeveRadius(params, x);
     for (int k = 0; k < n_around; ++k) {
       verts.push_back(ring_point(x, r, k));
     }
   }
-  for (int m = 1; m <= n_body; ++m) {
-    const double r = params.r_armscye + params.body_width * m / n_body;
+  for (int m = 1; m <= g.n_body; ++m) {
+    const double r = params.r_armscye + params.body_width * m / g.n_body;
     for (int k = 0; k < n_around; ++k) {
       verts.push_back(ring_point(0.0, r, k));
     }
   }
+  return verts;
+}
+
+// Quads split along alternating diagonals (keeps the mesh free of a helical bias); tag 0 on
+// the tube, 1 on the body.
+void sleeveTriangles(const SleeveGrid& g, std::vector<std::array<int, 3>>& tris,
+                     std::vector<std::uint8_t>& tags) {
+  const int n_around = g.n_around;
+  const int n_along = g.along();
   const auto tube_idx = [&](int j, int k) { return j * n_around + (k % n_around); };
   const auto body_idx = [&](int m, int k) {
     return m == 0 ? tube_idx(0, k) : (n_along + m) * n_around + (k % n_around);
   };
-
-  // Quads split along alternating diagonals (keeps the mesh free of a helical bias).
-  std::vector<std::array<int, 3>> tris;
-  std::vector<std::uint8_t> tags;
   const auto add_quad = [&](int a, int b, int c, int d, bool alt, bool flip, std::uint8_t tag) {
     std::array<int, 3> t1 = alt ? std::array<int, 3>{a, b, c} : std::array<int, 3>{a, b, d};
     std::array<int, 3> t2 = alt ? std::array<int, 3>{a, c, d} : std::array<int, 3>{b, c, d};
@@ -349,13 +371,24 @@ GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
                (j + k) % 2 == 0, false, 0);
     }
   }
-  for (int m = 0; m < n_body; ++m) {
+  for (int m = 0; m < g.n_body; ++m) {
     for (int k = 0; k < n_around; ++k) {
       // Flipped so the shared seam edges are traversed in opposite directions.
       add_quad(body_idx(m, k), body_idx(m, k + 1), body_idx(m + 1, k + 1), body_idx(m + 1, k),
                (m + k) % 2 == 0, true, 1);
     }
   }
+}
+
+}  // namespace
+
+GarmentMesh makeSleeve(const SleeveParams& params, const std::string& name) {
+  checkSleeveParams(params, name);
+  const SleeveGrid grid = sleeveGrid(params);
+  const std::vector<Eigen::Vector3d> verts = sleeveVertices(params, grid);
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::uint8_t> tags;
+  sleeveTriangles(grid, tris, tags);
   GarmentMesh mesh = buildGarmentMesh(verts, tris, tags, MeshLoadOptions{}, name);
   mesh.name = name;
   return mesh;
@@ -436,10 +469,11 @@ std::vector<std::vector<int>> boundaryLoops(int vertex_count,
   return loops;
 }
 
-GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
-                             const std::vector<std::array<int, 3>>& triangles,
-                             const std::vector<std::uint8_t>& armscye_tagged,
-                             const MeshLoadOptions& options, const std::string& source) {
+namespace {
+
+void checkMeshInput(const std::vector<Eigen::Vector3d>& vertices,
+                    const std::vector<std::array<int, 3>>& triangles,
+                    const std::vector<std::uint8_t>& armscye_tagged, const std::string& source) {
   if (!armscye_tagged.empty() && armscye_tagged.size() != triangles.size()) {
     throw std::invalid_argument(source + ": one armscye tag per triangle expected");
   }
@@ -459,11 +493,14 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
       }
     }
   }
-  // Weld, then drop degenerate and duplicate triangles.
-  std::vector<Eigen::Vector3d> welded;
-  const std::vector<int> remap = weldVertices(vertices, options.weld_tolerance, welded);
-  std::vector<std::array<int, 3>> tris;
-  std::vector<std::uint8_t> tags;
+}
+
+// The triangles on welded vertices, without degenerate ones, with their tags; throws on a
+// duplicate triangle or none left.
+void cleanTriangles(const std::vector<std::array<int, 3>>& triangles,
+                    const std::vector<std::uint8_t>& armscye_tagged, const std::vector<int>& remap,
+                    const std::string& source, std::vector<std::array<int, 3>>& tris,
+                    std::vector<std::uint8_t>& tags) {
   std::vector<std::array<int, 3>> seen;
   for (std::size_t i = 0; i < triangles.size(); ++i) {
     std::array<int, 3> t;
@@ -491,31 +528,11 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
   if (tris.empty()) {
     throw SetupError(source + ": no triangles");
   }
-  // Compact away vertices no triangle uses.
-  std::vector<int> used(welded.size(), -1);
-  GarmentMesh mesh;
-  mesh.name = source;
-  for (auto& t : tris) {
-    for (int& v : t) {
-      if (used[static_cast<std::size_t>(v)] < 0) {
-        used[static_cast<std::size_t>(v)] = static_cast<int>(mesh.vertices.size());
-        mesh.vertices.push_back(welded[static_cast<std::size_t>(v)]);
-      }
-      v = used[static_cast<std::size_t>(v)];
-    }
-  }
-  mesh.triangles = std::move(tris);
-  mesh.armscye_tagged = std::move(tags);
-  mesh.boundary_loops =
-      boundaryLoops(static_cast<int>(mesh.vertices.size()), mesh.triangles, source);
-  if (mesh.boundary_loops.size() < 2) {
-    throw SetupError(source +
-                     ": a sleeve needs at least 2 boundary loops (armscye and cuff), found " +
-                     std::to_string(mesh.boundary_loops.size()) +
-                     (mesh.boundary_loops.empty() ? " (closed surface)" : ""));
-  }
+}
 
-  // Armscye by tag: the loop with most vertices on tagged triangles.
+// The held loop: the armscye by tag (the loop with most vertices on tagged triangles), else
+// the loop nearest the configured grasp point.
+int heldLoop(const GarmentMesh& mesh, const MeshLoadOptions& options, const std::string& source) {
   std::vector<std::uint8_t> vertex_tagged(mesh.vertices.size(), 0);
   for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
     if (mesh.armscye_tagged[i] != 0) {
@@ -552,7 +569,46 @@ GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
                      "' and no grasp point is configured to choose among " +
                      std::to_string(mesh.boundary_loops.size()) + " boundary loops");
   }
-  mesh.held_loop = best;
+  return best;
+}
+
+}  // namespace
+
+GarmentMesh buildGarmentMesh(const std::vector<Eigen::Vector3d>& vertices,
+                             const std::vector<std::array<int, 3>>& triangles,
+                             const std::vector<std::uint8_t>& armscye_tagged,
+                             const MeshLoadOptions& options, const std::string& source) {
+  checkMeshInput(vertices, triangles, armscye_tagged, source);
+  // Weld, then drop degenerate and duplicate triangles.
+  std::vector<Eigen::Vector3d> welded;
+  const std::vector<int> remap = weldVertices(vertices, options.weld_tolerance, welded);
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::uint8_t> tags;
+  cleanTriangles(triangles, armscye_tagged, remap, source, tris, tags);
+  // Compact away vertices no triangle uses.
+  std::vector<int> used(welded.size(), -1);
+  GarmentMesh mesh;
+  mesh.name = source;
+  for (auto& t : tris) {
+    for (int& v : t) {
+      if (used[static_cast<std::size_t>(v)] < 0) {
+        used[static_cast<std::size_t>(v)] = static_cast<int>(mesh.vertices.size());
+        mesh.vertices.push_back(welded[static_cast<std::size_t>(v)]);
+      }
+      v = used[static_cast<std::size_t>(v)];
+    }
+  }
+  mesh.triangles = std::move(tris);
+  mesh.armscye_tagged = std::move(tags);
+  mesh.boundary_loops =
+      boundaryLoops(static_cast<int>(mesh.vertices.size()), mesh.triangles, source);
+  if (mesh.boundary_loops.size() < 2) {
+    throw SetupError(source +
+                     ": a sleeve needs at least 2 boundary loops (armscye and cuff), found " +
+                     std::to_string(mesh.boundary_loops.size()) +
+                     (mesh.boundary_loops.empty() ? " (closed surface)" : ""));
+  }
+  mesh.held_loop = heldLoop(mesh, options, source);
   mesh.seam = seamLoop(mesh, source);
   return mesh;
 }
@@ -682,20 +738,105 @@ void checkPlyBinaryBody(const std::string& path, std::istream& in,
   }
 }
 
-// assimp 5.2's PLY importer loops forever on some malformed headers (a property without a name,
-// test/fuzz/regressions/garment_mesh/assimp-ply-hang-*): check the header's grammar first.
-void checkPlyHeader(const std::string& path) {
-  static const std::set<std::string> ply_types = {
-      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
-      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-  std::error_code ec;
-  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
+bool isPlyCount(const std::string& c) {
+  return !c.empty() &&
+         std::all_of(c.begin(), c.end(), [](unsigned char ch) { return std::isdigit(ch) != 0; });
+}
+
+// ASCII body: assimp allocates each list by its count token, so a count no file could hold
+// ("5555555555") exhausts memory; counts must be integers the file can back.
+void checkPlyAsciiBody(const std::string& path, std::istream& in,
+                       const std::vector<PlyElement>& elements, std::uintmax_t file_size) {
+  std::string token;
+  for (const PlyElement& e : elements) {
+    for (std::uintmax_t r = 0; r < e.rows; ++r) {
+      for (const PlyProperty& p : e.properties) {
+        if (!(in >> token)) {
+          return;  // short body: assimp reports it
+        }
+        if (!p.list) {
+          continue;
+        }
+        if (!isPlyCount(token) || token.size() > 15 || std::stoull(token) > file_size) {
+          throw SetupError(path + ": PLY list count '" + token.substr(0, 32) +
+                           "' is not a count the file can hold");
+        }
+        if (std::stoull(token) > kMaxPlyListCount) {  // the binary body's limit
+          throw SetupError(path + ": PLY element '" + e.name + "' row " + std::to_string(r) +
+                           ": list count " + token + " exceeds " +
+                           std::to_string(kMaxPlyListCount));
+        }
+        for (std::uintmax_t i = std::stoull(token); i > 0 && in >> token; --i) {
+        }
+      }
+    }
+  }
+}
+
+// What the header's lines so far declare.
+struct PlyHeader {
   bool ascii = false;
   bool binary = false;
   bool big_endian = false;
   std::vector<PlyElement> elements;
+};
+
+// Whether header line `line_no` with words `w` (not end_header) is well formed; records the
+// format, element or property it declares.
+bool plyHeaderLine(const std::string& path, int line_no, const std::vector<std::string>& w,
+                   std::uintmax_t file_size, PlyHeader& h) {
+  static const std::set<std::string> ply_types = {
+      "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  if (line_no == 1) {
+    return w.size() == 1 && w[0] == "ply";
+  }
+  if (w.empty() || w[0] == "comment" || w[0] == "obj_info") {
+    return true;
+  }
+  if (w[0] == "format") {
+    const bool ok = w.size() == 3;
+    h.ascii = ok && w[1] == "ascii";
+    h.binary = ok && (w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
+    h.big_endian = ok && w[1] == "binary_big_endian";
+    return ok;
+  }
+  if (w[0] == "element") {
+    const bool ok = w.size() == 3 && isPlyCount(w[2]);
+    // assimp allocates the declared count up front (1.2 GB for 1e8 vertices of a 100-byte
+    // file); every entry takes at least one byte of the file.
+    if (ok && (w[2].size() > 15 || std::stoull(w[2]) > file_size)) {
+      throw SetupError(path + ":" + std::to_string(line_no) + ": PLY element '" + w[1] +
+                       "' declares " + w[2] + " entries, more than the file's " +
+                       std::to_string(file_size) + " bytes hold");
+    }
+    if (ok) {
+      h.elements.push_back({w[1], std::stoull(w[2]), {}});
+    }
+    return ok;
+  }
+  if (w[0] == "property") {
+    bool ok = (w.size() == 3 && ply_types.count(w[1]) != 0) ||
+              (w.size() == 5 && w[1] == "list" && ply_types.count(w[2]) != 0 &&
+               ply_types.count(w[3]) != 0);
+    ok = ok && !h.elements.empty();
+    if (ok) {
+      h.elements.back().properties.push_back(w.size() == 5 ? PlyProperty{true, w[2], w[3]}
+                                                           : PlyProperty{false, "", w[1]});
+    }
+    return ok;
+  }
+  return false;
+}
+
+// assimp 5.2's PLY importer loops forever on some malformed headers (a property without a name,
+// test/fuzz/regressions/garment_mesh/assimp-ply-hang-*): check the header's grammar first.
+void checkPlyHeader(const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  PlyHeader header;
   for (int line_no = 1; std::getline(in, line) && line_no <= 1000; ++line_no) {
     if (!line.empty() && line.back() == '\r') {
       line.pop_back();
@@ -705,75 +846,15 @@ void checkPlyHeader(const std::string& path) {
     for (std::string word; ls >> word;) {
       w.push_back(word);
     }
-    const auto count = [](const std::string& c) {
-      return !c.empty() && std::all_of(c.begin(), c.end(),
-                                       [](unsigned char ch) { return std::isdigit(ch) != 0; });
-    };
-    bool ok = false;
-    if (line_no == 1) {
-      ok = w.size() == 1 && w[0] == "ply";
-    } else if (w.empty() || w[0] == "comment" || w[0] == "obj_info") {
-      ok = true;
-    } else if (w[0] == "format") {
-      ok = w.size() == 3;
-      ascii = ok && w[1] == "ascii";
-      binary = ok && (w[1] == "binary_little_endian" || w[1] == "binary_big_endian");
-      big_endian = ok && w[1] == "binary_big_endian";
-    } else if (w[0] == "element") {
-      ok = w.size() == 3 && count(w[2]);
-      // assimp allocates the declared count up front (1.2 GB for 1e8 vertices of a 100-byte
-      // file); every entry takes at least one byte of the file.
-      if (ok && (w[2].size() > 15 || std::stoull(w[2]) > file_size)) {
-        throw SetupError(path + ":" + std::to_string(line_no) + ": PLY element '" + w[1] +
-                         "' declares " + w[2] + " entries, more than the file's " +
-                         std::to_string(file_size) + " bytes hold");
-      }
-      if (ok) {
-        elements.push_back({w[1], std::stoull(w[2]), {}});
-      }
-    } else if (w[0] == "property") {
-      ok = (w.size() == 3 && ply_types.count(w[1]) != 0) ||
-           (w.size() == 5 && w[1] == "list" && ply_types.count(w[2]) != 0 &&
-            ply_types.count(w[3]) != 0);
-      ok = ok && !elements.empty();
-      if (ok) {
-        elements.back().properties.push_back(w.size() == 5 ? PlyProperty{true, w[2], w[3]}
-                                                           : PlyProperty{false, "", w[1]});
-      }
-    } else if (w[0] == "end_header") {
-      // ASCII body: assimp allocates each list by its count token, so a count no file could
-      // hold ("5555555555") exhausts memory; counts must be integers the file can back.
-      if (ascii) {
-        std::string token;
-        for (const PlyElement& e : elements) {
-          for (std::uintmax_t r = 0; r < e.rows; ++r) {
-            for (const PlyProperty& p : e.properties) {
-              if (!(in >> token)) {
-                return;  // short body: assimp reports it
-              }
-              if (!p.list) {
-                continue;
-              }
-              if (!count(token) || token.size() > 15 || std::stoull(token) > file_size) {
-                throw SetupError(path + ": PLY list count '" + token.substr(0, 32) +
-                                 "' is not a count the file can hold");
-              }
-              if (std::stoull(token) > kMaxPlyListCount) {  // the binary body's limit
-                throw SetupError(path + ": PLY element '" + e.name + "' row " + std::to_string(r) +
-                                 ": list count " + token + " exceeds " +
-                                 std::to_string(kMaxPlyListCount));
-              }
-              for (std::uintmax_t i = std::stoull(token); i > 0 && in >> token; --i) {
-              }
-            }
-          }
-        }
-      } else if (binary) {
-        checkPlyBinaryBody(path, in, elements, big_endian);
+    if (line_no != 1 && !w.empty() && w[0] == "end_header") {
+      if (header.ascii) {
+        checkPlyAsciiBody(path, in, header.elements, file_size);
+      } else if (header.binary) {
+        checkPlyBinaryBody(path, in, header.elements, header.big_endian);
       }
       return;
     }
-    if (!ok) {
+    if (!plyHeaderLine(path, line_no, w, file_size, header)) {
       throw SetupError(path + ":" + std::to_string(line_no) + ": malformed PLY header line '" +
                        line +
                        "' (expected ply, format, comment, element NAME COUNT, "
@@ -781,6 +862,66 @@ void checkPlyHeader(const std::string& path) {
     }
   }
   throw SetupError(path + ": PLY header without end_header");
+}
+
+// Whether an imported mesh lies in the armscye region: its name or its material's contains
+// `tag` (lower case; empty: none does).
+bool isTagged(const aiScene* scene, const aiMesh* m, const std::string& tag) {
+  if (tag.empty()) {
+    return false;
+  }
+  if (lower(m->mName.C_Str()).find(tag) != std::string::npos) {
+    return true;
+  }
+  if (m->mMaterialIndex < scene->mNumMaterials) {
+    aiString mat_name;
+    if (scene->mMaterials[m->mMaterialIndex]->Get(AI_MATKEY_NAME, mat_name) == AI_SUCCESS &&
+        lower(mat_name.C_Str()).find(tag) != std::string::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// Triangles gathered from an imported scene, with their vertices and armscye tags.
+struct TriangleSoup {
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<std::array<int, 3>> tris;
+  std::vector<std::uint8_t> tags;
+};
+
+void addMesh(const aiScene* scene, const aiMesh* m, const aiMatrix4x4& T, const std::string& tag,
+             TriangleSoup& soup) {
+  const int base = static_cast<int>(soup.verts.size());
+  for (unsigned i = 0; i < m->mNumVertices; ++i) {
+    const aiVector3D p = T * m->mVertices[i];
+    soup.verts.emplace_back(p.x, p.y, p.z);
+  }
+  const std::uint8_t t = isTagged(scene, m, tag) ? 1 : 0;
+  for (unsigned f = 0; f < m->mNumFaces; ++f) {
+    const aiFace& face = m->mFaces[f];
+    // Points and lines carry no cloth; a polygon is fanned from its first corner.
+    for (unsigned c = 2; c < face.mNumIndices; ++c) {
+      soup.tris.push_back({base + static_cast<int>(face.mIndices[0]),
+                           base + static_cast<int>(face.mIndices[c - 1]),
+                           base + static_cast<int>(face.mIndices[c])});
+      soup.tags.push_back(t);
+    }
+  }
+}
+
+// Every mesh instance of `node` and its children, with the nodes' accumulated transform.
+void addNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent,
+             const std::string& tag, TriangleSoup& soup) {
+  const aiMatrix4x4 T = parent * node->mTransformation;
+  for (unsigned i = 0; i < node->mNumMeshes; ++i) {
+    if (node->mMeshes[i] < scene->mNumMeshes) {
+      addMesh(scene, scene->mMeshes[node->mMeshes[i]], T, tag, soup);
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) {
+    addNode(scene, node->mChildren[c], T, tag, soup);
+  }
 }
 
 }  // namespace
@@ -807,78 +948,33 @@ GarmentMesh loadGarmentMesh(const std::string& path, const MeshLoadOptions& opti
     throw SetupError(path + ": assimp found no complete mesh in the file");
   }
   const std::string tag = lower(options.armscye_tag);
-  const auto is_tagged = [&](const aiMesh* m) {
-    if (tag.empty()) {
-      return false;
-    }
-    if (lower(m->mName.C_Str()).find(tag) != std::string::npos) {
-      return true;
-    }
-    if (m->mMaterialIndex < scene->mNumMaterials) {
-      aiString mat_name;
-      if (scene->mMaterials[m->mMaterialIndex]->Get(AI_MATKEY_NAME, mat_name) == AI_SUCCESS &&
-          lower(mat_name.C_Str()).find(tag) != std::string::npos) {
-        return true;
-      }
-    }
-    return false;
-  };
 
   // Gather every triangle of every node instance, with the node's accumulated transform.
-  std::vector<Eigen::Vector3d> verts;
-  std::vector<std::array<int, 3>> tris;
-  std::vector<std::uint8_t> tags;
-  const auto add_mesh = [&](const aiMesh* m, const aiMatrix4x4& T) {
-    const int base = static_cast<int>(verts.size());
-    for (unsigned i = 0; i < m->mNumVertices; ++i) {
-      const aiVector3D p = T * m->mVertices[i];
-      verts.emplace_back(p.x, p.y, p.z);
-    }
-    const std::uint8_t t = is_tagged(m) ? 1 : 0;
-    for (unsigned f = 0; f < m->mNumFaces; ++f) {
-      const aiFace& face = m->mFaces[f];
-      // Points and lines carry no cloth; a polygon is fanned from its first corner.
-      for (unsigned c = 2; c < face.mNumIndices; ++c) {
-        tris.push_back({base + static_cast<int>(face.mIndices[0]),
-                        base + static_cast<int>(face.mIndices[c - 1]),
-                        base + static_cast<int>(face.mIndices[c])});
-        tags.push_back(t);
-      }
-    }
-  };
-  const auto walk = [&](const auto& self, const aiNode* node, const aiMatrix4x4& parent) -> void {
-    const aiMatrix4x4 T = parent * node->mTransformation;
-    for (unsigned i = 0; i < node->mNumMeshes; ++i) {
-      if (node->mMeshes[i] < scene->mNumMeshes) {
-        add_mesh(scene->mMeshes[node->mMeshes[i]], T);
-      }
-    }
-    for (unsigned c = 0; c < node->mNumChildren; ++c) {
-      self(self, node->mChildren[c], T);
-    }
-  };
+  TriangleSoup soup;
   if (scene->mRootNode != nullptr) {
-    walk(walk, scene->mRootNode, aiMatrix4x4());
+    addNode(scene, scene->mRootNode, aiMatrix4x4(), tag, soup);
   } else {
     for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
-      add_mesh(scene->mMeshes[i], aiMatrix4x4());
+      addMesh(scene, scene->mMeshes[i], aiMatrix4x4(), tag, soup);
     }
   }
-  if (tris.empty()) {
+  if (soup.tris.empty()) {
     throw SetupError(path + ": the file has no triangles");
   }
-  GarmentMesh mesh = buildGarmentMesh(verts, tris, tags, options, path);
+  GarmentMesh mesh = buildGarmentMesh(soup.verts, soup.tris, soup.tags, options, path);
   mesh.name = std::filesystem::path(path).stem().string();
   return mesh;
 }
 
-void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
-  // Format id from the extension; prefer glTF 2 over glTF 1 where both match.
+namespace {
+
+// The assimp exporter for the path's extension; prefer glTF 2 over glTF 1 where both match.
+// Both failures are the caller's path, so bad input (InputError), not a failed run.
+std::string exportFormat(Assimp::Exporter& exporter, const std::string& path) {
   std::string ext = lower(std::filesystem::path(path).extension().string());
   if (!ext.empty() && ext[0] == '.') {
     ext.erase(0, 1);
   }
-  Assimp::Exporter exporter;
   std::string format;
   for (std::size_t i = 0; i < exporter.GetExportFormatCount(); ++i) {
     const aiExportFormatDesc* d = exporter.GetExportFormatDescription(i);
@@ -890,7 +986,6 @@ void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
       format = id;
     }
   }
-  // Both are the caller's path, so bad input (InputError), not a failed run.
   if (format.empty()) {
     throw InputError(path + ": assimp has no exporter for the extension '" + ext + "'");
   }
@@ -898,8 +993,11 @@ void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
   if (!parent.empty() && !std::filesystem::is_directory(parent)) {
     throw InputError(path + ": the folder " + parent.string() + " does not exist");
   }
+  return format;
+}
 
-  // Per-vertex normals (area weighted) for viewers; the loader ignores them.
+// Per-vertex normals (area weighted, not normalised) for viewers; the loader ignores them.
+std::vector<Eigen::Vector3d> vertexNormals(const GarmentMesh& mesh) {
   std::vector<Eigen::Vector3d> normals(mesh.vertices.size(), Eigen::Vector3d::Zero());
   for (const auto& t : mesh.triangles) {
     const Eigen::Vector3d& a = mesh.vertices[static_cast<std::size_t>(t[0])];
@@ -909,9 +1007,11 @@ void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
       normals[static_cast<std::size_t>(v)] += n;
     }
   }
+  return normals;
+}
 
-  // One aiMesh per group: 0 = sleeve, 1 = armscye region.
-  aiScene scene;
+// The groups the mesh has triangles of: 0 = sleeve, 1 = armscye region.
+std::vector<int> meshGroups(const GarmentMesh& mesh) {
   std::vector<int> groups;
   for (int g = 0; g < 2; ++g) {
     for (std::uint8_t t : mesh.armscye_tagged) {
@@ -924,6 +1024,68 @@ void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
   if (mesh.armscye_tagged.size() != mesh.triangles.size()) {
     groups = {0};
   }
+  return groups;
+}
+
+// Group g's triangles as an aiMesh of their own vertices (in first-use order).
+aiMesh* groupMesh(const GarmentMesh& mesh, const std::vector<Eigen::Vector3d>& normals, int g) {
+  std::vector<int> local(mesh.vertices.size(), -1);
+  std::vector<int> order;
+  std::vector<std::array<int, 3>> faces;
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
+    const int tag = mesh.armscye_tagged.size() == mesh.triangles.size()
+                        ? static_cast<int>(mesh.armscye_tagged[i])
+                        : 0;
+    if (tag != g) {
+      continue;
+    }
+    std::array<int, 3> f;
+    for (int e = 0; e < 3; ++e) {
+      const int v = mesh.triangles[i][static_cast<std::size_t>(e)];
+      if (local[static_cast<std::size_t>(v)] < 0) {
+        local[static_cast<std::size_t>(v)] = static_cast<int>(order.size());
+        order.push_back(v);
+      }
+      f[static_cast<std::size_t>(e)] = local[static_cast<std::size_t>(v)];
+    }
+    faces.push_back(f);
+  }
+  auto* m = new aiMesh();
+  m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  m->mNumVertices = static_cast<unsigned>(order.size());
+  m->mVertices = new aiVector3D[order.size()];
+  m->mNormals = new aiVector3D[order.size()];
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const Eigen::Vector3d& p = mesh.vertices[static_cast<std::size_t>(order[i])];
+    Eigen::Vector3d n = normals[static_cast<std::size_t>(order[i])];
+    n = n.norm() > 0.0 ? n.normalized() : Eigen::Vector3d::UnitZ();
+    m->mVertices[i] = aiVector3D(static_cast<ai_real>(p.x()), static_cast<ai_real>(p.y()),
+                                 static_cast<ai_real>(p.z()));
+    m->mNormals[i] = aiVector3D(static_cast<ai_real>(n.x()), static_cast<ai_real>(n.y()),
+                                static_cast<ai_real>(n.z()));
+  }
+  m->mNumFaces = static_cast<unsigned>(faces.size());
+  m->mFaces = new aiFace[faces.size()];
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    m->mFaces[i].mNumIndices = 3;
+    m->mFaces[i].mIndices = new unsigned[3];
+    for (int e = 0; e < 3; ++e) {
+      m->mFaces[i].mIndices[e] = static_cast<unsigned>(faces[i][static_cast<std::size_t>(e)]);
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
+  Assimp::Exporter exporter;
+  const std::string format = exportFormat(exporter, path);
+  const std::vector<Eigen::Vector3d> normals = vertexNormals(mesh);
+
+  // One aiMesh per group: 0 = sleeve, 1 = armscye region.
+  aiScene scene;
+  const std::vector<int> groups = meshGroups(mesh);
   scene.mNumMeshes = static_cast<unsigned>(groups.size());
   scene.mMeshes = new aiMesh*[groups.size()];
   scene.mNumMaterials = static_cast<unsigned>(groups.size());
@@ -935,53 +1097,10 @@ void exportGarmentMesh(const GarmentMesh& mesh, const std::string& path) {
   for (std::size_t gi = 0; gi < groups.size(); ++gi) {
     const int g = groups[gi];
     const char* label = g == 1 ? "armscye" : "sleeve";
-    std::vector<int> local(mesh.vertices.size(), -1);
-    std::vector<int> order;
-    std::vector<std::array<int, 3>> faces;
-    for (std::size_t i = 0; i < mesh.triangles.size(); ++i) {
-      const int tag = mesh.armscye_tagged.size() == mesh.triangles.size()
-                          ? static_cast<int>(mesh.armscye_tagged[i])
-                          : 0;
-      if (tag != g) {
-        continue;
-      }
-      std::array<int, 3> f;
-      for (int e = 0; e < 3; ++e) {
-        const int v = mesh.triangles[i][static_cast<std::size_t>(e)];
-        if (local[static_cast<std::size_t>(v)] < 0) {
-          local[static_cast<std::size_t>(v)] = static_cast<int>(order.size());
-          order.push_back(v);
-        }
-        f[static_cast<std::size_t>(e)] = local[static_cast<std::size_t>(v)];
-      }
-      faces.push_back(f);
-    }
-    auto* m = new aiMesh();
+    aiMesh* m = groupMesh(mesh, normals, g);
     scene.mMeshes[gi] = m;
     m->mName = aiString(label);
     m->mMaterialIndex = static_cast<unsigned>(gi);
-    m->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
-    m->mNumVertices = static_cast<unsigned>(order.size());
-    m->mVertices = new aiVector3D[order.size()];
-    m->mNormals = new aiVector3D[order.size()];
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      const Eigen::Vector3d& p = mesh.vertices[static_cast<std::size_t>(order[i])];
-      Eigen::Vector3d n = normals[static_cast<std::size_t>(order[i])];
-      n = n.norm() > 0.0 ? n.normalized() : Eigen::Vector3d::UnitZ();
-      m->mVertices[i] = aiVector3D(static_cast<ai_real>(p.x()), static_cast<ai_real>(p.y()),
-                                   static_cast<ai_real>(p.z()));
-      m->mNormals[i] = aiVector3D(static_cast<ai_real>(n.x()), static_cast<ai_real>(n.y()),
-                                  static_cast<ai_real>(n.z()));
-    }
-    m->mNumFaces = static_cast<unsigned>(faces.size());
-    m->mFaces = new aiFace[faces.size()];
-    for (std::size_t i = 0; i < faces.size(); ++i) {
-      m->mFaces[i].mNumIndices = 3;
-      m->mFaces[i].mIndices = new unsigned[3];
-      for (int e = 0; e < 3; ++e) {
-        m->mFaces[i].mIndices[e] = static_cast<unsigned>(faces[i][static_cast<std::size_t>(e)]);
-      }
-    }
     auto* mat = new aiMaterial();
     const aiString mat_name(label);
     mat->AddProperty(&mat_name, AI_MATKEY_NAME);
