@@ -144,16 +144,10 @@ void absolutizeFiles(YAML::Node& node, const fs::path& dir) {
   }
 }
 
-}  // namespace
-
-SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
-  const YAML::Node root = parseYaml(yaml_text, path.string());
-  if (!root.IsMap())
-    throw InputError(path.string() + ": expected a YAML map with 'base' and 'axes'");
-  YamlSection top(root, path.string(), "");
+// The spec's keys above its axes: name, base, repeats, seed, timeout, render and fixed keys.
+void parseSpecKeys(YamlSection& top, const YAML::Node& root, const fs::path& path,
+                   SweepSpec& spec) {
   const YamlSection& ctx = top;
-
-  SweepSpec spec;
   spec.spec_path = fs::absolute(path).lexically_normal();
   spec.name = top.string("name", path.stem().string());
   (void)top.string("description", "");
@@ -190,6 +184,43 @@ SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
       spec.fixed.emplace_back(k, scalar(ctx, kv.second, "fixed." + k));
     }
   }
+}
+
+// A `zip:` entry of the axes: axes of equal length that advance together, as zip group `group`.
+void parseZip(const YamlSection& ctx, const YAML::Node& a, const std::string& where,
+              const fs::path& path, int group, SweepSpec& spec) {
+  YamlSection zs(a, path.string(), where);
+  (void)zs.has("zip");
+  zs.finish();
+  const YAML::Node z = a["zip"];
+  if (!z.IsSequence() || z.size() < 1)
+    ctx.fail(z, where + ".zip", "expected a non-empty list of axes");
+  std::size_t n_values = 0;
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    const std::string w = where + ".zip[" + std::to_string(j) + "]";
+    SweepAxis axis = parseAxis(ctx, z[j], w, spec.seed);
+    if (j == 0)
+      n_values = axis.values.size();
+    else if (axis.values.size() != n_values)
+      ctx.fail(z[j], w,
+               "zipped axes need equal lengths: " + std::to_string(n_values) + " vs " +
+                   std::to_string(axis.values.size()));
+    axis.zip_group = group;
+    spec.axes.push_back(std::move(axis));
+  }
+}
+
+}  // namespace
+
+SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
+  const YAML::Node root = parseYaml(yaml_text, path.string());
+  if (!root.IsMap())
+    throw InputError(path.string() + ": expected a YAML map with 'base' and 'axes'");
+  YamlSection top(root, path.string(), "");
+  const YamlSection& ctx = top;
+
+  SweepSpec spec;
+  parseSpecKeys(top, root, path, spec);
 
   (void)top.has("axes");
   top.finish();
@@ -201,30 +232,10 @@ SweepSpec parseSweepSpec(const std::string& yaml_text, const fs::path& path) {
   for (std::size_t i = 0; i < axes.size(); ++i) {
     const std::string where = "axes[" + std::to_string(i) + "]";
     const YAML::Node a = axes[i];
-    if (a.IsMap() && a["zip"]) {
-      YamlSection zs(a, path.string(), where);
-      (void)zs.has("zip");
-      zs.finish();
-      const YAML::Node z = a["zip"];
-      if (!z.IsSequence() || z.size() < 1)
-        ctx.fail(z, where + ".zip", "expected a non-empty list of axes");
-      const int group = zip_groups++;
-      std::size_t n_values = 0;
-      for (std::size_t j = 0; j < z.size(); ++j) {
-        const std::string w = where + ".zip[" + std::to_string(j) + "]";
-        SweepAxis axis = parseAxis(ctx, z[j], w, spec.seed);
-        if (j == 0)
-          n_values = axis.values.size();
-        else if (axis.values.size() != n_values)
-          ctx.fail(z[j], w,
-                   "zipped axes need equal lengths: " + std::to_string(n_values) + " vs " +
-                       std::to_string(axis.values.size()));
-        axis.zip_group = group;
-        spec.axes.push_back(std::move(axis));
-      }
-    } else {
+    if (a.IsMap() && a["zip"])
+      parseZip(ctx, a, where, path, zip_groups++, spec);
+    else
       spec.axes.push_back(parseAxis(ctx, a, where, spec.seed));
-    }
   }
 
   // The same key twice (or the seed key swept) would make jobs collide or override each other.
