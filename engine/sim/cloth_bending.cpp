@@ -33,19 +33,23 @@ std::vector<int> ringsAround(const std::vector<std::vector<int>>& adj, int i, in
   return out;
 }
 
-}  // namespace
+// Per vertex: its neighbours, its area-weighted normal and a third of its triangles' area.
+struct RestGeometry {
+  std::vector<std::vector<int>> adj;
+  std::vector<Eigen::Vector3d> normal;
+  Eigen::VectorXd area;
+};
 
-BendingModel makeBendingModel(const std::vector<Eigen::Vector3d>& rest,
-                              const std::vector<std::array<int, 3>>& triangles) {
+RestGeometry restGeometry(const std::vector<Eigen::Vector3d>& rest,
+                          const std::vector<std::array<int, 3>>& triangles) {
   const int n = static_cast<int>(rest.size());
   const auto at = [&](int i) -> const Eigen::Vector3d& {
     return rest[static_cast<std::size_t>(i)];
   };
-
-  // Adjacency, area-weighted vertex normals and each vertex's third of its triangles' area.
-  std::vector<std::vector<int>> adj(static_cast<std::size_t>(n));
-  std::vector<Eigen::Vector3d> normal(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
-  Eigen::VectorXd area = Eigen::VectorXd::Zero(n);
+  RestGeometry g;
+  g.adj.resize(static_cast<std::size_t>(n));
+  g.normal.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+  g.area = Eigen::VectorXd::Zero(n);
   for (const auto& t : triangles) {
     for (int k = 0; k < 3; ++k) {
       if (t[static_cast<std::size_t>(k)] < 0 || t[static_cast<std::size_t>(k)] >= n) {
@@ -62,16 +66,107 @@ BendingModel makeBendingModel(const std::vector<Eigen::Vector3d>& rest,
     }
     for (int k = 0; k < 3; ++k) {
       const auto i = static_cast<std::size_t>(t[static_cast<std::size_t>(k)]);
-      normal[i] += a2;
-      area[static_cast<Eigen::Index>(i)] += a2.norm() / 6.0;
+      g.normal[i] += a2;
+      g.area[static_cast<Eigen::Index>(i)] += a2.norm() / 6.0;
       for (int m = 1; m < 3; ++m) {
         const int j = t[static_cast<std::size_t>((k + m) % 3)];
-        if (std::find(adj[i].begin(), adj[i].end(), j) == adj[i].end()) {
-          adj[i].push_back(j);
+        if (std::find(g.adj[i].begin(), g.adj[i].end(), j) == g.adj[i].end()) {
+          g.adj[i].push_back(j);
         }
       }
     }
   }
+  return g;
+}
+
+// The `count` vertices of `ring` nearest vertex i (ties kept), sorted by index.
+std::vector<int> nearestOf(const std::vector<Eigen::Vector3d>& rest, int i,
+                           const std::vector<int>& ring, std::size_t count) {
+  const auto at = [&](int v) -> const Eigen::Vector3d& {
+    return rest[static_cast<std::size_t>(v)];
+  };
+  std::vector<std::pair<double, int>> by_distance;
+  for (int j : ring) {
+    by_distance.emplace_back((at(j) - at(i)).norm(), j);
+  }
+  std::sort(by_distance.begin(), by_distance.end());
+  std::size_t keep = std::min(count, by_distance.size());
+  while (keep < by_distance.size() &&
+         by_distance[keep].first < by_distance[keep - 1].first * (1.0 + 1e-6)) {
+    ++keep;  // ties kept: the choice does not depend on the vertex order
+  }
+  std::vector<int> out;
+  for (std::size_t k = 0; k < keep; ++k) {
+    out.push_back(by_distance[k].second);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The quadratic fit of vertex i (normal `nrm`, area `area_i`) through the neighbourhood `nb`:
+// false when it is not well conditioned, else its A_i (a^2 + 2 b^2 + c^2) added to `q`.
+bool fitVertex(const std::vector<Eigen::Vector3d>& rest, int i, const Eigen::Vector3d& nrm,
+               const std::vector<int>& nb, double area_i, std::vector<Eigen::Triplet<double>>& q) {
+  constexpr double kMaxCondition = 30.0;
+  const auto at = [&](int v) -> const Eigen::Vector3d& {
+    return rest[static_cast<std::size_t>(v)];
+  };
+  const auto m = static_cast<Eigen::Index>(nb.size());
+  Eigen::Vector3d e1 = at(nb[0]) - at(i);
+  e1 = (e1 - e1.dot(nrm) * nrm).normalized();
+  const Eigen::Vector3d e2 = nrm.cross(e1);
+  Eigen::MatrixXd A(m, 5);
+  double reach = 0.0;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    // Tangent-plane direction, rest chord length (a developable rest keeps its flat
+    // distances).
+    const Eigen::Vector3d d = at(nb[static_cast<std::size_t>(k)]) - at(i);
+    const Eigen::Vector3d p = d - d.dot(nrm) * nrm;
+    const double s = p.norm() > 0.0 ? d.norm() / p.norm() : 0.0;
+    const double u = s * p.dot(e1);
+    const double v = s * p.dot(e2);
+    A.row(k) << u, v, 0.5 * u * u, u * v, 0.5 * v * v;
+    reach += d.norm() / static_cast<double>(m);
+  }
+  Eigen::MatrixXd scaled = A;
+  scaled.leftCols(2) /= reach;
+  scaled.rightCols(3) /= reach * reach;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled);
+  const Eigen::VectorXd sv = svd.singularValues();
+  if (!(sv[4] > 0.0) || sv[0] / sv[4] > kMaxCondition) {
+    return false;
+  }
+  // Rows 2..4 of the pseudo-inverse map the differences to (a, b, c).
+  const Eigen::MatrixXd P = A.completeOrthogonalDecomposition().pseudoInverse();
+  const double weights[3] = {1.0, 2.0, 1.0};
+  std::vector<std::pair<int, double>> row;
+  for (int h = 0; h < 3; ++h) {
+    row.clear();
+    double ci = 0.0;
+    for (Eigen::Index k = 0; k < m; ++k) {
+      row.emplace_back(nb[static_cast<std::size_t>(k)], P(2 + h, k));
+      ci -= P(2 + h, k);
+    }
+    row.emplace_back(i, ci);
+    const double w = weights[h] * area_i;
+    for (const auto& [r, lr] : row) {
+      for (const auto& [c, lc] : row) {
+        q.emplace_back(r, c, w * lr * lc);
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+BendingModel makeBendingModel(const std::vector<Eigen::Vector3d>& rest,
+                              const std::vector<std::array<int, 3>>& triangles) {
+  const int n = static_cast<int>(rest.size());
+
+  // Adjacency, area-weighted vertex normals and each vertex's third of its triangles' area.
+  const RestGeometry g = restGeometry(rest, triangles);
+  const Eigen::VectorXd& area = g.area;
 
   // Per vertex, the least-squares quadratic through its neighbours in rest tangent coordinates
   // (u, v): x_j - x_i = g_u u + g_v v + a u^2 / 2 + b u v + c v^2 / 2, so (a, b, c) are fixed
@@ -80,89 +175,29 @@ BendingModel makeBendingModel(const std::vector<Eigen::Vector3d>& rest,
   // sleeves' grid, an edge), the 2-ring, the 3-ring. "Well": the fit's design matrix, in units
   // of the neighbourhood's mean distance, has a condition number of at most kMaxCondition (a
   // near-degenerate fit turns millimetres into huge curvatures: one stiff node in a soft cloth).
-  constexpr double kMaxCondition = 30.0;
   BendingModel model;
   model.node_count = n;
   std::vector<Eigen::Triplet<double>> q;
-  const auto nearest = [&](int i, const std::vector<int>& ring, std::size_t count) {
-    std::vector<std::pair<double, int>> by_distance;
-    for (int j : ring) {
-      by_distance.emplace_back((at(j) - at(i)).norm(), j);
-    }
-    std::sort(by_distance.begin(), by_distance.end());
-    std::size_t keep = std::min(count, by_distance.size());
-    while (keep < by_distance.size() &&
-           by_distance[keep].first < by_distance[keep - 1].first * (1.0 + 1e-6)) {
-      ++keep;  // ties kept: the choice does not depend on the vertex order
-    }
-    std::vector<int> out;
-    for (std::size_t k = 0; k < keep; ++k) {
-      out.push_back(by_distance[k].second);
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-  };
   for (int i = 0; i < n; ++i) {
     if (!(area[i] > 0.0)) {
       continue;
     }
-    const Eigen::Vector3d nrm = normal[static_cast<std::size_t>(i)].normalized();
+    const Eigen::Vector3d nrm = g.normal[static_cast<std::size_t>(i)].normalized();
     // Built one at a time, as far as needed: the 1-ring fits most vertices.
     std::vector<int> ring2;
     for (int candidate = 0; candidate < 4; ++candidate) {
       if (candidate == 1) {
-        ring2 = ringsAround(adj, i, 2);
+        ring2 = ringsAround(g.adj, i, 2);
       }
-      const std::vector<int> nb = candidate == 0   ? ringsAround(adj, i, 1)
-                                  : candidate == 1 ? nearest(i, ring2, 8)
+      const std::vector<int> nb = candidate == 0   ? ringsAround(g.adj, i, 1)
+                                  : candidate == 1 ? nearestOf(rest, i, ring2, 8)
                                   : candidate == 2 ? ring2
-                                                   : ringsAround(adj, i, 3);
+                                                   : ringsAround(g.adj, i, 3);
       if (nb.size() < 6) {
         continue;
       }
-      const auto m = static_cast<Eigen::Index>(nb.size());
-      Eigen::Vector3d e1 = at(nb[0]) - at(i);
-      e1 = (e1 - e1.dot(nrm) * nrm).normalized();
-      const Eigen::Vector3d e2 = nrm.cross(e1);
-      Eigen::MatrixXd A(m, 5);
-      double reach = 0.0;
-      for (Eigen::Index k = 0; k < m; ++k) {
-        // Tangent-plane direction, rest chord length (a developable rest keeps its flat
-        // distances).
-        const Eigen::Vector3d d = at(nb[static_cast<std::size_t>(k)]) - at(i);
-        const Eigen::Vector3d p = d - d.dot(nrm) * nrm;
-        const double s = p.norm() > 0.0 ? d.norm() / p.norm() : 0.0;
-        const double u = s * p.dot(e1);
-        const double v = s * p.dot(e2);
-        A.row(k) << u, v, 0.5 * u * u, u * v, 0.5 * v * v;
-        reach += d.norm() / static_cast<double>(m);
-      }
-      Eigen::MatrixXd scaled = A;
-      scaled.leftCols(2) /= reach;
-      scaled.rightCols(3) /= reach * reach;
-      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled);
-      const Eigen::VectorXd sv = svd.singularValues();
-      if (!(sv[4] > 0.0) || sv[0] / sv[4] > kMaxCondition) {
+      if (!fitVertex(rest, i, nrm, nb, area[i], q)) {
         continue;
-      }
-      // Rows 2..4 of the pseudo-inverse map the differences to (a, b, c).
-      const Eigen::MatrixXd P = A.completeOrthogonalDecomposition().pseudoInverse();
-      const double weights[3] = {1.0, 2.0, 1.0};
-      std::vector<std::pair<int, double>> row;
-      for (int h = 0; h < 3; ++h) {
-        row.clear();
-        double ci = 0.0;
-        for (Eigen::Index k = 0; k < m; ++k) {
-          row.emplace_back(nb[static_cast<std::size_t>(k)], P(2 + h, k));
-          ci -= P(2 + h, k);
-        }
-        row.emplace_back(i, ci);
-        const double w = weights[h] * area[i];
-        for (const auto& [r, lr] : row) {
-          for (const auto& [c, lc] : row) {
-            q.emplace_back(r, c, w * lr * lc);
-          }
-        }
       }
       ++model.fitted_vertices;
       break;
