@@ -102,16 +102,8 @@ void appendCollisionShapes(const urdf::Link& link, int frame, const std::string&
   }
 }
 
-}  // namespace
-
-std::string defaultPandaUrdfPath() {
-  return assetPath("robots/panda.urdf");
-}
-
-PandaModel::PandaModel(const std::string& urdf_path, const std::string& base_link,
-                       const std::string& tip_link)
-    : urdf_path_(urdf_path) {
-  // 1. Read and parse the file (urdfdom does the XML and the URDF schema).
+// Reads and parses the file (urdfdom does the XML and the URDF schema).
+urdf::ModelInterfaceSharedPtr readUrdf(const std::string& urdf_path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(urdf_path, ec)) {
     fail(urdf_path, "file not found (or not a regular file)");
@@ -128,6 +120,81 @@ PandaModel::PandaModel(const std::string& urdf_path, const std::string& base_lin
          "not a valid URDF (urdfdom rejected it: malformed XML, a missing <robot>, a joint "
          "without a parent/child link or a revolute joint without <limit>)");
   }
+  return urdf;
+}
+
+// The links from below `base` down to `tip`, through parent links.
+std::vector<urdf::LinkConstSharedPtr> linksBetween(const urdf::LinkConstSharedPtr& base,
+                                                   const urdf::LinkConstSharedPtr& tip,
+                                                   const std::string& base_link,
+                                                   const std::string& tip_link,
+                                                   const std::string& urdf_path) {
+  std::vector<urdf::LinkConstSharedPtr> path;
+  for (urdf::LinkConstSharedPtr link = tip; link != base; link = link->getParent()) {
+    if (!link->getParent()) {
+      fail(urdf_path, "tip link '" + tip_link + "' is not below base link '" + base_link + "'");
+    }
+    path.push_back(link);
+  }
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+// The revolute joints' limits and names, base to tip.
+struct JointLimitLists {
+  std::vector<double> q_min, q_max, dq_max, tau_max;
+  std::vector<std::string> names;
+};
+
+// The KDL joint of a URDF joint at `F_parent_joint`, with its axis in the parent frame; a
+// revolute joint's limits and name go to `limits`.
+KDL::Joint kdlJoint(const urdf::Joint& joint, const Eigen::Isometry3d& P_T_J,
+                    const KDL::Frame& F_parent_joint, const std::string& urdf_path,
+                    JointLimitLists& limits) {
+  switch (joint.type) {
+    case urdf::Joint::FIXED:
+      return KDL::Joint(joint.name, KDL::Joint::Fixed);
+    case urdf::Joint::REVOLUTE: {
+      const Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
+      if (!axis.allFinite() || axis.norm() < 1e-9) {
+        fail(urdf_path, "joint '" + joint.name + "': <axis> must be a non-zero vector");
+      }
+      const Eigen::Vector3d axis_P = P_T_J.linear() * axis.normalized();
+      const KDL::Joint kdl_joint(joint.name, F_parent_joint.p,
+                                 KDL::Vector(axis_P.x(), axis_P.y(), axis_P.z()),
+                                 KDL::Joint::RotAxis);
+      if (!joint.limits) {
+        fail(urdf_path, "joint '" + joint.name + "': revolute joint needs a <limit>");
+      }
+      const urdf::JointLimits& l = *joint.limits;
+      if (!(l.lower < l.upper) || !(l.velocity > 0.0) || !(l.effort > 0.0)) {
+        fail(urdf_path, "joint '" + joint.name +
+                            "': <limit> needs lower < upper, velocity > 0 and effort > 0");
+      }
+      limits.q_min.push_back(l.lower);
+      limits.q_max.push_back(l.upper);
+      limits.dq_max.push_back(l.velocity);
+      limits.tau_max.push_back(l.effort);
+      limits.names.push_back(joint.name);
+      return kdl_joint;
+    }
+    default:
+      fail(urdf_path, "joint '" + joint.name +
+                          "': only revolute and fixed joints are supported between base and tip");
+  }
+}
+
+}  // namespace
+
+std::string defaultPandaUrdfPath() {
+  return assetPath("robots/panda.urdf");
+}
+
+PandaModel::PandaModel(const std::string& urdf_path, const std::string& base_link,
+                       const std::string& tip_link)
+    : urdf_path_(urdf_path) {
+  // 1. Read and parse the file.
+  const urdf::ModelInterfaceSharedPtr urdf = readUrdf(urdf_path);
   const urdf::LinkConstSharedPtr base = urdf->getLink(base_link);
   if (!base) {
     fail(urdf_path, "base link '" + base_link + "' not found");
@@ -138,57 +205,20 @@ PandaModel::PandaModel(const std::string& urdf_path, const std::string& base_lin
   }
 
   // 2. Path tip -> base through parent links.
-  std::vector<urdf::LinkConstSharedPtr> path;
-  for (urdf::LinkConstSharedPtr link = tip; link != base; link = link->getParent()) {
-    if (!link->getParent()) {
-      fail(urdf_path, "tip link '" + tip_link + "' is not below base link '" + base_link + "'");
-    }
-    path.push_back(link);
-  }
-  std::reverse(path.begin(), path.end());
+  const std::vector<urdf::LinkConstSharedPtr> path =
+      linksBetween(base, tip, base_link, tip_link, urdf_path);
 
   // 3. One KDL segment per child link: joint at the URDF joint origin, axis in the parent
   //    frame, inertia in the child link frame (the segment's tip frame).
   auto chain = std::make_shared<KDL::Chain>();
   link_names_.push_back(base_link);
   appendCollisionShapes(*base, 0, urdf_path, collision_shapes_);
-  std::vector<double> q_min, q_max, dq_max, tau_max;
+  JointLimitLists lim;
   for (const auto& link : path) {
     const urdf::Joint& joint = *link->parent_joint;
     const Eigen::Isometry3d P_T_J = toEigen(joint.parent_to_joint_origin_transform);
     const KDL::Frame F_parent_joint = toKdl(P_T_J);
-    KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
-    switch (joint.type) {
-      case urdf::Joint::FIXED:
-        break;
-      case urdf::Joint::REVOLUTE: {
-        const Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
-        if (!axis.allFinite() || axis.norm() < 1e-9) {
-          fail(urdf_path, "joint '" + joint.name + "': <axis> must be a non-zero vector");
-        }
-        const Eigen::Vector3d axis_P = P_T_J.linear() * axis.normalized();
-        kdl_joint =
-            KDL::Joint(joint.name, F_parent_joint.p,
-                       KDL::Vector(axis_P.x(), axis_P.y(), axis_P.z()), KDL::Joint::RotAxis);
-        if (!joint.limits) {
-          fail(urdf_path, "joint '" + joint.name + "': revolute joint needs a <limit>");
-        }
-        const urdf::JointLimits& l = *joint.limits;
-        if (!(l.lower < l.upper) || !(l.velocity > 0.0) || !(l.effort > 0.0)) {
-          fail(urdf_path, "joint '" + joint.name +
-                              "': <limit> needs lower < upper, velocity > 0 and effort > 0");
-        }
-        q_min.push_back(l.lower);
-        q_max.push_back(l.upper);
-        dq_max.push_back(l.velocity);
-        tau_max.push_back(l.effort);
-        joint_names_.push_back(joint.name);
-        break;
-      }
-      default:
-        fail(urdf_path, "joint '" + joint.name +
-                            "': only revolute and fixed joints are supported between base and tip");
-    }
+    const KDL::Joint kdl_joint = kdlJoint(joint, P_T_J, F_parent_joint, urdf_path, lim);
     KDL::RigidBodyInertia inertia = KDL::RigidBodyInertia::Zero();
     if (link->inertial) {
       inertia = toKdl(*link->inertial, urdf_path, link->name);
@@ -204,11 +234,12 @@ PandaModel::PandaModel(const std::string& urdf_path, const std::string& base_lin
                         base_link + "' to '" + tip_link + "', found " +
                         std::to_string(chain->getNrOfJoints()));
   }
+  joint_names_ = std::move(lim.names);
   for (int i = 0; i < kPandaDof; ++i) {
-    limits_.q_min(i) = q_min[static_cast<std::size_t>(i)];
-    limits_.q_max(i) = q_max[static_cast<std::size_t>(i)];
-    limits_.dq_max(i) = dq_max[static_cast<std::size_t>(i)];
-    limits_.tau_max(i) = tau_max[static_cast<std::size_t>(i)];
+    limits_.q_min(i) = lim.q_min[static_cast<std::size_t>(i)];
+    limits_.q_max(i) = lim.q_max[static_cast<std::size_t>(i)];
+    limits_.dq_max(i) = lim.dq_max[static_cast<std::size_t>(i)];
+    limits_.tau_max(i) = lim.tau_max[static_cast<std::size_t>(i)];
   }
   chain_ = std::move(chain);
 }
