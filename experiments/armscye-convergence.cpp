@@ -244,76 +244,86 @@ std::vector<EpisodeSpec> episodeSet(const ConvergenceConfig& c, const Scenario& 
   return set;
 }
 
+// The index of setting `s` in `settings`, appended when it is new (shared settings once).
+std::size_t settingIndex(std::vector<Setting>& settings, const Setting& s) {
+  const auto it = std::find(settings.begin(), settings.end(), s);
+  if (it != settings.end())
+    return static_cast<std::size_t>(it - settings.begin());
+  settings.push_back(s);
+  return settings.size() - 1;
+}
+
+// --joint: every node count at every iteration count (and rate, with --rates); a nodes axis
+// per iteration count, an iterations axis per node count, a step axis per both with rates.
+void makeJointSettings(const ConvergenceConfig& c, const Setting& base,
+                       std::vector<Setting>& settings, std::vector<Axis>& axes) {
+  std::vector<int> its = c.iterations;
+  std::sort(its.begin(), its.end());
+  // Steps per second, coarse (long step) to fine; the base step alone without --rates.
+  std::vector<double> rates = c.joint_rates ? c.rates_hz : std::vector<double>{1.0 / base.dt};
+  std::sort(rates.begin(), rates.end());
+  const bool many = rates.size() > 1;
+  const auto at = [&](int nodes, double rate, int iterations) {
+    Setting s = base;
+    s.nodes = nodes;
+    s.dt = c.joint_rates ? 1.0 / rate : base.dt;
+    s.iterations = iterations;
+    return settingIndex(settings, s);
+  };
+  // With one step (the base's, or the one --rates names) the axes keep their two-knob names
+  // (nodes_i10); with several each also names its step (nodes_r400_i10).
+  const auto step = [&](double r) { return many ? "r" + fixed(r, 0) + "_" : std::string(); };
+  const auto stepText = [&](double r) {
+    return many ? ", 1/" + fixed(r, 0) + " s" : std::string();
+  };
+  // The nodes axes register every grid point: steps, then iteration counts, node counts inner.
+  for (double r : rates)
+    for (int i : its) {
+      Axis a{"nodes_" + step(r) + "i" + std::to_string(i),
+             "long-sleeve nodes at " + std::to_string(i) + " iterations" + stepText(r) + " [-]",
+             {},
+             {}};
+      for (int v : c.nodes) {
+        a.settings.push_back(at(v, r, i));
+        a.values.push_back(v);
+      }
+      axes.push_back(a);
+    }
+  for (double r : rates)
+    for (int v : c.nodes) {
+      Axis a{"iterations_" + step(r) + "n" + std::to_string(v),
+             "position iterations at " + std::to_string(v) + " nodes" + stepText(r) + " [-]",
+             {},
+             {}};
+      for (int i : its) {
+        a.settings.push_back(at(v, r, i));
+        a.values.push_back(i);
+      }
+      axes.push_back(a);
+    }
+  if (!many)
+    return;
+  for (int v : c.nodes)
+    for (int i : its) {
+      Axis a{"dt_n" + std::to_string(v) + "_i" + std::to_string(i),
+             "cloth step at " + std::to_string(v) + " nodes, " + std::to_string(i) +
+                 " iterations [ms]",
+             {},
+             {}};
+      for (double r : rates) {
+        a.settings.push_back(at(v, r, i));
+        a.values.push_back(1e3 / r);
+      }
+      axes.push_back(a);
+    }
+}
+
 // The settings of the three axes (shared ones once) and the axes over them.
 void makeSettings(const ConvergenceConfig& c, const Setting& base, std::vector<Setting>& settings,
                   std::vector<Axis>& axes) {
-  const auto index = [&](const Setting& s) {
-    const auto it = std::find(settings.begin(), settings.end(), s);
-    if (it != settings.end())
-      return static_cast<std::size_t>(it - settings.begin());
-    settings.push_back(s);
-    return settings.size() - 1;
-  };
+  const auto index = [&](const Setting& s) { return settingIndex(settings, s); };
   if (c.joint && !c.o.quick) {
-    std::vector<int> its = c.iterations;
-    std::sort(its.begin(), its.end());
-    // Steps per second, coarse (long step) to fine; the base step alone without --rates.
-    std::vector<double> rates = c.joint_rates ? c.rates_hz : std::vector<double>{1.0 / base.dt};
-    std::sort(rates.begin(), rates.end());
-    const bool many = rates.size() > 1;
-    const auto at = [&](int nodes, double rate, int iterations) {
-      Setting s = base;
-      s.nodes = nodes;
-      s.dt = c.joint_rates ? 1.0 / rate : base.dt;
-      s.iterations = iterations;
-      return index(s);
-    };
-    // With one step (the base's, or the one --rates names) the axes keep their two-knob names
-    // (nodes_i10); with several each also names its step (nodes_r400_i10).
-    const auto step = [&](double r) { return many ? "r" + fixed(r, 0) + "_" : std::string(); };
-    const auto stepText = [&](double r) {
-      return many ? ", 1/" + fixed(r, 0) + " s" : std::string();
-    };
-    // The nodes axes register every grid point: steps, then iteration counts, node counts inner.
-    for (double r : rates)
-      for (int i : its) {
-        Axis a{"nodes_" + step(r) + "i" + std::to_string(i),
-               "long-sleeve nodes at " + std::to_string(i) + " iterations" + stepText(r) + " [-]",
-               {},
-               {}};
-        for (int v : c.nodes) {
-          a.settings.push_back(at(v, r, i));
-          a.values.push_back(v);
-        }
-        axes.push_back(a);
-      }
-    for (double r : rates)
-      for (int v : c.nodes) {
-        Axis a{"iterations_" + step(r) + "n" + std::to_string(v),
-               "position iterations at " + std::to_string(v) + " nodes" + stepText(r) + " [-]",
-               {},
-               {}};
-        for (int i : its) {
-          a.settings.push_back(at(v, r, i));
-          a.values.push_back(i);
-        }
-        axes.push_back(a);
-      }
-    if (!many)
-      return;
-    for (int v : c.nodes)
-      for (int i : its) {
-        Axis a{"dt_n" + std::to_string(v) + "_i" + std::to_string(i),
-               "cloth step at " + std::to_string(v) + " nodes, " + std::to_string(i) +
-                   " iterations [ms]",
-               {},
-               {}};
-        for (double r : rates) {
-          a.settings.push_back(at(v, r, i));
-          a.values.push_back(1e3 / r);
-        }
-        axes.push_back(a);
-      }
+    makeJointSettings(c, base, settings, axes);
     return;
   }
   Axis n{"nodes", "long-sleeve nodes [-]", {}, {}};
@@ -585,13 +595,18 @@ std::vector<std::string> settingCells(const Setting& s) {
           std::to_string(s.iterations)};
 }
 
-void writeCsvs(const std::filesystem::path& out, const Study& st) {
-  const std::vector<std::string> sh = {"setting", "nodes", "dt_s", "steps_per_s", "iterations"};
-  const auto header = [&](std::vector<std::string> more) {
-    std::vector<std::string> h = sh;
-    h.insert(h.end(), more.begin(), more.end());
-    return h;
-  };
+const std::vector<std::string> kSettingHeader = {"setting", "nodes", "dt_s", "steps_per_s",
+                                                 "iterations"};
+
+// A CSV header: the setting's columns, then `more`.
+std::vector<std::string> settingHeader(const std::vector<std::string>& more) {
+  std::vector<std::string> h = kSettingHeader;
+  h.insert(h.end(), more.begin(), more.end());
+  return h;
+}
+
+// episodes.csv: one row per setting and episode of the set (the first trial).
+void writeEpisodesCsv(const std::filesystem::path& out, const Study& st) {
   std::vector<std::vector<std::string>> rows;
   for (std::size_t si = 0; si < st.settings.size(); ++si) {
     for (std::size_t ei = 0; ei < st.episodes.size(); ++ei) {
@@ -619,12 +634,17 @@ void writeCsvs(const std::filesystem::path& out, const Study& st) {
   }
   writeTextCsvAtomic(
       (out / "episodes.csv").string(),
-      header({"episode", "garment", "garment_nodes", "spacing_m", "label", "whole_arm_ratio_final",
-              "upper_arm_ratio_final", "seam_gap_final_m", "progress_final", "penetration_max_m",
-              "sim_time_s", "wall_time_s", "cpu_time_s", "cpu_per_sim_s", "wall_per_sim_s",
-              "not_at_rest", "involuntary_context_switches"}),
+      settingHeader({"episode", "garment", "garment_nodes", "spacing_m", "label",
+                     "whole_arm_ratio_final", "upper_arm_ratio_final", "seam_gap_final_m",
+                     "progress_final", "penetration_max_m", "sim_time_s", "wall_time_s",
+                     "cpu_time_s", "cpu_per_sim_s", "wall_per_sim_s", "not_at_rest",
+                     "involuntary_context_switches"}),
       rows);
-  rows.clear();
+}
+
+// calibration.csv: one row per setting and calibrated garment.
+void writeCalibrationCsv(const std::filesystem::path& out, const Study& st) {
+  std::vector<std::vector<std::string>> rows;
   for (std::size_t si = 0; si < st.settings.size(); ++si)
     for (std::size_t gi = 0; gi < st.garments.size(); ++gi) {
       const Calibration& c = st.calibration[si][gi];
@@ -646,13 +666,17 @@ void writeCsvs(const std::filesystem::path& out, const Study& st) {
       row.insert(row.end(), more.begin(), more.end());
       rows.push_back(row);
     }
-  writeTextCsvAtomic(
-      (out / "calibration.csv").string(),
-      header({"garment", "garment_nodes", "spacing_m", "stretch", "bend", "bending_rigidity_Nm",
-              "mass_kg", "emt_target", "emt_reached", "bending_length_target_m", "bending_length_m",
-              "stretch_saturated", "bend_saturated", "fit_converged"}),
-      rows);
-  rows.clear();
+  writeTextCsvAtomic((out / "calibration.csv").string(),
+                     settingHeader({"garment", "garment_nodes", "spacing_m", "stretch", "bend",
+                                    "bending_rigidity_Nm", "mass_kg", "emt_target", "emt_reached",
+                                    "bending_length_target_m", "bending_length_m",
+                                    "stretch_saturated", "bend_saturated", "fit_converged"}),
+                     rows);
+}
+
+// axes.csv: one row per axis and value, its cost and deviations from the axis' finest.
+void writeAxesCsv(const std::filesystem::path& out, const Study& st) {
+  std::vector<std::vector<std::string>> rows;
   for (std::size_t ai = 0; ai < st.axes.size(); ++ai) {
     const Axis& a = st.axes[ai];
     const AxisVerdict& v = st.verdicts[ai];
@@ -670,13 +694,17 @@ void writeCsvs(const std::filesystem::path& out, const Study& st) {
     }
   }
   std::vector<std::string> ah = {"axis", "value"};
-  ah.insert(ah.end(), sh.begin(), sh.end());
+  ah.insert(ah.end(), kSettingHeader.begin(), kSettingHeader.end());
   for (const char* h :
        {"cpu_per_sim_s", "dev_whole_arm_ratio", "dev_upper_arm_ratio", "dev_seam_gap_m",
         "dev_progress", "dev_penetration_max_m", "within", "converged_from"})
     ah.emplace_back(h);
   writeTextCsvAtomic((out / "axes.csv").string(), ah, rows);
-  rows.clear();
+}
+
+// bare_cloth.csv: one row per setting, the bare cloth's and the main episode's timings.
+void writeBareClothCsv(const std::filesystem::path& out, const Study& st) {
+  std::vector<std::vector<std::string>> rows;
   for (std::size_t si = 0; si < st.settings.size(); ++si) {
     const Timing& b = st.bare[si];
     const Timing& m = st.main_cpu[si];
@@ -688,14 +716,24 @@ void writeCsvs(const std::filesystem::path& out, const Study& st) {
     row.push_back(st.main_repeats_identical[si] ? "true" : "false");
     rows.push_back(row);
   }
-  writeTextCsvAtomic((out / "bare_cloth.csv").string(),
-                     header({"bare_cloth_cpu_per_sim_s", "bare_cloth_min", "bare_cloth_max",
-                             "main_episode_cpu_per_sim_s", "main_episode_min", "main_episode_max",
-                             "episode_over_bare", "repeats", "repeats_identical"}),
-                     rows);
+  writeTextCsvAtomic(
+      (out / "bare_cloth.csv").string(),
+      settingHeader({"bare_cloth_cpu_per_sim_s", "bare_cloth_min", "bare_cloth_max",
+                     "main_episode_cpu_per_sim_s", "main_episode_min", "main_episode_max",
+                     "episode_over_bare", "repeats", "repeats_identical"}),
+      rows);
 }
 
-void writeFigures(const std::filesystem::path& out, const Study& st, const ConvergenceConfig& c) {
+void writeCsvs(const std::filesystem::path& out, const Study& st) {
+  writeEpisodesCsv(out, st);
+  writeCalibrationCsv(out, st);
+  writeAxesCsv(out, st);
+  writeBareClothCsv(out, st);
+}
+
+// convergence.png: every axis' worst deviation from its finest setting against its cost.
+void writeCostFigure(const std::filesystem::path& out, const Study& st,
+                     const ConvergenceConfig& c) {
   constexpr double kCap = 12.0;
   std::vector<Series> series;
   const std::vector<Marker> markers = {Marker::circle, Marker::square, Marker::triangle};
@@ -753,56 +791,65 @@ void writeFigures(const std::filesystem::path& out, const Study& st, const Conve
         (c.o.quick ? " SMOKE TEST (--quick): not the study's numbers." : "");
     writeImageAtomic((out / "convergence.png").string(), linePlot(series, pc));
   }
-  for (std::size_t ai = 0; ai < st.axes.size(); ++ai) {
-    const Axis& a = st.axes[ai];
-    std::vector<Panel> panels = {{{}, "whole-arm ratio [-]", std::nullopt, {}},
-                                 {{}, "seam gap [cm]", std::nullopt, {}},
-                                 {{}, "penetration max [mm]", std::nullopt, {}},
-                                 {{}, "CPU per sim. s [s/s]", std::nullopt, {}}};
-    for (std::size_t ei = 0; ei < st.episodes.size(); ++ei) {
-      std::vector<Series> s(4);
-      for (Series& x : s) {
-        x.label = st.episodes[ei].name;
-        x.marker = Marker::circle;
-        x.colour = paletteColour(ei);
-      }
-      for (std::size_t k = 0; k < a.settings.size(); ++k) {
-        const EpisodeRun& r = st.runs[a.settings[k]][ei];
-        if (!r.summary.run || std::isnan(r.cpu_s))
-          continue;
-        const EpisodeMetrics& m = r.summary.run->metrics;
-        const double ys[4] = {m.whole_arm_ratio_final, 100.0 * m.seam_gap_final_m,
-                              1e3 * m.penetration_max_m, r.cpuPerSim()};
-        for (int p = 0; p < 4; ++p) {
-          s[p].x.push_back(a.values[k]);
-          s[p].y.push_back(ys[p]);
-        }
-      }
-      if (s[0].x.empty())
+}
+
+// convergence_<axis>.png: the outcome metrics and the cost of every episode per axis value.
+void writeAxisFigure(const std::filesystem::path& out, const Study& st, const ConvergenceConfig& c,
+                     std::size_t ai) {
+  const Axis& a = st.axes[ai];
+  std::vector<Panel> panels = {{{}, "whole-arm ratio [-]", std::nullopt, {}},
+                               {{}, "seam gap [cm]", std::nullopt, {}},
+                               {{}, "penetration max [mm]", std::nullopt, {}},
+                               {{}, "CPU per sim. s [s/s]", std::nullopt, {}}};
+  for (std::size_t ei = 0; ei < st.episodes.size(); ++ei) {
+    std::vector<Series> s(4);
+    for (Series& x : s) {
+      x.label = st.episodes[ei].name;
+      x.marker = Marker::circle;
+      x.colour = paletteColour(ei);
+    }
+    for (std::size_t k = 0; k < a.settings.size(); ++k) {
+      const EpisodeRun& r = st.runs[a.settings[k]][ei];
+      if (!r.summary.run || std::isnan(r.cpu_s))
         continue;
+      const EpisodeMetrics& m = r.summary.run->metrics;
+      const double ys[4] = {m.whole_arm_ratio_final, 100.0 * m.seam_gap_final_m,
+                            1e3 * m.penetration_max_m, r.cpuPerSim()};
       for (int p = 0; p < 4; ++p) {
-        if (p > 0)
-          s[p].label.clear();  // one legend, in the top panel
-        panels[p].series.push_back(s[p]);
+        s[p].x.push_back(a.values[k]);
+        s[p].y.push_back(ys[p]);
       }
     }
-    if (panels[0].series.empty())
+    if (s[0].x.empty())
       continue;
-    double cost_hi = 0.0;  // the cost panel from zero, so its ticks read as a scale
-    for (const Series& s : panels[3].series)
-      cost_hi = std::max(cost_hi, *std::max_element(s.y.begin(), s.y.end()));
-    panels[3].y_range = std::make_pair(0.0, 1.15 * cost_hi);
-    PanelPlotConfig pp;
-    pp.plot.height_px = 1000;
-    pp.plot.title = "Outcome metrics and cost per value of " + a.name;
-    pp.plot.x_label = a.label;
-    pp.plot.caption =
-        "Each episode of the fixed set at every value of " + a.name +
-        " (the other knobs at the base setting), the garment re-fitted to its fabric at each "
-        "value. The rightmost value is the converged answer." +
-        (c.o.quick ? " SMOKE TEST (--quick): not the study's numbers." : "");
-    writeImageAtomic((out / ("convergence_" + a.name + ".png")).string(), panelPlot(panels, pp));
+    for (int p = 0; p < 4; ++p) {
+      if (p > 0)
+        s[p].label.clear();  // one legend, in the top panel
+      panels[p].series.push_back(s[p]);
+    }
   }
+  if (panels[0].series.empty())
+    return;
+  double cost_hi = 0.0;  // the cost panel from zero, so its ticks read as a scale
+  for (const Series& s : panels[3].series)
+    cost_hi = std::max(cost_hi, *std::max_element(s.y.begin(), s.y.end()));
+  panels[3].y_range = std::make_pair(0.0, 1.15 * cost_hi);
+  PanelPlotConfig pp;
+  pp.plot.height_px = 1000;
+  pp.plot.title = "Outcome metrics and cost per value of " + a.name;
+  pp.plot.x_label = a.label;
+  pp.plot.caption =
+      "Each episode of the fixed set at every value of " + a.name +
+      " (the other knobs at the base setting), the garment re-fitted to its fabric at each "
+      "value. The rightmost value is the converged answer." +
+      (c.o.quick ? " SMOKE TEST (--quick): not the study's numbers." : "");
+  writeImageAtomic((out / ("convergence_" + a.name + ".png")).string(), panelPlot(panels, pp));
+}
+
+void writeFigures(const std::filesystem::path& out, const Study& st, const ConvergenceConfig& c) {
+  writeCostFigure(out, st, c);
+  for (std::size_t ai = 0; ai < st.axes.size(); ++ai)
+    writeAxisFigure(out, st, c, ai);
 }
 
 std::string toleranceText(const ConvergenceTolerance& t) {
@@ -863,19 +910,26 @@ std::string convergedText(const Axis& a, const AxisVerdict& v) {
 
 // --joint: the grid of iterations (rows) x node counts (columns), each cell its worst deviation
 // from the reference over the tolerance (<= 1: within) and the main episode's cost.
-std::string jointSection(const Study& st, const ConvergenceConfig& c) {
-  // Rows: every (step, iterations) of the grid, in the order the settings were made.
+// Whether two settings share a row of the joint grid's table: the same step and iterations.
+bool sameJointRow(const Setting& a, const Setting& b) {
+  return std::abs(a.dt - b.dt) < 1e-12 && a.iterations == b.iterations;
+}
+
+// Rows of the joint grid's table: every (step, iterations) of the grid, in the order the
+// settings were made.
+std::vector<Setting> jointRowKeys(const Study& st) {
   std::vector<Setting> row_keys;
-  const auto sameRow = [](const Setting& a, const Setting& b) {
-    return std::abs(a.dt - b.dt) < 1e-12 && a.iterations == b.iterations;
-  };
   for (const Setting& s : st.settings)
     if (std::none_of(row_keys.begin(), row_keys.end(),
-                     [&](const Setting& k) { return sameRow(k, s); }))
+                     [&](const Setting& k) { return sameJointRow(k, s); }))
       row_keys.push_back(s);
-  const bool many_steps = std::any_of(row_keys.begin(), row_keys.end(), [&](const Setting& k) {
-    return std::abs(k.dt - row_keys.front().dt) > 1e-12;
-  });
+  return row_keys;
+}
+
+// The joint grid: per row and node count the worst deviation from the reference over its
+// tolerance and the main episode's cost.
+std::string jointGridTable(const Study& st, const ConvergenceConfig& c,
+                           const std::vector<Setting>& row_keys, bool many_steps) {
   std::vector<std::string> h = {many_steps ? "step, iterations \\ nodes" : "iterations \\ nodes"};
   for (int n : c.nodes)
     h.push_back(std::to_string(n));
@@ -887,7 +941,7 @@ std::string jointSection(const Study& st, const ConvergenceConfig& c) {
     for (int n : c.nodes) {
       std::string cell = "-";
       for (std::size_t si = 0; si < st.settings.size(); ++si) {
-        if (st.settings[si].nodes != n || !sameRow(st.settings[si], k))
+        if (st.settings[si].nodes != n || !sameJointRow(st.settings[si], k))
           continue;
         const double w = worstRelativeDeviation(st.from_corner[si], c.tolerance);
         cell = std::isnan(w) ? "not run" : fixed(w, 2);
@@ -903,6 +957,44 @@ std::string jointSection(const Study& st, const ConvergenceConfig& c) {
     }
     rows.push_back(row);
   }
+  return markdownTable(h, rows);
+}
+
+// --trials >= 2: each setting's deviation from the reference paired by draw.
+std::string pairedTable(const Study& st, const ConvergenceConfig& c) {
+  std::string md =
+      "\nWith perturbed trials, each setting's deviation from the reference paired by draw "
+      "(trial k against the reference's trial k, so the draws' own spread cancels): per metric "
+      "the largest |mean difference| over the episodes +- the half-width of its Student t 95 % "
+      "interval (of the episode that sets it). Verdict: within (every interval inside its "
+      "tolerance), outside (some interval wholly beyond it) or undecided (more trials would "
+      "tell). The pick below reads the means alone.\n\n";
+  const auto pm = [](double v, double h, double scale, int decimals) {
+    return std::isnan(v) ? std::string("not run")
+                         : fixed(scale * v, decimals) + " +- " + fixed(scale * h, decimals);
+  };
+  std::vector<std::vector<std::string>> prow;
+  for (std::size_t si = 0; si < st.settings.size(); ++si) {
+    const PairedDeviation& p = st.paired[si];
+    prow.push_back({st.settings[si].text(),
+                    pm(p.deviation.whole_arm_ratio, p.half_width.whole_arm_ratio, 1.0, 3),
+                    pm(p.deviation.upper_arm_ratio, p.half_width.upper_arm_ratio, 1.0, 3),
+                    pm(p.deviation.seam_gap_m, p.half_width.seam_gap_m, 100.0, 2),
+                    pm(p.deviation.progress, p.half_width.progress, 1.0, 3),
+                    pm(p.deviation.penetration_m, p.half_width.penetration_m, 1e3, 2),
+                    trialVerdictName(trialVerdict(p, c.tolerance))});
+  }
+  md += markdownTable({"setting", "whole-arm ratio", "upper-arm ratio", "seam gap [cm]", "progress",
+                       "penetration [mm]", "verdict"},
+                      prow);
+  return md;
+}
+
+std::string jointSection(const Study& st, const ConvergenceConfig& c) {
+  const std::vector<Setting> row_keys = jointRowKeys(st);
+  const bool many_steps = std::any_of(row_keys.begin(), row_keys.end(), [&](const Setting& k) {
+    return std::abs(k.dt - row_keys.front().dt) > 1e-12;
+  });
   std::string md = "## The joint grid against the finest setting that holds every fabric\n\n";
   md += std::string(many_steps ? "Every node count at every step and iteration count. "
                                : "Every node count at every iteration count, at the base step. ") +
@@ -914,34 +1006,9 @@ std::string jointSection(const Study& st, const ConvergenceConfig& c) {
         st.settings[*st.corner].text() +
         " over its tolerance (at most 1: within every tolerance), and in brackets the main "
         "episode's CPU s per simulated s.\n\n";
-  md += markdownTable(h, rows);
-  if (!st.paired.empty()) {
-    md +=
-        "\nWith perturbed trials, each setting's deviation from the reference paired by draw "
-        "(trial k against the reference's trial k, so the draws' own spread cancels): per metric "
-        "the largest |mean difference| over the episodes +- the half-width of its Student t 95 % "
-        "interval (of the episode that sets it). Verdict: within (every interval inside its "
-        "tolerance), outside (some interval wholly beyond it) or undecided (more trials would "
-        "tell). The pick below reads the means alone.\n\n";
-    const auto pm = [](double v, double h, double scale, int decimals) {
-      return std::isnan(v) ? std::string("not run")
-                           : fixed(scale * v, decimals) + " +- " + fixed(scale * h, decimals);
-    };
-    std::vector<std::vector<std::string>> prow;
-    for (std::size_t si = 0; si < st.settings.size(); ++si) {
-      const PairedDeviation& p = st.paired[si];
-      prow.push_back({st.settings[si].text(),
-                      pm(p.deviation.whole_arm_ratio, p.half_width.whole_arm_ratio, 1.0, 3),
-                      pm(p.deviation.upper_arm_ratio, p.half_width.upper_arm_ratio, 1.0, 3),
-                      pm(p.deviation.seam_gap_m, p.half_width.seam_gap_m, 100.0, 2),
-                      pm(p.deviation.progress, p.half_width.progress, 1.0, 3),
-                      pm(p.deviation.penetration_m, p.half_width.penetration_m, 1e3, 2),
-                      trialVerdictName(trialVerdict(p, c.tolerance))});
-    }
-    md += markdownTable({"setting", "whole-arm ratio", "upper-arm ratio", "seam gap [cm]",
-                         "progress", "penetration [mm]", "verdict"},
-                        prow);
-  }
+  md += jointGridTable(st, c, row_keys, many_steps);
+  if (!st.paired.empty())
+    md += pairedTable(st, c);
   md += "\nThe cheapest setting within the tolerance of the reference: " +
         (st.pick ? "**" + st.settings[*st.pick].text() + "**" : std::string("none")) +
         ". Within the tolerance of the reference is not converged unless the cells between "
@@ -979,8 +1046,9 @@ std::string trialsSection(const Study& st) {
   return md + markdownTable(h, rows) + "\n";
 }
 
-std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Scenario& base,
-                           double wall_s, const std::string& load0, const std::string& load1) {
+// The report's head: the base setting, the episodes, the criterion and how cost is measured.
+std::string reportIntro(const ConvergenceConfig& c, const Study& st, const std::string& load0,
+                        const std::string& load1) {
   std::string md = "# Convergence in the cloth's discretisation\n\n";
   if (c.o.quick)
     md += "**SMOKE TEST (--quick): a tiny subset (main job only, " +
@@ -1021,7 +1089,14 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
       "average at the start " +
       load0 + ", at the end " + load1 + ", " + std::to_string(c.o.jobs) +
       " job(s) side by side (0 = all cores).\n\n";
-  std::vector<std::string> picks;
+  return md;
+}
+
+// Per axis its table and figure, then the coarsest converged value of each episode alone; the
+// axes' verdicts, every episode together, go to `picks`.
+std::string axesSections(const ConvergenceConfig& c, const Study& st,
+                         std::vector<std::string>& picks) {
+  std::string md;
   for (std::size_t ai = 0; ai < st.axes.size(); ++ai) {
     const Axis& a = st.axes[ai];
     const AxisVerdict& v = st.verdicts[ai];
@@ -1042,20 +1117,13 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
     rows.push_back(row);
   }
   md += markdownTable(h, rows);
-  md += "\n## Recommendation (defaults unchanged)\n\n";
-  md += "Coarsest converged value per axis, every episode together: ";
-  for (std::size_t i = 0; i < picks.size(); ++i)
-    md += (i ? "; " : "") + picks[i];
-  md += ". ";
-  if (!st.corner) {
-    md += "The axes were varied one at a time: the combination is not itself tested.\n\n";
-  } else {
-    md += "\n\n" + jointSection(st, c);
-  }
-  if (c.o.trials >= 2)
-    md += trialsSection(st);
-  md += "## Calibration per setting (reached / target)\n\n";
-  rows.clear();
+  return md;
+}
+
+// Per setting and garment the calibrated material against its fabric.
+std::string calibrationSection(const Study& st) {
+  std::string md = "## Calibration per setting (reached / target)\n\n";
+  std::vector<std::vector<std::string>> rows;
   for (std::size_t si = 0; si < st.settings.size(); ++si)
     for (std::size_t gi = 0; gi < st.garments.size(); ++gi) {
       const Calibration& cal = st.calibration[si][gi];
@@ -1077,13 +1145,20 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
                       rows);
   md +=
       "\n(top): the parameter is at Bullet's limit and the cloth is still softer than the "
-      "fabric.\n\n## Bare cloth against the main episode\n\n";
-  rows.clear();
+      "fabric.\n\n";
+  return md;
+}
+
+// The bare cloth's cost against the main episode's, per setting.
+std::string bareClothSection(const ConvergenceConfig& c, const Study& st, const Scenario& base,
+                             double wall_s) {
+  std::vector<std::vector<std::string>> rows;
   for (std::size_t si = 0; si < st.settings.size(); ++si) {
     rows.push_back({st.settings[si].text(), st.bare[si].text(), st.main_cpu[si].text(),
                     fixed(st.main_cpu[si].median() / st.bare[si].median(), 2),
                     st.main_repeats_identical[si] ? "yes" : "**no**"});
   }
+  std::string md = "## Bare cloth against the main episode\n\n";
   md += markdownTable(
       {"setting", "bare cloth CPU/sim s", "main episode CPU/sim s", "ratio", "repeats identical"},
       rows);
@@ -1097,6 +1172,28 @@ std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Sc
       " repeats each; the main episode's repeats must end in the same state hash (repeats "
       "identical). Time limit of the episodes " +
       fixed(base.limits.duration_s, 0) + " s. Wall time of the study " + fixed(wall_s, 0) + " s.\n";
+  return md;
+}
+
+std::string reportMarkdown(const ConvergenceConfig& c, const Study& st, const Scenario& base,
+                           double wall_s, const std::string& load0, const std::string& load1) {
+  std::string md = reportIntro(c, st, load0, load1);
+  std::vector<std::string> picks;
+  md += axesSections(c, st, picks);
+  md += "\n## Recommendation (defaults unchanged)\n\n";
+  md += "Coarsest converged value per axis, every episode together: ";
+  for (std::size_t i = 0; i < picks.size(); ++i)
+    md += (i ? "; " : "") + picks[i];
+  md += ". ";
+  if (!st.corner) {
+    md += "The axes were varied one at a time: the combination is not itself tested.\n\n";
+  } else {
+    md += "\n\n" + jointSection(st, c);
+  }
+  if (c.o.trials >= 2)
+    md += trialsSection(st);
+  md += calibrationSection(st);
+  md += bareClothSection(c, st, base, wall_s);
   return md;
 }
 
