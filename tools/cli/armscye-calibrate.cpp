@@ -144,6 +144,106 @@ int calibrateToFabric(const std::string& file, const std::string& preset, int no
   return 0;
 }
 
+// The command line, with its defaults.
+struct CalibrateArgs {
+  std::string preset = "long_rigid_sleeve";
+  int nodes = armscye::DressingSceneConfig{}.target_nodes;  // the scene's own count
+  double dt = 0.0;
+  int iterations = 0;
+  double ref_dt = armscye::ClothWorldConfig{}.dt;
+  int ref_iterations = armscye::ClothWorldConfig{}.piterations;
+  armscye::CalibrationConfig cal;
+  std::string out;
+  std::string fabric;
+};
+
+void addOptions(CLI::App& app, CalibrateArgs& a) {
+  app.add_option("--preset", a.preset, "short_rigid_sleeve | long_rigid_sleeve | long_soft_sleeve")
+      ->capture_default_str();
+  app.add_option("--nodes", a.nodes, "sleeve nodes")
+      ->check(CLI::Range(50, 20000))
+      ->capture_default_str();
+  app.add_option("--fabric", a.fabric,
+                 "material file with the preset's measured fabric: fit to it instead of to a "
+                 "reference setting");
+  app.add_option("--dt", a.dt,
+                 "cloth step of the setting to calibrate [s] (required without --fabric)")
+      ->check(CLI::Range(1e-4, 0.01));
+  app.add_option("--iterations", a.iterations,
+                 "position iterations of that setting (required without --fabric)")
+      ->check(CLI::Range(1, 100));
+  app.add_option("--reference-dt", a.ref_dt, "cloth step of the reference [s]")
+      ->check(CLI::Range(1e-4, 0.01))
+      ->capture_default_str();
+  app.add_option("--reference-iterations", a.ref_iterations, "position iterations of the reference")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--rounds", a.cal.max_rounds, "search rounds (6 measurements each)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  app.add_option("--jobs", a.cal.workers, "measurements side by side; 0 = all cores")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--out", a.out, "JSON report");
+}
+
+// The reference mode: the material that responds at --dt / --iterations as the preset's does
+// at the reference setting.
+int calibrateToReference(const CalibrateArgs& a, armscye::GarmentPreset p) {
+  const std::string& preset = a.preset;
+  const double dt = a.dt, ref_dt = a.ref_dt;
+  const int iterations = a.iterations, ref_iterations = a.ref_iterations;
+  armscye::SleeveParams params = armscye::sleeveParams(p);
+  params.target_nodes = a.nodes;
+  const armscye::GarmentMesh mesh = armscye::makeSleeve(params, preset);
+  const armscye::GarmentMaterial material = armscye::materialPreset(p);
+  armscye::ClothWorldConfig reference;
+  reference.dt = ref_dt;
+  reference.piterations = ref_iterations;
+  armscye::ClothWorldConfig setting;
+  setting.dt = dt;
+  setting.piterations = iterations;
+  const armscye::MaterialResponse target =
+      armscye::measureMaterialResponse(mesh, material, reference);
+  std::printf(
+      "%s, %zu nodes; reference 1/%.0f s, %d iterations; setting 1/%.0f s, %d "
+      "iterations\n",
+      preset.c_str(), mesh.vertices.size(), 1.0 / ref_dt, ref_iterations, 1.0 / dt, iterations);
+  print("reference", material, target);
+  const armscye::CalibrationResult r =
+      armscye::calibrateMaterial(mesh, material, setting, target, a.cal);
+  const armscye::MaterialResponse& start = r.start_response;
+  print("start", material, start);
+  print("calibrated", r.material, r.response);
+  std::printf("mismatch %.3f -> %.3f (rms relative), %d measurements\n", r.start_mismatch,
+              r.mismatch, r.measurements);
+  std::printf(
+      "scenario keys:\n  cloth: {dt_s: %.10g, iterations: %d}\n  material: {stretch: "
+      "%.3f, bend: %.3f}\n",
+      dt, iterations, r.material.stretch, r.material.bend);
+  if (!a.out.empty()) {
+    const nlohmann::json j = {{"format_version", 1},
+                              {"garment", preset},
+                              {"nodes", mesh.vertices.size()},
+                              {"reference",
+                               {{"dt_s", ref_dt},
+                                {"iterations", ref_iterations},
+                                {"material", toJson(material)},
+                                {"response", toJson(target)}}},
+                              {"setting", {{"dt_s", dt}, {"iterations", iterations}}},
+                              {"start",
+                               {{"material", toJson(material)},
+                                {"response", toJson(start)},
+                                {"mismatch", r.start_mismatch}}},
+                              {"calibrated",
+                               {{"material", toJson(r.material)},
+                                {"response", toJson(r.response)},
+                                {"mismatch", r.mismatch}}},
+                              {"measurements", r.measurements}};
+    armscye::writeFileAtomic(a.out, j.dump(2) + "\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
@@ -151,107 +251,24 @@ int calibrateToFabric(const std::string& file, const std::string& preset, int no
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
   CLI::App app{"Match a garment's material response across cloth solver settings"};
   app.name("armscye-calibrate");
-  std::string preset = "long_rigid_sleeve";
-  int nodes = armscye::DressingSceneConfig{}.target_nodes;  // the scene's own count
-  double dt = 0.0;
-  int iterations = 0;
-  const armscye::ClothWorldConfig defaults;
-  double ref_dt = defaults.dt;
-  int ref_iterations = defaults.piterations;
-  armscye::CalibrationConfig cal;
-  std::string out;
-  app.add_option("--preset", preset, "short_rigid_sleeve | long_rigid_sleeve | long_soft_sleeve")
-      ->capture_default_str();
-  app.add_option("--nodes", nodes, "sleeve nodes")
-      ->check(CLI::Range(50, 20000))
-      ->capture_default_str();
-  std::string fabric;
-  app.add_option("--fabric", fabric,
-                 "material file with the preset's measured fabric: fit to it instead of to a "
-                 "reference setting");
-  app.add_option("--dt", dt,
-                 "cloth step of the setting to calibrate [s] (required without --fabric)")
-      ->check(CLI::Range(1e-4, 0.01));
-  app.add_option("--iterations", iterations,
-                 "position iterations of that setting (required without --fabric)")
-      ->check(CLI::Range(1, 100));
-  app.add_option("--reference-dt", ref_dt, "cloth step of the reference [s]")
-      ->check(CLI::Range(1e-4, 0.01))
-      ->capture_default_str();
-  app.add_option("--reference-iterations", ref_iterations, "position iterations of the reference")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
-  app.add_option("--rounds", cal.max_rounds, "search rounds (6 measurements each)")
-      ->check(CLI::Range(0, 100))
-      ->capture_default_str();
-  app.add_option("--jobs", cal.workers, "measurements side by side; 0 = all cores")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--out", out, "JSON report");
+  CalibrateArgs args;
+  addOptions(app, args);
   return armscye::runCli(app, argc, argv, [&] {
     armscye::GarmentPreset p{};
     try {
-      p = armscye::garmentPresetFromName(preset);
+      p = armscye::garmentPresetFromName(args.preset);
     } catch (const std::exception& e) {
       throw armscye::InputError(std::string("--preset: ") + e.what());
     }
-    if (!fabric.empty()) {
+    if (!args.fabric.empty()) {
       armscye::ClothWorldConfig setting;
-      setting.dt = dt > 0.0 ? dt : setting.dt;
-      setting.piterations = iterations > 0 ? iterations : setting.piterations;
-      return calibrateToFabric(fabric, preset, nodes, setting, out);
+      setting.dt = args.dt > 0.0 ? args.dt : setting.dt;
+      setting.piterations = args.iterations > 0 ? args.iterations : setting.piterations;
+      return calibrateToFabric(args.fabric, args.preset, args.nodes, setting, args.out);
     }
-    if (dt <= 0.0 || iterations <= 0) {
+    if (args.dt <= 0.0 || args.iterations <= 0) {
       throw armscye::InputError("--dt and --iterations are required without --fabric");
     }
-    armscye::SleeveParams params = armscye::sleeveParams(p);
-    params.target_nodes = nodes;
-    const armscye::GarmentMesh mesh = armscye::makeSleeve(params, preset);
-    const armscye::GarmentMaterial material = armscye::materialPreset(p);
-    armscye::ClothWorldConfig reference;
-    reference.dt = ref_dt;
-    reference.piterations = ref_iterations;
-    armscye::ClothWorldConfig setting;
-    setting.dt = dt;
-    setting.piterations = iterations;
-    const armscye::MaterialResponse target =
-        armscye::measureMaterialResponse(mesh, material, reference);
-    std::printf(
-        "%s, %zu nodes; reference 1/%.0f s, %d iterations; setting 1/%.0f s, %d "
-        "iterations\n",
-        preset.c_str(), mesh.vertices.size(), 1.0 / ref_dt, ref_iterations, 1.0 / dt, iterations);
-    print("reference", material, target);
-    const armscye::CalibrationResult r =
-        armscye::calibrateMaterial(mesh, material, setting, target, cal);
-    const armscye::MaterialResponse& start = r.start_response;
-    print("start", material, start);
-    print("calibrated", r.material, r.response);
-    std::printf("mismatch %.3f -> %.3f (rms relative), %d measurements\n", r.start_mismatch,
-                r.mismatch, r.measurements);
-    std::printf(
-        "scenario keys:\n  cloth: {dt_s: %.10g, iterations: %d}\n  material: {stretch: "
-        "%.3f, bend: %.3f}\n",
-        dt, iterations, r.material.stretch, r.material.bend);
-    if (!out.empty()) {
-      const nlohmann::json j = {{"format_version", 1},
-                                {"garment", preset},
-                                {"nodes", mesh.vertices.size()},
-                                {"reference",
-                                 {{"dt_s", ref_dt},
-                                  {"iterations", ref_iterations},
-                                  {"material", toJson(material)},
-                                  {"response", toJson(target)}}},
-                                {"setting", {{"dt_s", dt}, {"iterations", iterations}}},
-                                {"start",
-                                 {{"material", toJson(material)},
-                                  {"response", toJson(start)},
-                                  {"mismatch", r.start_mismatch}}},
-                                {"calibrated",
-                                 {{"material", toJson(r.material)},
-                                  {"response", toJson(r.response)},
-                                  {"mismatch", r.mismatch}}},
-                                {"measurements", r.measurements}};
-      armscye::writeFileAtomic(out, j.dump(2) + "\n");
-    }
-    return 0;
+    return calibrateToReference(args, p);
   });
 }
