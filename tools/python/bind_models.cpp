@@ -69,7 +69,8 @@ GmrBatch gmrBatch(const Gmm& gmm, const std::vector<int>& input_dims,
   return out;
 }
 
-void bindGmm(py::module_& m) {
+// Gmm, its fit configuration and results.
+void bindGmmTypes(py::module_& m) {
   py::class_<Gmm>(m, "Gmm", "K full-covariance Gaussians in D dimensions")
       .def(py::init<>())
       .def(py::init([](const Eigen::VectorXd& w, const Eigen::MatrixXd& mu,
@@ -113,7 +114,10 @@ void bindGmm(py::module_& m) {
       .def_readonly("k_max_requested", &BicSelection::k_max_requested)
       .def_readonly("widened", &BicSelection::widened)
       .def_readonly("at_upper_edge", &BicSelection::at_upper_edge);
+}
 
+// EM, BIC selection and densities.
+void bindGmmFit(py::module_& m) {
   m.def("fit_gmm", &fitGmm, py::arg("data"), py::arg("config") = GmmFitConfig{}, "EM on N x D data",
         py::call_guard<py::gil_scoped_release>());
   m.def("select_by_bic", &selectByBic, py::arg("data"), py::arg("k_min"), py::arg("k_max"),
@@ -121,7 +125,10 @@ void bindGmm(py::module_& m) {
         py::call_guard<py::gil_scoped_release>());
   m.def("log_density", &logDensity, py::arg("gmm"), py::arg("data"), "log p(x_n) per row (N,)");
   m.def("log_likelihood", &logLikelihood, py::arg("gmm"), py::arg("data"));
+}
 
+// Gaussian mixture regression, batched.
+void bindGmr(py::module_& m) {
   m.def(
       "gmr",
       [](const Gmm& gmm, const std::vector<int>& input_dims, const Eigen::Ref<const RowMatrix>& x,
@@ -157,7 +164,10 @@ void bindGmm(py::module_& m) {
         return s / std::max(1, repeats);
       },
       py::arg("gmm"), py::arg("input_dims"), py::arg("inputs"), py::arg("repeats") = 1);
+}
 
+// Model JSON files.
+void bindGmmJson(py::module_& m) {
   m.def(
       "read_gmm_json",
       [](const std::string& path) {
@@ -171,6 +181,13 @@ void bindGmm(py::module_& m) {
         writeGmmJson(path, {columns, gmm});
       },
       py::arg("path"), py::arg("gmm"), py::arg("columns"));
+}
+
+void bindGmm(py::module_& m) {
+  bindGmmTypes(m);
+  bindGmmFit(m);
+  bindGmr(m);
+  bindGmmJson(m);
 }
 
 void bindTpGmm(py::module_& m) {
