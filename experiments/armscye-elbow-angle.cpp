@@ -6,7 +6,8 @@
 //      static arm without stretch; success and executed path length of each, and the crossover
 //      angle (the smallest psi from which the inner strategy succeeds at every larger psi).
 // Outputs in --out: results.json, table_I.csv, strategies.csv, fig10_paths.png,
-// strategies.png, report.md, episodes/<name>/{results.json,timeseries.csv}.
+// strategies.png, report.md, episodes/<name>/{results.json,timeseries.csv}. The report's safety
+// section: the peak forces on the person per elbow angle x strategy.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 
 #include "controllers/dressing_coordinate.hpp"
 #include "engine/episode/experiment_support.hpp"
+#include "engine/episode/safety_report.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/demonstration_csv.hpp"
@@ -650,6 +652,16 @@ std::string physicsMarkdown(const ElbowAngleConfig& c, int nodes, const Strategy
   return md;
 }
 
+// The safety section's conditions: elbow angle x strategy.
+const std::vector<std::string> kSafetyColumns = {"psi_deg", "strategy"};
+std::vector<SafetyRow> safetyRows(const std::vector<Trial>& trials,
+                                  const std::vector<EpisodeSummary>& summaries,
+                                  const SafetyThresholds& thresholds) {
+  return safetyByCondition(summaries, thresholds, [&](std::size_t i) {
+    return std::vector<std::string>{fixed(trials[i].psi_deg, 0), trials[i].strategy()};
+  });
+}
+
 int run(const ElbowAngleConfig& c) {
   validate(c);
   const double t0 = wallClockSeconds();
@@ -683,12 +695,16 @@ int run(const ElbowAngleConfig& c) {
   writeFig10(out, demos, curve, quickStamp(c.o));
   writeStrategiesFigure(out, check, c.psi_step_deg, quickStamp(c.o));
   nlohmann::json results = resultsJson(c, tps, check, summaries);
+  const std::vector<SafetyRow> safety = safetyRows(trials, summaries, base.safety);
+  results["safety"] = safetyJson(kSafetyColumns, safety, base.safety);
   const double wall = wallClockSeconds() - t0;
   results["wall_time_s"] = wall;
   writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
-  const std::string md = tableIMarkdown(c, tps) +
-                         physicsMarkdown(c, base.scene.target_nodes, check, summaries) +
-                         "Wall time: " + fixed(wall, 1) + " s.\n";
+  const std::string md =
+      tableIMarkdown(c, tps) + physicsMarkdown(c, base.scene.target_nodes, check, summaries) +
+      "## Physics check: peak forces on the person\n\n" + safetyNote(base.safety) +
+      markdownTable(safetyTableHeader(kSafetyColumns, base.safety), safetyTableRows(safety)) +
+      "\nWall time: " + fixed(wall, 1) + " s.\n";
   writeFileAtomic((out / "report.md").string(), md);
   std::printf("armscye-elbow-angle: crossover %s, wall %.1f s, wrote %s\n",
               crossoverText(check.crossover).c_str(), wall, (out / "report.md").string().c_str());

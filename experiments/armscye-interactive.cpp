@@ -10,6 +10,8 @@
 // Outputs in --out: results.json, cells.csv, fig15_success.png (per human mode x garment),
 // fig15_failures.png (outcome breakdown per human mode), fig15_arms.png, fig15_ablation.png
 // (compliant vs static per elbow angle), report.md, episodes/<name>/{results.json,timeseries.csv}.
+// The report's safety section: the peak forces on the person per elbow angle x human mode x
+// garment (the main grid) and per elbow angle x human mode (the ablation).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "engine/episode/experiment_support.hpp"
+#include "engine/episode/safety_report.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/output_folder.hpp"
@@ -542,6 +545,19 @@ std::string reportMarkdown(const InteractiveConfig& c, const Scenario& base, std
   return md;
 }
 
+// The safety section's conditions: psi x mode x garment in the main grid, psi x mode (garments
+// pooled) in the ablation.
+const std::vector<std::string> kSafetyColumns = {"psi_deg", "human", "garment"};
+std::vector<SafetyRow> safetyRows(const std::vector<Trial>& trials,
+                                  const std::vector<EpisodeSummary>& summaries,
+                                  const SafetyThresholds& thresholds) {
+  return safetyByCondition(summaries, thresholds, [&](std::size_t i) {
+    const Trial& t = trials[i];
+    return std::vector<std::string>{psiText(t.psi_deg), kModes[t.mode],
+                                    t.main ? kGarments[t.garment] : "all"};
+  });
+}
+
 int run(const InteractiveConfig& c) {
   validateExperimentOptions(c.o);
   if (c.o.quick)
@@ -569,10 +585,16 @@ int run(const InteractiveConfig& c) {
   writeCellsCsv(out, a);
   writeFigures(out, a, quickStamp(c.o));
   nlohmann::json results = resultsJson(c, base, a, summaries);
+  const std::vector<SafetyRow> safety = safetyRows(trials, summaries, base.safety);
+  results["safety"] = safetyJson(kSafetyColumns, safety, base.safety);
   const double wall = wallClockSeconds() - t0;
   results["wall_time_s"] = wall;
   writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
-  writeFileAtomic((out / "report.md").string(), reportMarkdown(c, base, jobs.size(), a, wall));
+  writeFileAtomic(
+      (out / "report.md").string(),
+      reportMarkdown(c, base, jobs.size(), a, wall) + "\n## Ours: peak forces on the person\n\n" +
+          safetyNote(base.safety) +
+          markdownTable(safetyTableHeader(kSafetyColumns, base.safety), safetyTableRows(safety)));
   std::printf("armscye-interactive: %zu/%zu successes, wall %.1f s, wrote %s\n", a.all.successes,
               a.all.n, wall, (out / "report.md").string().c_str());
   return 0;

@@ -7,7 +7,8 @@
 // Wilcoxon, mean difference) overall, per angle, per arm and per cell, and the rate as a function
 // of the coverage threshold.
 // Outputs in --out: results.json, methods.csv, cells.csv, table_IV.png, report.md,
-// episodes/<name>/{results.json,timeseries.csv}.
+// episodes/<name>/{results.json,timeseries.csv}. The report's safety section: the peak forces on
+// the person per method x elbow angle (arms pooled).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "engine/episode/experiment_support.hpp"
+#include "engine/episode/safety_report.hpp"
 #include "engine/io/cli_support.hpp"
 #include "engine/io/csv_table.hpp"
 #include "engine/io/output_folder.hpp"
@@ -445,6 +447,17 @@ std::string reportMarkdown(const TpgmmConfig& c, const std::vector<Method>& meth
   return md;
 }
 
+// The safety section's conditions: method x elbow angle, the arms pooled.
+const std::vector<std::string> kSafetyColumns = {"method", "psi_deg"};
+std::vector<SafetyRow> safetyRows(const TpgmmConfig& c, const std::vector<Method>& methods,
+                                  const std::vector<Trial>& trials,
+                                  const std::vector<EpisodeSummary>& summaries) {
+  return safetyByCondition(summaries, methods[0].base.safety, [&](std::size_t i) {
+    return std::vector<std::string>{methods[trials[i].method].key,
+                                    psiText(c.activePsi()[trials[i].psi])};
+  });
+}
+
 int run(const TpgmmConfig& c) {
   validateExperimentOptions(c.o);
   if (c.o.quick)
@@ -467,10 +480,17 @@ int run(const TpgmmConfig& c) {
   writeCsvs(out, c, methods, a);
   writeFigure(out, methods, a, labelsSuccessFirst(tallySummaries(summaries)), quickStamp(c.o));
   nlohmann::json results = resultsJson(c, methods, a, summaries);
+  const SafetyThresholds& thresholds = methods[0].base.safety;
+  const std::vector<SafetyRow> safety = safetyRows(c, methods, trials, summaries);
+  results["safety"] = safetyJson(kSafetyColumns, safety, thresholds);
   const double wall = wallClockSeconds() - t0;
   results["wall_time_s"] = wall;
   writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
-  writeFileAtomic((out / "report.md").string(), reportMarkdown(c, methods, a, wall));
+  writeFileAtomic(
+      (out / "report.md").string(),
+      reportMarkdown(c, methods, a, wall) + "\n## Ours: peak forces on the person\n\n" +
+          safetyNote(thresholds) +
+          markdownTable(safetyTableHeader(kSafetyColumns, thresholds), safetyTableRows(safety)));
   std::printf("armscye-tpgmm: wall %.1f s, wrote %s\n", wall, (out / "report.md").string().c_str());
   return 0;
 }

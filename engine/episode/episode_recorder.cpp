@@ -71,7 +71,11 @@ EpisodeRecorder::EpisodeRecorder(const Scenario& scenario)
       interval_s_(scenario.outcome.sample_interval_s),
       gripper_(pandaGripperPrimitives(0.0)),
       min_winding_(scenario.outcome.min_winding),
-      ring_speed_(scenario.outcome.ring_speed_window_s, scenario.outcome.sample_interval_s) {}
+      ring_speed_(scenario.outcome.ring_speed_window_s, scenario.outcome.sample_interval_s),
+      pull_(scenario.safety.pull_N),
+      wrist_(scenario.safety.wrist_force_N),
+      shoulder_(scenario.safety.shoulder_torque_Nm),
+      elbow_(scenario.safety.elbow_torque_Nm) {}
 
 bool EpisodeRecorder::due(double t) const {
   return t - t_last_ >= interval_s_ - 1e-9;
@@ -160,7 +164,27 @@ const EpisodeSample& EpisodeRecorder::record(const DressingScene& scene,
     }
   }
   result.samples.push_back(s);
-  return result.samples.back();
+  return recordSafety(scene, result.samples.back(), m);
+}
+
+EpisodeSample& EpisodeRecorder::recordSafety(const DressingScene& scene, EpisodeSample& s,
+                                             EpisodeMetrics& m) {
+  // what the person bears: the soft hand's last force, the arm's last external joint torque
+  s.wrist_force_N = scene.lastReport().soft_hand.W_f_on_hand.norm();
+  s.shoulder_torque_Nm = shoulderTorqueNm(scene.human().tau_ext);
+  s.elbow_torque_Nm = elbowTorqueNm(scene.human().tau_ext);
+  pull_.add(s.t, s.pull);
+  wrist_.add(s.t, s.wrist_force_N);
+  shoulder_.add(s.t, s.shoulder_torque_Nm);
+  elbow_.add(s.t, s.elbow_torque_Nm);
+  m.pull_time_above_s = pull_.timeAbove_s();
+  m.peak_wrist_force_N = wrist_.peak();
+  m.wrist_force_time_above_s = wrist_.timeAbove_s();
+  m.peak_shoulder_torque_Nm = shoulder_.peak();
+  m.shoulder_torque_time_above_s = shoulder_.timeAbove_s();
+  m.peak_elbow_torque_Nm = elbow_.peak();
+  m.elbow_torque_time_above_s = elbow_.timeAbove_s();
+  return s;
 }
 
 void EpisodeRecorder::markConverged(double t) {

@@ -16,7 +16,10 @@
 //                  proxies on the true posture and the torso, whose radii are the cloth's, 5 mm
 //                  more than FCL's arm) (the worst per sample; the episode's worst and 99th
 //                  percentile in the metrics); after markConverged the coverage at the fixed
-//                  times kAfterConverged_s.
+//                  times kAfterConverged_s;
+//   safety         the soft hand's force on the person's hand and the coupling load's torque
+//                  about the shoulder and the elbow (safety_metrics.hpp), each with its peak and
+//                  its time above the scenario's threshold, and the pull's time above its own.
 #pragma once
 
 #include <vector>
@@ -25,6 +28,7 @@
 
 #include "controllers/dressing_coordinate.hpp"
 #include "engine/episode/episode_result.hpp"
+#include "engine/episode/safety_metrics.hpp"
 #include "engine/episode/scenario.hpp"
 #include "engine/episode/sleeve_coverage.hpp"
 #include "engine/sim/collision.hpp"
@@ -76,6 +80,10 @@ class EpisodeRecorder {
   const DressingFrame& frame() const { return frame_; }
 
  private:
+  /// Measures the safety magnitudes into the sample just appended, adds them to the peaks and
+  /// times above, copies those into the metrics; returns the sample.
+  EpisodeSample& recordSafety(const DressingScene& scene, EpisodeSample& s, EpisodeMetrics& m);
+
   ArmRadii radii_;
   double interval_s_ = 0.01;
   std::vector<Primitive> gripper_;
@@ -91,6 +99,7 @@ class EpisodeRecorder {
   double t_converged_ = -1.0;  ///< -1: not yet
   PenetrationHistogram penetration_;
   std::vector<double> depths_;  // per node, this sample [m]
+  PeakAndTimeAbove pull_, wrist_, shoulder_, elbow_;
 };
 
 }  // namespace armscye

@@ -55,12 +55,17 @@ nlohmann::json episodeResultsJson(const Scenario& sc, const EpisodeResult& r) {
       {"grasp_limit_N", 2.0 * c.grasp.grip_force * c.grasp.mu},
       {"grasp_site", c.grasp_site == GraspSite::seam ? "seam" : "body_edge"},
       {"force_limit_N", sc.force_limit_N},
+      {"safety_thresholds",
+       {{"pull_N", sc.safety.pull_N},
+        {"wrist_force_N", sc.safety.wrist_force_N},
+        {"shoulder_torque_Nm", sc.safety.shoulder_torque_Nm},
+        {"elbow_torque_Nm", sc.safety.elbow_torque_Nm}}},
   };
   return j;
 }
 
-const std::array<TimeSeriesColumn, 48>& timeSeriesColumns() {
-  static const std::array<TimeSeriesColumn, 48> columns = {{
+const std::array<TimeSeriesColumn, 51>& timeSeriesColumns() {
+  static const std::array<TimeSeriesColumn, 51> columns = {{
       {"t_s", [](const EpisodeSample& s) { return s.t; }},
       {"s_policy", [](const EpisodeSample& s) { return s.s_policy; }},
       {"s_ring", [](const EpisodeSample& s) { return s.s_ring; }},
@@ -111,6 +116,9 @@ const std::array<TimeSeriesColumn, 48>& timeSeriesColumns() {
       {"force_on_arm_x_N", [](const EpisodeSample& s) { return s.W_f_arm.x(); }},
       {"force_on_arm_y_N", [](const EpisodeSample& s) { return s.W_f_arm.y(); }},
       {"force_on_arm_z_N", [](const EpisodeSample& s) { return s.W_f_arm.z(); }},
+      {"wrist_force_N", [](const EpisodeSample& s) { return s.wrist_force_N; }},
+      {"shoulder_torque_Nm", [](const EpisodeSample& s) { return s.shoulder_torque_Nm; }},
+      {"elbow_torque_Nm", [](const EpisodeSample& s) { return s.elbow_torque_Nm; }},
   }};
   return columns;
 }

@@ -27,7 +27,7 @@ struct TimeSeriesColumn {
 };
 /// timeseries.csv's columns in their order: the CSV writer and the Python binding's
 /// EpisodeResult.timeseries() both read this one table.
-const std::array<TimeSeriesColumn, 48>& timeSeriesColumns();
+const std::array<TimeSeriesColumn, 51>& timeSeriesColumns();
 
 /// Writes results.json and timeseries.csv into `dir` (created if missing), and the
 /// geometry_*.npy files when `geometry` is given (writeEpisodeGeometry). results.json comes

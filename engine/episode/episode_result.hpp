@@ -67,6 +67,10 @@ struct EpisodeSample {
   Eigen::Vector3d W_f_pull = Eigen::Vector3d::Zero();
   /// The low-passed cloth-on-arm force (`force_on_arm` is its magnitude) [N].
   Eigen::Vector3d W_f_arm = Eigen::Vector3d::Zero();
+  // What the person's arm bears (safety_metrics.hpp defines each).
+  double wrist_force_N = 0.0;       ///< the soft hand's force on the person's hand [N]
+  double shoulder_torque_Nm = 0.0;  ///< the coupling load's torque about the shoulder [N m]
+  double elbow_torque_Nm = 0.0;     ///< the coupling load's torque about the elbow [N m]
 };
 
 /// The coverage at a fixed time after the policy converged (the gripper stops).
@@ -120,6 +124,15 @@ struct EpisodeMetrics {
   /// made on the initial estimate [m] (a compliant arm stretched to a new posture, the estimate
   /// corrected); empty (JSON null): the policy never converged.
   std::optional<double> path_end_shift_m;
+  // Safety (safety_metrics.hpp): peaks over the samples, and the time above each threshold of
+  // the scenario's `safety` section (SafetyThresholds) [s].
+  double pull_time_above_s = 0.0;  ///< the pull (peak: peak_pull_N) above safety.pull_N
+  double peak_wrist_force_N = 0.0;
+  double wrist_force_time_above_s = 0.0;
+  double peak_shoulder_torque_Nm = 0.0;
+  double shoulder_torque_time_above_s = 0.0;
+  double peak_elbow_torque_Nm = 0.0;
+  double elbow_torque_time_above_s = 0.0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   long long cloth_steps = 0;

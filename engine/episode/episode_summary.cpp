@@ -17,7 +17,7 @@ namespace {
 // The metrics written as numbers, by key: one table for writing and reading, so the two cannot
 // drift apart. wall_time_s is a top-level key of the line; cloth_steps is an integer.
 using MetricField = std::pair<const char*, double EpisodeMetrics::*>;
-constexpr std::array<MetricField, 21> kMetricFields = {{
+constexpr std::array<MetricField, 28> kMetricFields = {{
     {"progress_final", &EpisodeMetrics::progress_final},
     {"progress_min_final", &EpisodeMetrics::progress_min_final},
     {"progress_max", &EpisodeMetrics::progress_max},
@@ -38,6 +38,13 @@ constexpr std::array<MetricField, 21> kMetricFields = {{
     {"ring_speed_final_mps", &EpisodeMetrics::ring_speed_final_mps},
     {"penetration_max_m", &EpisodeMetrics::penetration_max_m},
     {"penetration_p99_m", &EpisodeMetrics::penetration_p99_m},
+    {"pull_time_above_s", &EpisodeMetrics::pull_time_above_s},
+    {"peak_wrist_force_N", &EpisodeMetrics::peak_wrist_force_N},
+    {"wrist_force_time_above_s", &EpisodeMetrics::wrist_force_time_above_s},
+    {"peak_shoulder_torque_Nm", &EpisodeMetrics::peak_shoulder_torque_Nm},
+    {"shoulder_torque_time_above_s", &EpisodeMetrics::shoulder_torque_time_above_s},
+    {"peak_elbow_torque_Nm", &EpisodeMetrics::peak_elbow_torque_Nm},
+    {"elbow_torque_time_above_s", &EpisodeMetrics::elbow_torque_time_above_s},
     {"sim_time_s", &EpisodeMetrics::sim_time_s},
 }};
 // The metrics that may be missing (no elbow passage, no rest, no convergence): JSON null, an

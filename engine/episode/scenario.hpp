@@ -19,6 +19,7 @@
 #include "controllers/bimanual_controller.hpp"
 #include "controllers/dressing_policy.hpp"
 #include "controllers/knot_path_policy.hpp"
+#include "engine/episode/safety_metrics.hpp"
 #include "engine/io/errors.hpp"
 #include "engine/sim/dressing_scene.hpp"
 
@@ -102,6 +103,7 @@ struct Scenario {
   double force_limit_N = 0.0;
   EpisodeLimits limits;
   OutcomeConfig outcome;
+  SafetyThresholds safety;  ///< thresholds of the safety metrics (they only observe)
 };
 
 /// Reads and validates a scenario file. Throws ScenarioError.

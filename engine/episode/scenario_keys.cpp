@@ -401,6 +401,18 @@ void visitOutcome(V& v, OutcomeConfig& o) {
 }
 
 template <class V>
+void visitSafety(V& v, SafetyThresholds& t) {
+  v.number("pull_N", t.pull_N, {0.01, 1000.0}, "N",
+           "the pull on D's gripper: a dressing test rig's stop (Kapusta et al. 2016)");
+  v.number("wrist_force_N", t.wrist_force_N, {0.01, 1000.0}, "N",
+           "the soft hand's force on the hand: ISO/TS 15066 hands and fingers, quasi-static");
+  v.number("shoulder_torque_Nm", t.shoulder_torque_Nm, {0.01, 500.0}, "N m",
+           "the load's torque about the shoulder: 15 % of a small adult's flexion strength");
+  v.number("elbow_torque_Nm", t.elbow_torque_Nm, {0.01, 500.0}, "N m",
+           "the load's torque about the elbow: 15 % of a small adult's flexion strength");
+}
+
+template <class V>
 void visitScenario(V& v, Scenario& sc) {
   DressingSceneConfig& c = sc.scene;
   v.version("format_version", kScenarioFormatVersion, "the file's format");
@@ -442,6 +454,10 @@ void visitScenario(V& v, Scenario& sc) {
   v.section("outcome",
             "Thresholds of the [outcome labels](episodes.md#outcome-labels) (OutcomeConfig).",
             [&](auto& s) { visitOutcome(s, sc.outcome); });
+  v.section("safety",
+            "Thresholds of the [safety metrics](episodes.md#safety-metrics): each force and "
+            "torque's time above its threshold is reported; they only observe.",
+            [&](auto& s) { visitSafety(s, sc.safety); });
 }
 
 // --- The reader. Every visitor has these methods (the lister the same, with the same meaning):

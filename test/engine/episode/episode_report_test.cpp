@@ -28,6 +28,9 @@ EpisodeResult oneSampleResult() {
   s.pull = 1.2;  // the slip monitor's filtered magnitude: not |W_f_pull|
   s.W_f_arm = {3.0, 0.0, -4.0};
   s.force_on_arm = 5.0;
+  s.wrist_force_N = 6.5;
+  s.shoulder_torque_Nm = 2.5;
+  s.elbow_torque_Nm = 1.25;
   r.samples = {s, s};
   r.samples[1].t = 0.02;
   r.events.push_back(
@@ -54,6 +57,9 @@ TEST(EpisodeReport, TimeSeriesHasTheSkeletonAndTheForceVectors) {
   EXPECT_EQ(at("force_on_arm_x_N"), 3.0);
   EXPECT_EQ(at("force_on_arm_z_N"), -4.0);
   EXPECT_EQ(at("force_on_arm_N"), 5.0);
+  EXPECT_EQ(at("wrist_force_N"), 6.5);
+  EXPECT_EQ(at("shoulder_torque_Nm"), 2.5);
+  EXPECT_EQ(at("elbow_torque_Nm"), 1.25);
   // the time series is a posture file: armscye-estimate reads it as it is
   const PostureSequence seq = readPostureCsv((dir / "timeseries.csv").string());
   ASSERT_EQ(seq.postures.size(), 2u);
@@ -65,6 +71,10 @@ TEST(EpisodeReport, TimeSeriesHasTheSkeletonAndTheForceVectors) {
   ASSERT_EQ(j["events"].size(), 1u);
   EXPECT_EQ(j["events"][0]["value"], 100.0);
   EXPECT_EQ(j["events"][0]["unit"], "deg");
+  // the thresholds the safety metrics' times above were read against
+  EXPECT_EQ(j["scenario"]["safety_thresholds"]["pull_N"], SafetyThresholds{}.pull_N);
+  EXPECT_EQ(j["scenario"]["safety_thresholds"]["elbow_torque_Nm"],
+            SafetyThresholds{}.elbow_torque_Nm);
   fs::remove_all(dir);
 }
 

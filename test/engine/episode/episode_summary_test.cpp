@@ -48,6 +48,13 @@ EpisodeResult knownResult() {
   m.penetration_p99_m = 0.001;
   m.gripper_path_end_gap_m = 0.015625;
   m.path_end_shift_m = 0.046875;
+  m.pull_time_above_s = 0.25;
+  m.peak_wrist_force_N = 7.5;
+  m.wrist_force_time_above_s = 0.125;
+  m.peak_shoulder_torque_Nm = 3.25;
+  m.shoulder_torque_time_above_s = 0.5;
+  m.peak_elbow_torque_Nm = 1.75;
+  m.elbow_torque_time_above_s = 0.0625;
   m.sim_time_s = 12.0;
   m.wall_time_s = 3.5;
   m.cloth_steps = 48000;
@@ -67,17 +74,22 @@ TEST(EpisodeSummary, KnownSummaryGivesTheExactLine) {
       R"("seam_gap_m":0.125,"t_s":10.0,"upper_arm_ratio":0.5,"whole_arm_ratio":0.75,)"
       R"("winding":-1.0},{"after_s":1.0,"encircles":true,"ring_speed_mps":0.001,)"
       R"("seam_gap_m":0.0625,"t_s":11.0,"upper_arm_ratio":0.75,"whole_arm_ratio":0.875,)"
-      R"("winding":-1.0}],"cloth_steps":48000,"encircles_final":true,)"
+      R"("winding":-1.0}],"cloth_steps":48000,"elbow_torque_time_above_s":0.0625,)"
+      R"("encircles_final":true,)"
       R"("estimator_error_avg_m":0.015625,"estimator_error_max_m":0.03125,"grasp_lag_max_m":0.0078125,)"
       R"("gripper_path_end_gap_m":0.015625,"min_clearance_m":0.0625,"not_at_rest":false,)"
-      R"("path_end_shift_m":0.046875,"path_length_m":0.875,"peak_force_on_arm_N":2.25,)"
-      R"("peak_pull_N":4.5,)"
+      R"("path_end_shift_m":0.046875,"path_length_m":0.875,"peak_elbow_torque_Nm":1.75,)"
+      R"("peak_force_on_arm_N":2.25,"peak_pull_N":4.5,"peak_shoulder_torque_Nm":3.25,)"
+      R"("peak_wrist_force_N":7.5,)"
       R"("penetration_max_m":0.002,"penetration_p99_m":0.001,"policy_progress_final":0.625,)"
       R"("progress_final":0.5,"progress_max":0.75,"progress_min_final":0.25,)"
       R"("psi_at_elbow_passage_deg":null,"psi_final_deg":95.5,"psi_initial_deg":90.0,)"
-      R"("ring_speed_final_mps":0.001,"seam_gap_final_m":0.0625,"sim_time_s":12.0,)"
+      R"("pull_time_above_s":0.25,)"
+      R"("ring_speed_final_mps":0.001,"seam_gap_final_m":0.0625,)"
+      R"("shoulder_torque_time_above_s":0.5,"sim_time_s":12.0,)"
       R"("time_to_rest_s":1.5,"upper_arm_ratio_final":0.75,"whole_arm_ratio_final":0.875,)"
-      R"("winding_final":1.0},"name":"psi90_inner","outcome":"stuck_at_elbow",)"
+      R"("winding_final":1.0,"wrist_force_time_above_s":0.125},)"
+      R"("name":"psi90_inner","outcome":"stuck_at_elbow",)"
       R"("params":{"psi_deg":90.0,"strategy":"inner"},"s_elbow_begin":0.375,"s_elbow_end":0.5,)"
       R"("state_hash":"00ab12cd34ef5678","wall_time_s":3.5})";
   EXPECT_EQ(toJson(knownSummary()).dump(), expected);
@@ -178,6 +190,25 @@ TEST(EpisodeSummary, BadLinesNameTheKey) {
   EXPECT_NE(readError(j).find("metrics.after_converged[].seam_gap_m"), std::string::npos)
       << readError(j);
   EXPECT_NE(readError(nlohmann::json::array()).find("object"), std::string::npos);
+}
+
+TEST(EpisodeSummary, SafetyMetricsRoundTrip) {
+  // Oracle: knownResult's safety values, each read back into its own field.
+  const EpisodeSummary back =
+      episodeSummaryFromJson(nlohmann::json::parse(toJson(knownSummary()).dump()));
+  const EpisodeMetrics& m = back.metrics();
+  EXPECT_EQ(m.pull_time_above_s, 0.25);
+  EXPECT_EQ(m.peak_wrist_force_N, 7.5);
+  EXPECT_EQ(m.wrist_force_time_above_s, 0.125);
+  EXPECT_EQ(m.peak_shoulder_torque_Nm, 3.25);
+  EXPECT_EQ(m.shoulder_torque_time_above_s, 0.5);
+  EXPECT_EQ(m.peak_elbow_torque_Nm, 1.75);
+  EXPECT_EQ(m.elbow_torque_time_above_s, 0.0625);
+  // a line without them (written before they existed) names the missing key
+  nlohmann::json j = toJson(knownSummary());
+  j["metrics"].erase("peak_wrist_force_N");
+  EXPECT_NE(readError(j).find("metrics.peak_wrist_force_N: expected a value"), std::string::npos)
+      << readError(j);
 }
 
 }  // namespace

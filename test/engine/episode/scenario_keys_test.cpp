@@ -249,6 +249,8 @@ TEST(ScenarioKeys, DefaultsAreTheConfigStructs) {
   EXPECT_EQ(number("dressing.translational_stiffness"), CartesianImpedanceConfig{}.stiffness(0, 0));
   EXPECT_EQ(number("limits.settle_max_s"), EpisodeLimits{}.settle_max_s);
   EXPECT_EQ(number("outcome.rest_speed_mps"), OutcomeConfig{}.rest_speed_mps);
+  EXPECT_EQ(number("safety.pull_N"), SafetyThresholds{}.pull_N);
+  EXPECT_EQ(number("safety.shoulder_torque_Nm"), SafetyThresholds{}.shoulder_torque_Nm);
   EXPECT_EQ(row(rows, "human.stiffness_Nm_per_rad").default_text, "[8, 8, 4, 4]");
   EXPECT_EQ(HumanBehaviourConfig{}.stiffness, Eigen::Vector4d(8, 8, 4, 4));
   EXPECT_EQ(row(rows, "grasp.site").default_text, "`body_edge`");

@@ -134,6 +134,30 @@ TEST(Scenario, WrongTypeAndRange) {
   EXPECT_NE(e.find("posture: expected a map"), std::string::npos) << e;
 }
 
+TEST(Scenario, SafetyThresholdsAreKeysWithDocumentedDefaults) {
+  const Scenario d = parse(kKnots);
+  EXPECT_EQ(d.safety.pull_N, SafetyThresholds{}.pull_N);
+  EXPECT_EQ(d.safety.elbow_torque_Nm, SafetyThresholds{}.elbow_torque_Nm);
+  const Scenario s = parse(
+      "safety: {pull_N: 6, wrist_force_N: 30, shoulder_torque_Nm: 5.5, "
+      "elbow_torque_Nm: 2.25}\n" +
+      kKnots);
+  EXPECT_EQ(s.safety.pull_N, 6.0);
+  EXPECT_EQ(s.safety.wrist_force_N, 30.0);
+  EXPECT_EQ(s.safety.shoulder_torque_Nm, 5.5);
+  EXPECT_EQ(s.safety.elbow_torque_Nm, 2.25);
+  std::string e = errorOf("safety: {wrist_force_N: -1}\n" + kKnots);
+  EXPECT_NE(e.find("test.yaml:1:"), std::string::npos) << e;
+  EXPECT_NE(e.find("safety.wrist_force_N: expected a number in"), std::string::npos) << e;
+  e = errorOf("safety: {elbow_torque_Nm: 0}\n" + kKnots);
+  EXPECT_NE(e.find("safety.elbow_torque_Nm: expected a number in"), std::string::npos) << e;
+  e = errorOf("safety: {pull_N: strong}\n" + kKnots);
+  EXPECT_NE(e.find("safety.pull_N: expected a number"), std::string::npos) << e;
+  e = errorOf("safety: {hand_N: 3}\n" + kKnots);
+  EXPECT_NE(e.find("safety.hand_N"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
 TEST(Scenario, MissingFilesAndPolicies) {
   std::string e = errorOf("garment: {file: no_such_mesh.obj}\n" + kKnots);
   EXPECT_NE(e.find("garment.file: file not found"), std::string::npos) << e;
