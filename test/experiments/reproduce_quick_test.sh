@@ -53,6 +53,17 @@ if ! grep -q "^[0-9.]*,inner," "$out/elbow-angle/strategies.csv"; then
   echo "strategies.csv names no inner strategy"
   status=1
 fi
+# Every experiment that runs episodes reports the peak forces on the person, per condition.
+for e in elbow-angle interactive tpgmm; do
+  if [[ -s "$out/$e/report.md" ]] && ! grep -q "peak forces on the person" "$out/$e/report.md"; then
+    echo "$out/$e/report.md has no safety section"
+    status=1
+  fi
+  if [[ -s "$out/$e/results.json" ]] && ! grep -q '"safety": {' "$out/$e/results.json"; then
+    echo "$out/$e/results.json has no safety distribution"
+    status=1
+  fi
+done
 if [[ $status -eq 0 ]] && ! grep -q "paper" "$out/report.md"; then
   echo "$out/report.md does not show the paper's figures"
   status=1

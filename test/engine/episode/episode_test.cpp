@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/episode/safety_metrics.hpp"
 #include "engine/episode/scenario.hpp"
 #include "engine/episode/sleeve_coverage.hpp"
 
@@ -143,6 +144,55 @@ TEST(Episode, RecorderSamplesCoverageSpeedAndPenetrationOfTheScene) {
   const EpisodeSample& now = v.back();
   const EpisodeSample& then = v[v.size() - 26];
   EXPECT_NEAR(now.ring_speed_mps, (now.W_c_ring - then.W_c_ring).norm() / (now.t - then.t), 1e-12);
+}
+
+TEST(Episode, SafetyMetricsReadTheSoftHandAndTheArmsLoadAndOnlyObserve) {
+  // A compliant arm stretched by robot I: the soft hand pulls and loads the joints.
+  const auto scenario = [&](const std::string& safety) {
+    return parseScenario(
+        "format_version: 1\nposture: {elbow_angle_deg: 100}\n"
+        "human: {mode: compliant}\ninteractive: {stretch: true}\n"
+        "garment: {nodes: 600}\nlimits: {duration_s: 0.6}\n" +
+            safety + "policy:\n  type: knot-path\n  knots: " + kStraight + "\n",
+        "test.yaml", ".");
+  };
+  const Scenario sc = scenario("safety: {wrist_force_N: 3, shoulder_torque_Nm: 0.5}\n");
+  Episode e(sc, makePolicy(sc));
+  // Oracle: each sample is the scene's soft-hand force and the arm's tau_ext at its time.
+  while (e.step()) {
+    const EpisodeSample& s = e.result().samples.back();
+    if (s.t != e.scene().time())
+      continue;
+    ASSERT_EQ(s.wrist_force_N, e.scene().lastReport().soft_hand.W_f_on_hand.norm());
+    ASSERT_EQ(s.shoulder_torque_Nm, shoulderTorqueNm(e.scene().human().tau_ext));
+    ASSERT_EQ(s.elbow_torque_Nm, elbowTorqueNm(e.scene().human().tau_ext));
+  }
+  const EpisodeResult& r = e.result();
+  // Oracle: the peaks and times above recomputed from the samples.
+  PeakAndTimeAbove wrist(3.0), shoulder(0.5), elbow(SafetyThresholds{}.elbow_torque_Nm);
+  for (const EpisodeSample& s : r.samples) {
+    wrist.add(s.t, s.wrist_force_N);
+    shoulder.add(s.t, s.shoulder_torque_Nm);
+    elbow.add(s.t, s.elbow_torque_Nm);
+  }
+  const EpisodeMetrics& m = r.metrics;
+  std::printf("stretch 0.6 s: wrist %.2f N (%.2f s > 3 N), shoulder %.3f N m, elbow %.3f N m\n",
+              m.peak_wrist_force_N, m.wrist_force_time_above_s, m.peak_shoulder_torque_Nm,
+              m.peak_elbow_torque_Nm);
+  EXPECT_EQ(m.peak_wrist_force_N, wrist.peak());
+  EXPECT_EQ(m.wrist_force_time_above_s, wrist.timeAbove_s());
+  EXPECT_EQ(m.peak_shoulder_torque_Nm, shoulder.peak());
+  EXPECT_EQ(m.shoulder_torque_time_above_s, shoulder.timeAbove_s());
+  EXPECT_EQ(m.peak_elbow_torque_Nm, elbow.peak());
+  EXPECT_EQ(m.elbow_torque_time_above_s, elbow.timeAbove_s());
+  EXPECT_GT(m.peak_wrist_force_N, 0.0);  // the stretch pulls the hand
+  EXPECT_GT(m.peak_elbow_torque_Nm, 0.0);
+  // The thresholds only observe: the default ones give the same physics and peaks.
+  const EpisodeResult d = run(scenario(""));
+  EXPECT_EQ(d.state_hash, r.state_hash);
+  EXPECT_EQ(d.metrics.peak_wrist_force_N, m.peak_wrist_force_N);
+  EXPECT_EQ(d.metrics.wrist_force_time_above_s, 0.0);  // 140 N: far above a stretch
+  EXPECT_GT(m.wrist_force_time_above_s, 0.0);          // 3 N: a stretch pulls harder
 }
 
 TEST(Episode, TinyGraspLimitSlips) {
