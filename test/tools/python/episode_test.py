@@ -42,6 +42,10 @@ def test_results_and_time_series():
     assert n >= 100 and ts["gripper_x_m"].shape == (n,)
     assert np.all(np.diff(ts["t_s"]) >= 0)  # the closing sample may repeat the last instant
     assert r.metrics["peak_pull_N"] == pytest.approx(ts["pull_N"].max())
+    # the safety metrics' peaks are their columns' maxima
+    assert r.metrics["peak_wrist_force_N"] == pytest.approx(ts["wrist_force_N"].max())
+    assert r.metrics["peak_shoulder_torque_Nm"] == pytest.approx(ts["shoulder_torque_Nm"].max())
+    assert r.metrics["peak_elbow_torque_Nm"] == pytest.approx(ts["elbow_torque_Nm"].max())
     # units as the file's: degrees where the name says so
     assert ts["psi_deg"][0] == pytest.approx(r.metrics["psi_initial_deg"])
     doc = e.results_json()
@@ -57,12 +61,12 @@ def test_timeseries_is_the_csv_column_by_column(tmp_path):
         rows = list(csv.reader(f))
     header, cells = rows[0], rows[1:]
     ts = r.timeseries()
-    # the same names in the same order (48 of them), as timeseries_columns() lists them
+    # the same names in the same order (51 of them), as timeseries_columns() lists them
     assert list(ts) == header == armscye.timeseries_columns()
-    assert len(header) == 48 and header[:3] == ["t_s", "s_policy", "s_ring"]
+    assert len(header) == 51 and header[:3] == ["t_s", "s_policy", "s_ring"]
     # the same numbers: the file writes the shortest text that reads back as the same double
     table = np.array(cells, dtype=float)
-    assert table.shape == (len(ts["t_s"]), 48)
+    assert table.shape == (len(ts["t_s"]), 51)
     for j, name in enumerate(header):
         np.testing.assert_array_equal(ts[name], table[:, j], err_msg=name)
 
