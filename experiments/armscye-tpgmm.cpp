@@ -6,7 +6,8 @@
 // metric's mean [95% bootstrap], the paired comparison of the two policies on the same trials
 // (McNemar, Wilcoxon, mean difference) overall, per angle, per arm and per cell, and the rate as a
 // function of the coverage threshold. Outputs in --out: results.json, methods.csv, cells.csv,
-// table_IV.png, report.md, episodes/<name>/{results.json,timeseries.csv}.
+// table_IV.png, report.md, episodes/<name>/{results.json,timeseries.csv}. The report's safety
+// section: the peak forces on the person per method x elbow angle (arms pooled).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "engine/io/output_folder.hpp"
 #include "engine/report/figures.hpp"
 #include "engine/studies/experiment_support.hpp"
+#include "engine/studies/safety_report.hpp"
 
 namespace {
 
@@ -444,6 +446,17 @@ std::string reportMarkdown(const TpgmmConfig& c, const std::vector<Method>& meth
   return md;
 }
 
+// The safety section's conditions: method x elbow angle, the arms pooled.
+const std::vector<std::string> kSafetyColumns = {"method", "psi_deg"};
+std::vector<SafetyRow> safetyRows(const TpgmmConfig& c, const std::vector<Method>& methods,
+                                  const std::vector<Trial>& trials,
+                                  const std::vector<EpisodeSummary>& summaries) {
+  return safetyByCondition(summaries, methods[0].base.safety, [&](std::size_t i) {
+    return std::vector<std::string>{methods[trials[i].method].key,
+                                    psiText(c.activePsi()[trials[i].psi])};
+  });
+}
+
 int run(const TpgmmConfig& c) {
   validateExperimentOptions(c.o);
   if (c.o.quick)
@@ -466,10 +479,17 @@ int run(const TpgmmConfig& c) {
   writeCsvs(out, c, methods, a);
   writeFigure(out, methods, a, labelsSuccessFirst(tallySummaries(summaries)), quickStamp(c.o));
   nlohmann::json results = resultsJson(c, methods, a, summaries);
+  const SafetyThresholds& thresholds = methods[0].base.safety;
+  const std::vector<SafetyRow> safety = safetyRows(c, methods, trials, summaries);
+  results["safety"] = safetyJson(kSafetyColumns, safety, thresholds);
   const double wall = wallClockSeconds() - t0;
   results["wall_time_s"] = wall;
   writeFileAtomic((out / "results.json").string(), results.dump(2) + "\n");
-  writeFileAtomic((out / "report.md").string(), reportMarkdown(c, methods, a, wall));
+  writeFileAtomic(
+      (out / "report.md").string(),
+      reportMarkdown(c, methods, a, wall) + "\n## Ours: peak forces on the person\n\n" +
+          safetyNote(thresholds) +
+          markdownTable(safetyTableHeader(kSafetyColumns, thresholds), safetyTableRows(safety)));
   std::printf("armscye-tpgmm: wall %.1f s, wrote %s\n", wall, (out / "report.md").string().c_str());
   return 0;
 }

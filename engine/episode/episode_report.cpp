@@ -40,8 +40,8 @@ nlohmann::json episodeResultsJson(const Scenario& sc, const EpisodeResult& r) {
   return j;
 }
 
-const std::array<TimeSeriesColumn, 48>& timeSeriesColumns() {
-  static const std::array<TimeSeriesColumn, 48> columns = {{
+const std::array<TimeSeriesColumn, 51>& timeSeriesColumns() {
+  static const std::array<TimeSeriesColumn, 51> columns = {{
       {"t_s", [](const EpisodeSample& s) { return s.t; }},
       {"s_policy", [](const EpisodeSample& s) { return s.s_policy; }},
       {"s_ring", [](const EpisodeSample& s) { return s.s_ring; }},
@@ -92,6 +92,9 @@ const std::array<TimeSeriesColumn, 48>& timeSeriesColumns() {
       {"force_on_arm_x_N", [](const EpisodeSample& s) { return s.W_f_arm.x(); }},
       {"force_on_arm_y_N", [](const EpisodeSample& s) { return s.W_f_arm.y(); }},
       {"force_on_arm_z_N", [](const EpisodeSample& s) { return s.W_f_arm.z(); }},
+      {"wrist_force_N", [](const EpisodeSample& s) { return s.wrist_force_N; }},
+      {"shoulder_torque_Nm", [](const EpisodeSample& s) { return s.shoulder_torque_Nm; }},
+      {"elbow_torque_Nm", [](const EpisodeSample& s) { return s.elbow_torque_Nm; }},
   }};
   return columns;
 }
