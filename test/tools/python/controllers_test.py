@@ -185,5 +185,5 @@ def test_free_shoulder_estimator_is_bound(posture):
     config = armscye.EstimatorConfig()
     config.Q_shoulder = np.array([1e4, 1e4, 1e4])
     state = armscye.init_estimator(model, posture)
-    armscye.estimate_step(model, config, state, np.asarray(posture)[2] + [0.001, 0.0, 0.0])
+    armscye.estimate_step(model, config, state, posture.p_h + np.array([0.001, 0.0, 0.0]))
     assert np.linalg.norm(state.o_shoulder) > 0.0
