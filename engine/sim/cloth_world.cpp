@@ -16,6 +16,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include "engine/sim/cloth_bending.hpp"
+#include "engine/sim/contact_broad_phase.hpp"
 #include "engine/sim/rest_geodesics.hpp"
 #include "engine/sim/twin_soft_body_solver.hpp"
 
@@ -133,7 +134,11 @@ struct ClothWorld::Bullet {
   btScalar mu_static = 0.31;
   btScalar mu_kinetic = 0.25;
   btScalar hardness = 1;
-  std::vector<Contact> contacts;   // this step's, reused
+  std::vector<Contact> contacts;  // this step's, reused
+  // Exact contact: the nodes near each proxy (the skin trades list length for rebuilds; the
+  // contacts found do not depend on it).
+  ContactBroadPhase broad_phase{0.01};
+  std::array<BroadPhaseShape, kProxyCount> broad_shapes;
   std::vector<long long> touched;  // per node: the step it was last counted in contact
   // Plate bending (GarmentMaterial::bending_rigidity): the rest mesh's form, and its implicit
   // step, built with the node masses on the first step after they change (pinNodes).
@@ -200,6 +205,20 @@ struct ClothWorld::Bullet {
     return len - static_cast<btScalar>(p.radius);
   }
 
+  // The broad phase's shapes for this step: each proxy's axis (a sphere's centre) and radius
+  // plus the contact reach; the box as its bounding sphere. Then its lists brought up to date.
+  void updateBroadPhase(const btSoftBody& sb, double contact_reach) {
+    for (int id = 0; id < kProxyCount; ++id) {
+      const Proxy& p = proxies[static_cast<std::size_t>(id)];
+      BroadPhaseShape& s = broad_shapes[static_cast<std::size_t>(id)];
+      s.active = active(p);
+      s.a = toBt(p.a);
+      s.b = p.box ? s.a : toBt(p.b);
+      s.reach = (p.box ? p.half.norm() : p.radius) + contact_reach;
+    }
+    broad_phase.update(sb.m_nodes, broad_shapes);
+  }
+
   // Contact candidates of this step, from the predicted node positions (m_x) and the proxies
   // at the end of the step: closed form, or the planes Bullet's SDF detection just built.
   void detect(btSoftBody& sb) {
@@ -231,6 +250,7 @@ struct ClothWorld::Bullet {
     }
     // A node within the margin plus how far it may still move this step.
     const btScalar reach_extra = 2 * margin;
+    updateBroadPhase(sb, static_cast<double>(margin + reach_extra));
     for (int id = 0; id < kProxyCount; ++id) {
       const Proxy& p = proxies[static_cast<std::size_t>(id)];
       if (!active(p)) {
@@ -243,7 +263,8 @@ struct ClothWorld::Bullet {
       const double bound = (p.box ? p.half.norm() : 0.5 * p.length + p.radius) +
                            static_cast<double>(margin + reach_extra);
       const btScalar bound2 = static_cast<btScalar>(bound * bound);
-      for (int i = 0; i < sb.m_nodes.size(); ++i) {
+      // Only the broad phase's candidates: every node the test below can keep, in node order.
+      for (const int i : broad_phase.candidates(static_cast<std::size_t>(id))) {
         btSoftBody::Node& n = sb.m_nodes[i];
         if (n.m_im <= 0 || (n.m_x - centre).length2() > bound2) {
           continue;
