@@ -46,6 +46,9 @@ double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
 enum class ProxyId { shoulder, upper_arm, elbow, forearm, hand, trunk, girdle };
 constexpr int kProxyCount = 7;
 constexpr int kArmProxyCount = 5;
+// Above the float rounding of a node's distance from a proxy (a few 1e-7 m for a scene within
+// metres of the origin) by far, below the contact margin by far [m].
+constexpr btScalar kClearSlack = btScalar(5e-5);
 
 }  // namespace
 
@@ -114,6 +117,11 @@ struct ClothWorld::Bullet {
     btVector3 N{0, 0, 0};       // accumulated normal correction [m]
     btScalar Dn = 0;            // accumulated normal correction magnitude [m]
     bool sticking = false;
+    // exact: where the node's clearance (distance - margin) was last computed, and that
+    // clearance; the clearance falls at most as fast as the node moves (the proxy stands
+    // still within the step), so a node that has not moved farther than it stays clear.
+    btVector3 x_clear{0, 0, 0};
+    btScalar clear = -1;
   };
 
   btSoftBodyRigidBodyCollisionConfiguration collision_config;
@@ -270,13 +278,16 @@ struct ClothWorld::Bullet {
           continue;
         }
         btVector3 nrm;
-        if (distance(p, n.m_x, nrm) >= margin + reach_extra) {
+        const btScalar d = distance(p, n.m_x, nrm);
+        if (d >= margin + reach_extra) {
           continue;
         }
         Contact c;
         c.node = &n;
         c.proxy = id;
         c.va = rb.getVelocityInLocalPoint(n.m_x - origin) * sdt;
+        c.x_clear = n.m_x;
+        c.clear = d - margin;
         contacts.push_back(c);
       }
     }
@@ -379,7 +390,14 @@ struct ClothWorld::Bullet {
         nrm = c.normal;
         dist = btDot(nrm, n.m_x) + c.offset;
       } else {
+        // Still clear (less a slack for the float rounding of both distances): no push, as the
+        // exact test would find. Saves the exact test for nodes near but off the body.
+        if (stillClear(n.m_x, c.x_clear, c.clear, kClearSlack)) {
+          continue;
+        }
         dist = distance(proxies[static_cast<std::size_t>(c.proxy)], n.m_x, nrm) - margin;
+        c.x_clear = n.m_x;
+        c.clear = dist;
       }
       if (dist >= 0) {
         continue;

@@ -28,6 +28,16 @@ struct BroadPhaseShape {
   bool active = true;  ///< an inactive shape has no candidates
 };
 
+/// Within a step (the proxies standing still) a node's clearance (its distance from a proxy
+/// less the margin) falls at most as fast as the node moves, the distance being 1-Lipschitz:
+/// true when the node, clear by `clear` [m] at x_clear, is at x still clear by more than
+/// `slack` (the float rounding of the distances), so the exact test would find no contact.
+inline bool stillClear(const btVector3& x, const btVector3& x_clear, btScalar clear,
+                       btScalar slack) {
+  const btScalar room = clear - slack;
+  return room > 0 && (x - x_clear).length2() < room * room;
+}
+
 class ContactBroadPhase {
  public:
   /// skin_m: how far beyond each shape's reach the lists look [m], > 0 and finite (throws

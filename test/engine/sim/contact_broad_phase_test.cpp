@@ -1,7 +1,8 @@
 // ContactBroadPhase: its candidate lists never drop a node the exhaustive test (every node
 // against every shape) finds within reach, for random clouds of nodes round random capsules
 // and spheres that move, grow and switch on and off, nodes moving slowly and fast; the lists are
-// in node order, reused while the skin lasts, and a bad skin is a clear error.
+// in node order, reused while the skin lasts, and a bad skin is a clear error. stillClear never
+// skips a node the exact test would push.
 #include "engine/sim/contact_broad_phase.hpp"
 
 #include <algorithm>
@@ -165,6 +166,35 @@ TEST(ContactBroadPhase, RebuildsWhenTheSkinIsUsedUpOrTheNodesChange) {
   bp.update(nodes, shapes);
   ASSERT_EQ(bp.candidates(1).size(), 1u);
   EXPECT_EQ(bp.candidates(1)[0], 1);
+}
+
+// stillClear never says clear where the exact clearance (distance from a capsule or sphere
+// less the margin) is negative, for nodes moving slowly and fast from where it was computed;
+// and it does say clear for a node that has barely moved well off the surface.
+TEST(ContactBroadPhase, StillClearNeverSkipsAContact) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double margin = 0.004;
+  const btScalar slack = btScalar(5e-5);
+  int skipped = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const btVector3 a = randomVector(rng, 0.3);
+    const btVector3 b = u(rng) < 0.5 ? a : a + randomVector(rng, 0.1);
+    const double r = 0.02 + 0.05 * u(rng);
+    const btVector3 x0 = a + randomVector(rng, 0.08);
+    const double clear0 = segmentDistance(x0, a, b) - r - margin;
+    const btVector3 x = x0 + randomVector(rng, u(rng) < 0.1 ? 0.03 : 0.002);
+    const double clear = segmentDistance(x, a, b) - r - margin;
+    if (stillClear(x, x0, static_cast<btScalar>(clear0), slack)) {
+      ++skipped;
+      EXPECT_GE(clear, 0.0) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(skipped, 1000);
+  EXPECT_TRUE(stillClear(btVector3(0.1f, 0, 0), btVector3(0.1f, 0, 0.001f), 0.01f, slack));
+  EXPECT_FALSE(stillClear(btVector3(0.1f, 0, 0), btVector3(0.1f, 0, 0.02f), 0.01f, slack));
+  EXPECT_FALSE(stillClear(btVector3(0.1f, 0, 0), btVector3(0.1f, 0, 0), 0.00001f, slack));
+  EXPECT_FALSE(stillClear(btVector3(0.1f, 0, 0), btVector3(0.1f, 0, 0), -0.01f, slack));
 }
 
 TEST(ContactBroadPhase, RejectsABadSkin) {
