@@ -12,7 +12,10 @@
 // step, after Bullet's collision detection, every node near a body proxy becomes a contact
 // candidate (the closed-form distance to the capsules, spheres and boxes by default; Bullet's
 // sparse-SDF planes with ArmContact::sparse_sdf), and each of the `piterations` iterations runs
-// Bullet's own link projection (btSoftBody::PSolve_Links) and then the contacts:
+// Bullet's own link projection (btSoftBody::PSolve_Links) and then the contacts (the exact
+// test runs only on the nodes a broad phase, contact_broad_phase.hpp, keeps near each proxy,
+// and in an iteration not on a node provably still clear: both leave out only tests that
+// cannot find a contact):
 //   normal    d = margin - distance > 0 pushes the node out by d along the outward normal;
 //   friction  Coulomb on the step's accumulated position corrections (the impulse of a
 //             position correction is m dx / dt, so a cone on corrections is a cone on forces):
