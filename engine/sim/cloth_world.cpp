@@ -16,6 +16,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include "engine/sim/cloth_bending.hpp"
+#include "engine/sim/contact_broad_phase.hpp"
 #include "engine/sim/rest_geodesics.hpp"
 #include "engine/sim/twin_soft_body_solver.hpp"
 
@@ -45,6 +46,9 @@ double segmentDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
 enum class ProxyId { shoulder, upper_arm, elbow, forearm, hand, trunk, girdle };
 constexpr int kProxyCount = 7;
 constexpr int kArmProxyCount = 5;
+// Above the float rounding of a node's distance from a proxy (a few 1e-7 m for a scene within
+// metres of the origin) by far, below the contact margin by far [m].
+constexpr btScalar kClearSlack = btScalar(5e-5);
 
 }  // namespace
 
@@ -113,6 +117,11 @@ struct ClothWorld::Bullet {
     btVector3 N{0, 0, 0};       // accumulated normal correction [m]
     btScalar Dn = 0;            // accumulated normal correction magnitude [m]
     bool sticking = false;
+    // exact: where the node's clearance (distance - margin) was last computed, and that
+    // clearance; the clearance falls at most as fast as the node moves (the proxy stands
+    // still within the step), so a node that has not moved farther than it stays clear.
+    btVector3 x_clear{0, 0, 0};
+    btScalar clear = -1;
   };
 
   btSoftBodyRigidBodyCollisionConfiguration collision_config;
@@ -133,7 +142,11 @@ struct ClothWorld::Bullet {
   btScalar mu_static = 0.31;
   btScalar mu_kinetic = 0.25;
   btScalar hardness = 1;
-  std::vector<Contact> contacts;   // this step's, reused
+  std::vector<Contact> contacts;  // this step's, reused
+  // Exact contact: the nodes near each proxy (the skin trades list length for rebuilds; the
+  // contacts found do not depend on it).
+  ContactBroadPhase broad_phase{0.01};
+  std::array<BroadPhaseShape, kProxyCount> broad_shapes;
   std::vector<long long> touched;  // per node: the step it was last counted in contact
   // Plate bending (GarmentMaterial::bending_rigidity): the rest mesh's form, and its implicit
   // step, built with the node masses on the first step after they change (pinNodes).
@@ -200,6 +213,20 @@ struct ClothWorld::Bullet {
     return len - static_cast<btScalar>(p.radius);
   }
 
+  // The broad phase's shapes for this step: each proxy's axis (a sphere's centre) and radius
+  // plus the contact reach; the box as its bounding sphere. Then its lists brought up to date.
+  void updateBroadPhase(const btSoftBody& sb, double contact_reach) {
+    for (int id = 0; id < kProxyCount; ++id) {
+      const Proxy& p = proxies[static_cast<std::size_t>(id)];
+      BroadPhaseShape& s = broad_shapes[static_cast<std::size_t>(id)];
+      s.active = active(p);
+      s.a = toBt(p.a);
+      s.b = p.box ? s.a : toBt(p.b);
+      s.reach = (p.box ? p.half.norm() : p.radius) + contact_reach;
+    }
+    broad_phase.update(sb.m_nodes, broad_shapes);
+  }
+
   // Contact candidates of this step, from the predicted node positions (m_x) and the proxies
   // at the end of the step: closed form, or the planes Bullet's SDF detection just built.
   void detect(btSoftBody& sb) {
@@ -231,6 +258,7 @@ struct ClothWorld::Bullet {
     }
     // A node within the margin plus how far it may still move this step.
     const btScalar reach_extra = 2 * margin;
+    updateBroadPhase(sb, static_cast<double>(margin + reach_extra));
     for (int id = 0; id < kProxyCount; ++id) {
       const Proxy& p = proxies[static_cast<std::size_t>(id)];
       if (!active(p)) {
@@ -243,19 +271,23 @@ struct ClothWorld::Bullet {
       const double bound = (p.box ? p.half.norm() : 0.5 * p.length + p.radius) +
                            static_cast<double>(margin + reach_extra);
       const btScalar bound2 = static_cast<btScalar>(bound * bound);
-      for (int i = 0; i < sb.m_nodes.size(); ++i) {
+      // Only the broad phase's candidates: every node the test below can keep, in node order.
+      for (const int i : broad_phase.candidates(static_cast<std::size_t>(id))) {
         btSoftBody::Node& n = sb.m_nodes[i];
         if (n.m_im <= 0 || (n.m_x - centre).length2() > bound2) {
           continue;
         }
         btVector3 nrm;
-        if (distance(p, n.m_x, nrm) >= margin + reach_extra) {
+        const btScalar d = distance(p, n.m_x, nrm);
+        if (d >= margin + reach_extra) {
           continue;
         }
         Contact c;
         c.node = &n;
         c.proxy = id;
         c.va = rb.getVelocityInLocalPoint(n.m_x - origin) * sdt;
+        c.x_clear = n.m_x;
+        c.clear = d - margin;
         contacts.push_back(c);
       }
     }
@@ -358,7 +390,14 @@ struct ClothWorld::Bullet {
         nrm = c.normal;
         dist = btDot(nrm, n.m_x) + c.offset;
       } else {
+        // Still clear (less a slack for the float rounding of both distances): no push, as the
+        // exact test would find. Saves the exact test for nodes near but off the body.
+        if (stillClear(n.m_x, c.x_clear, c.clear, kClearSlack)) {
+          continue;
+        }
         dist = distance(proxies[static_cast<std::size_t>(c.proxy)], n.m_x, nrm) - margin;
+        c.x_clear = n.m_x;
+        c.clear = dist;
       }
       if (dist >= 0) {
         continue;
