@@ -14,6 +14,14 @@ DressingScheme::DressingScheme(const DressingSchemeConfig& config, const ArmPost
     throw std::invalid_argument("DressingScheme: no policy");
   if (!(config_.force_limit_N >= 0.0) || !std::isfinite(config_.force_limit_N))
     throw std::invalid_argument("DressingScheme: force_limit_N must be finite and >= 0");
+  const CoordinationGate& g = config_.gate;
+  if (!(g.psi_open_deg >= 0.0 && g.psi_open_deg <= 180.0) || !(g.margin_m >= 0.0) ||
+      !(g.settle_rate_deg_s > 0.0) || !(g.settle_s >= 0.0) || !(g.timeout_s >= 0.0) ||
+      !std::isfinite(g.margin_m + g.settle_rate_deg_s + g.settle_s + g.timeout_s))
+    throw std::invalid_argument(
+        "DressingScheme: gate: psi_open_deg in [0, 180], margin_m, settle_s, timeout_s >= 0 "
+        "and settle_rate_deg_s > 0 expected (all finite)");
+  gate_open_ = g.psi_open_deg == 0.0;
   const CartesianTarget start = toCartesianTarget(state_D);
   bimanual_.setDressingTarget(start);
   target_.x_target = start.position;
@@ -64,7 +72,8 @@ SchemeCommand DressingScheme::update(const RobotState& state_I, const RobotState
   const Eigen::Map<const Eigen::Vector3d> O_f_ext(state_D.O_F_ext_hat_K.data());
   const double f_ext = O_f_ext.norm();
   cmd.force_limited = config_.force_limit_N > 0.0 && f_ext > config_.force_limit_N;
-  if (cmd.force_limited) {
+  cmd.gated = gateHolds(b, dt, cmd);
+  if (cmd.force_limited || cmd.gated) {
     // Hold the progress (dt 0 for the progress dynamics, a stopped clock for a time-driven
     // policy); the target still follows the estimated arm.
     held_s_ += dt;
@@ -98,6 +107,38 @@ SchemeCommand DressingScheme::update(const RobotState& state_I, const RobotState
   }
   cmd.target = target_;
   return cmd;
+}
+
+bool DressingScheme::gateHolds(const BimanualCommand& b, double dt, SchemeCommand& cmd) {
+  if (gate_open_)
+    return false;
+  const CoordinationGate& g = config_.gate;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  // The stretch has settled when the estimated psi has been steady for settle_s.
+  const double rate = dt > 0.0 ? std::abs(b.psi_estimate - psi_prev_) / dt : 0.0;
+  psi_settled_s_ = rate < g.settle_rate_deg_s * kDeg ? psi_settled_s_ + dt : 0.0;
+  psi_prev_ = b.psi_estimate;
+  const ElbowArcProgress arc = elbowArcProgress(bimanual_.dressingFrame());
+  const double length = bimanual_.dressingFrame().length;
+  const double s_gate = arc.s_begin - (length > 0.0 ? g.margin_m / length : 0.0);
+  if (b.gripper.s < s_gate)
+    return false;  // not at the gate yet
+  GateOpened why = GateOpened::not_yet;
+  if (b.psi_estimate >= g.psi_open_deg * kDeg)
+    why = GateOpened::psi_reached;
+  else if (psi_settled_s_ >= g.settle_s)
+    why = GateOpened::stretch_settled;
+  else if (gate_wait_s_ >= g.timeout_s)
+    why = GateOpened::timeout;
+  if (why != GateOpened::not_yet) {
+    gate_open_ = true;
+    cmd.gate_opened_now = why;
+    cmd.gate_wait_s = gate_wait_s_;
+    return false;
+  }
+  gate_wait_s_ += dt;
+  cmd.gate_wait_s = gate_wait_s_;
+  return true;
 }
 
 }  // namespace armscye

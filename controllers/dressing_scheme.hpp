@@ -20,6 +20,22 @@
 
 namespace armscye {
 
+/// Explicit coordination (beyond the paper, whose robots coordinate only implicitly): D waits
+/// before the elbow until I has opened it, judged only from what the robots know (the estimated
+/// elbow angle and D's gripper in the estimated dressing coordinate). D holds its progress (as
+/// under the force limit) from the gate on until the estimated psi reaches psi_open_deg, or the
+/// stretch has settled (the estimated psi changing by less than settle_rate_deg_s for settle_s),
+/// or timeout_s has passed (the fallback: D goes on as without the gate). It opens once.
+struct CoordinationGate {
+  double psi_open_deg = 0.0;       ///< the boundary elbow angle psi* [deg]; 0 = no gate
+  double margin_m = 0.05;          ///< the gate stands this far before the elbow arc [m]
+  double settle_rate_deg_s = 2.0;  ///< a slower estimated psi counts as settled [deg/s]
+  double settle_s = 0.5;           ///< for this long [s]
+  double timeout_s = 5.0;          ///< longest wait at the gate [s]
+};
+
+enum class GateOpened { not_yet, psi_reached, stretch_settled, timeout };
+
 struct DressingSchemeConfig {
   BimanualConfig bimanual{};
   double start_delay_s = 0.3;  ///< the robots settle (and I stretches) before D moves [s]
@@ -30,6 +46,7 @@ struct DressingSchemeConfig {
   /// impedance pulls with about the limit; at or below it the policy advances again. A sleeve
   /// that stays stuck keeps D at the limit until the episode's time runs out.
   double force_limit_N = 0.0;
+  CoordinationGate gate{};
 };
 
 /// Sees the dressing policy at the start of the motion and before each of its steps.
@@ -56,6 +73,10 @@ struct SchemeCommand {
   bool started_now = false;    ///< it started in this tick
   bool converged_now = false;  ///< it reported convergence for the first time in this tick
   bool force_limited = false;  ///< the force limit held the policy in this tick
+  bool gated = false;          ///< the coordination gate held the policy in this tick
+  /// Why the gate opened, set in the tick it did (not_yet otherwise), and how long D waited.
+  GateOpened gate_opened_now = GateOpened::not_yet;
+  double gate_wait_s = 0.0;
   SchemeHalt halt = SchemeHalt::none;  ///< set in the tick that halted the scheme, and after
 };
 
@@ -80,6 +101,9 @@ class DressingScheme {
   const DressingSchemeConfig& config() const { return config_; }
 
  private:
+  // The coordination gate's decision for this tick (true: hold); updates its state.
+  bool gateHolds(const BimanualCommand& b, double dt, SchemeCommand& cmd);
+
   DressingSchemeConfig config_;
   BimanualController bimanual_;
   std::unique_ptr<DressingPolicy> policy_;
@@ -87,7 +111,11 @@ class DressingScheme {
   PolicyOutput target_;
   bool dressing_ = false;
   bool converged_ = false;
-  double held_s_ = 0.0;  ///< time the force limit held the policy [s]
+  double held_s_ = 0.0;  ///< time the force limit or the gate held the policy [s]
+  bool gate_open_ = false;
+  double gate_wait_s_ = 0.0;
+  double psi_settled_s_ = 0.0;  ///< how long the estimated psi has been steady [s]
+  double psi_prev_ = 0.0;
   SchemeHalt halt_ = SchemeHalt::none;
 };
 

@@ -119,6 +119,15 @@ bool Episode::control() {
     finish(Outcome::physics_failure, "policy: non-finite target");
     return false;
   }
+  if (last_cmd_.gate_opened_now != GateOpened::not_yet) {
+    const GateOpened why = last_cmd_.gate_opened_now;
+    event("gate_opened",
+          std::string("D passes the elbow gate: ") +
+              (why == GateOpened::psi_reached       ? "the estimated elbow angle reached psi*"
+               : why == GateOpened::stretch_settled ? "the stretch settled"
+                                                    : "the wait timed out"),
+          last_cmd_.gate_wait_s, "s");
+  }
   if (last_cmd_.converged_now) {
     converged_ = true;
     t_converged_ = scene_->time();

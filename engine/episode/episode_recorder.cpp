@@ -55,6 +55,39 @@ bool EpisodeRecorder::due(double t) const {
   return t - t_last_ >= interval_s_ - 1e-9;
 }
 
+void EpisodeRecorder::recordCloth(const ClothWorld& cloth, const ArmPosture& P,
+                                  const EpisodeResult& result, EpisodeSample& s) {
+  const RingProgress rp = ringProgress(frame_, cloth.nodePositions(), cloth.armscyeRing());
+  s.s_ring = rp.s_centroid;
+  s.s_ring_min = rp.s_min;
+  s.s_ring_max = rp.s_max;
+  s.winding = rp.winding;
+  s.grasped_nodes = static_cast<int>(cloth.graspedNodes().size());
+  const SleeveCoverage cov =
+      sleeveCoverage(P, cloth.nodePositions(), cloth.armscyeRing(), min_winding_, ring_scratch_);
+  s.encircles = cov.encircles;
+  s.upper_arm_ratio = cov.upper_arm_ratio;
+  s.whole_arm_ratio = cov.whole_arm_ratio;
+  s.seam_gap_m = cov.seam_gap_m;
+  s.from_elbow_m = cov.from_elbow_m;
+  s.W_c_ring = cov.W_c_ring;
+  s.ring_speed_mps = ring_speed_.update(s.t, cov.W_c_ring);
+  // the episode's last sample repeats the instant of the judge's: count its nodes once
+  const bool repeat = !result.samples.empty() && s.t - result.samples.back().t <= 1e-9;
+  if (repeat) {
+    s.penetration_m = result.samples.back().penetration_m;
+  } else {  // into the body the cloth touches (its proxies, torso included), not FCL's arm
+    cloth.nodePenetrations(depths_);
+    s.penetration_m = 0.0;
+    for (const double d : depths_) {
+      if (d > 0.0) {
+        penetration_.add(d);
+        s.penetration_m = std::max(s.penetration_m, d);
+      }
+    }
+  }
+}
+
 const EpisodeSample& EpisodeRecorder::record(const DressingScene& scene,
                                              const ControlSnapshot& control,
                                              EpisodeResult& result) {
@@ -64,37 +97,8 @@ const EpisodeSample& EpisodeRecorder::record(const DressingScene& scene,
   s.s_policy = control.s_policy;
   const ArmPosture& P = scene.groundTruth();
   frame_ = worldDressingFrame(P);
-  if (const ClothWorld* cloth = scene.cloth()) {
-    const RingProgress rp = ringProgress(frame_, cloth->nodePositions(), cloth->armscyeRing());
-    s.s_ring = rp.s_centroid;
-    s.s_ring_min = rp.s_min;
-    s.s_ring_max = rp.s_max;
-    s.winding = rp.winding;
-    s.grasped_nodes = static_cast<int>(cloth->graspedNodes().size());
-    const SleeveCoverage cov = sleeveCoverage(P, cloth->nodePositions(), cloth->armscyeRing(),
-                                              min_winding_, ring_scratch_);
-    s.encircles = cov.encircles;
-    s.upper_arm_ratio = cov.upper_arm_ratio;
-    s.whole_arm_ratio = cov.whole_arm_ratio;
-    s.seam_gap_m = cov.seam_gap_m;
-    s.from_elbow_m = cov.from_elbow_m;
-    s.W_c_ring = cov.W_c_ring;
-    s.ring_speed_mps = ring_speed_.update(s.t, cov.W_c_ring);
-    // the episode's last sample repeats the instant of the judge's: count its nodes once
-    const bool repeat = !result.samples.empty() && s.t - result.samples.back().t <= 1e-9;
-    if (repeat) {
-      s.penetration_m = result.samples.back().penetration_m;
-    } else {  // into the body the cloth touches (its proxies, torso included), not FCL's arm
-      cloth->nodePenetrations(depths_);
-      s.penetration_m = 0.0;
-      for (const double d : depths_) {
-        if (d > 0.0) {
-          penetration_.add(d);
-          s.penetration_m = std::max(s.penetration_m, d);
-        }
-      }
-    }
-  }
+  if (const ClothWorld* cloth = scene.cloth())
+    recordCloth(*cloth, P, result, s);
   s.psi = elbowAngle(P);
   s.psi_estimate = control.psi_estimate;
   s.W_p_elbow_estimate = control.W_estimate.p_e;

@@ -79,6 +79,9 @@ class EpisodeRecorder {
   /// Measures the safety magnitudes into the sample just appended, adds them to the peaks and
   /// times above, copies those into the metrics; returns the sample.
   EpisodeSample& recordSafety(const DressingScene& scene, EpisodeSample& s, EpisodeMetrics& m);
+  // The cloth's part of a sample: the ring's progress and coverage, the penetration.
+  void recordCloth(const ClothWorld& cloth, const ArmPosture& P, const EpisodeResult& result,
+                   EpisodeSample& s);
 
   ArmRadii radii_;
   double interval_s_ = 0.01;

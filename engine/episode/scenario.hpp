@@ -103,6 +103,8 @@ struct Scenario {
   double hand_position_noise = 0.0;  ///< std dev added to I's measured TCP position [m]
   /// D's force limit on its own external-force estimate (DressingSchemeConfig) [N]; 0 = none.
   double force_limit_N = 0.0;
+  /// D's explicit coordination with I at the elbow (DressingSchemeConfig::gate); off by default.
+  CoordinationGate gate;
   EpisodeLimits limits;
   OutcomeConfig outcome;
   SafetyThresholds safety;  ///< thresholds of the safety metrics (they only observe)

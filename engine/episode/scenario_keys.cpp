@@ -409,6 +409,20 @@ void visitOutcome(V& v, OutcomeConfig& o) {
 }
 
 template <class V>
+void visitCoordination(V& v, CoordinationGate& g) {
+  v.number("psi_open_deg", g.psi_open_deg, {0.0, 180.0}, "deg",
+           "D waits before the elbow until the estimated elbow angle reaches this (psi*); 0: no "
+           "gate, the paper's implicit coordination");
+  v.number("margin_m", g.margin_m, {0.0, 1.0}, "m",
+           "the gate stands this far before the elbow arc, along the progress curve");
+  v.number("settle_rate_deg_s", g.settle_rate_deg_s, {1e-3, 100.0}, "deg/s",
+           "the stretch counts as settled while the estimated psi changes slower than this");
+  v.number("settle_s", g.settle_s, {0.0, 60.0}, "s", "for this long (then D goes on)");
+  v.number("timeout_s", g.timeout_s, {0.0, 60.0}, "s",
+           "longest wait at the gate; then D goes on as without it");
+}
+
+template <class V>
 void visitSafety(V& v, SafetyThresholds& t) {
   v.number("pull_N", t.pull_N, {0.01, 1000.0}, "N",
            "the pull on D's gripper: a dressing test rig's stop (Kapusta et al. 2016)");
@@ -462,6 +476,10 @@ void visitScenario(V& v, Scenario& sc) {
   v.section("outcome",
             "Thresholds of the [outcome labels](episodes.md#outcome-labels) (OutcomeConfig).",
             [&](auto& s) { visitOutcome(s, sc.outcome); });
+  v.section("coordination",
+            "D's explicit coordination with I at the elbow (beyond the paper: "
+            "[Coordination](findings.md#coordination-at-the-elbow)).",
+            [&](auto& s) { visitCoordination(s, sc.gate); });
   v.section("safety",
             "Thresholds of the [safety metrics](episodes.md#safety-metrics): each force and "
             "torque's time above its threshold is reported; they only observe.",

@@ -33,6 +33,7 @@ DressingSchemeConfig makeDressingSchemeConfig(const Scenario& scenario, const Sc
   c.bimanual.estimator.Q_diag = estimatorWeights(scenario, model);
   c.start_delay_s = scenario.limits.start_delay_s;
   c.force_limit_N = scenario.force_limit_N;
+  c.gate = scenario.gate;
   return c;
 }
 

@@ -123,6 +123,19 @@ Eigen::Vector4d pointForceTorque(HumanArmWorkspace& ws, int tip_segments,
   return J.topRows<3>().transpose() * pf.W_f + J.bottomRows<3>().transpose() * moment;
 }
 
+// Joint limits as inelastic stops: a joint past its limit is put on it, moving no further out.
+void stopAtJointLimits(const ArmJointLimits& limits, Eigen::Vector4d& q, Eigen::Vector4d& dq) {
+  for (int i = 0; i < 4; ++i) {
+    if (q[i] < limits.q_min[i]) {
+      q[i] = limits.q_min[i];
+      dq[i] = std::max(dq[i], 0.0);
+    } else if (q[i] > limits.q_max[i]) {
+      q[i] = limits.q_max[i];
+      dq[i] = std::min(dq[i], 0.0);
+    }
+  }
+}
+
 }  // namespace
 
 HumanMode humanModeFromName(std::string_view name) {
@@ -300,16 +313,7 @@ void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmIn
   Eigen::Vector4d dq_new = A.ldlt().solve(rhs);
   Eigen::Vector4d q_new = s.q + dt * dq_new;
 
-  // joint limits as inelastic stops
-  for (int i = 0; i < 4; ++i) {
-    if (q_new[i] < model.limits.q_min[i]) {
-      q_new[i] = model.limits.q_min[i];
-      dq_new[i] = std::max(dq_new[i], 0.0);
-    } else if (q_new[i] > model.limits.q_max[i]) {
-      q_new[i] = model.limits.q_max[i];
-      dq_new[i] = std::min(dq_new[i], 0.0);
-    }
-  }
+  stopAtJointLimits(model.limits, q_new, dq_new);
 
   if (!q_new.allFinite() || !dq_new.allFinite() ||
       dq_new.cwiseAbs().maxCoeff() > model.max_joint_speed) {

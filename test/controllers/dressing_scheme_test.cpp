@@ -220,5 +220,73 @@ TEST(DressingScheme, RejectsNoPolicy) {
   EXPECT_THROW(DressingScheme(rig.config, rig.start, rig.I, rig.D, nullptr), std::invalid_argument);
 }
 
+// The coordination gate (beyond the paper): D holds its progress at the gate until the estimated
+// psi reaches psi*, the stretch settles, or the wait times out; it opens once.
+Rig gatedRig(const CoordinationGate& gate) {
+  Rig rig(0.0);
+  rig.config.gate = gate;
+  rig.scheme = std::make_unique<DressingScheme>(rig.config, rig.start, rig.I, rig.D,
+                                                std::make_unique<ScriptedPolicy>(&rig.log));
+  return rig;
+}
+
+TEST(DressingScheme, GateHoldsUntilTheTimeoutThenOpensForGood) {
+  CoordinationGate g;
+  g.psi_open_deg = 179.0;  // the resting arm (psi about 100 deg) never reaches it
+  g.margin_m = 10.0;       // the gate stands before the gripper: D is at it from the start
+  g.settle_s = 100.0;      // nor does it count as settled
+  g.timeout_s = 0.005;
+  Rig rig = gatedRig(g);
+  int held = 0;
+  GateOpened why = GateOpened::not_yet;
+  double waited = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    const SchemeCommand c = rig.tick(k);
+    held += c.gated ? 1 : 0;
+    if (c.gated) {
+      EXPECT_DOUBLE_EQ(rig.log.last.dt, 0.0);  // the progress is held
+    }
+    if (c.gate_opened_now != GateOpened::not_yet) {
+      why = c.gate_opened_now;
+      waited = c.gate_wait_s;
+    }
+  }
+  EXPECT_EQ(why, GateOpened::timeout);
+  EXPECT_EQ(held, 5);
+  EXPECT_NEAR(waited, 0.005, 1e-12);
+  EXPECT_DOUBLE_EQ(rig.log.last.dt, 1e-3);            // open: the policy advances again
+  EXPECT_NEAR(rig.log.last.t, 0.019 - 0.005, 1e-12);  // its clock leaves the wait out
+}
+
+TEST(DressingScheme, GateOpensOnPsiOrOnASettledStretch) {
+  CoordinationGate g;
+  g.margin_m = 10.0;
+  g.psi_open_deg = 10.0;  // the estimated arm is open beyond psi*: D never waits
+  Rig open = gatedRig(g);
+  const SchemeCommand c0 = open.tick(0);
+  EXPECT_FALSE(c0.gated);
+  EXPECT_EQ(c0.gate_opened_now, GateOpened::psi_reached);
+  g.psi_open_deg = 179.0;  // not reached, but the resting arm's psi does not change
+  g.settle_s = 0.003;
+  Rig settled = gatedRig(g);
+  GateOpened why = GateOpened::not_yet;
+  int held = 0;
+  for (int k = 0; k < 10; ++k) {
+    const SchemeCommand c = settled.tick(k);
+    held += c.gated ? 1 : 0;
+    if (c.gate_opened_now != GateOpened::not_yet)
+      why = c.gate_opened_now;
+  }
+  EXPECT_EQ(why, GateOpened::stretch_settled);
+  EXPECT_GT(held, 0);
+  EXPECT_LE(held, 5);
+  // the gate is checked: no angle beyond 180 deg, no negative times
+  g.psi_open_deg = 200.0;
+  EXPECT_THROW(gatedRig(g), std::invalid_argument);
+  g.psi_open_deg = 150.0;
+  g.timeout_s = -1.0;
+  EXPECT_THROW(gatedRig(g), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace armscye
