@@ -20,6 +20,7 @@
 
 #include "controllers/bimanual_controller.hpp"
 #include "controllers/dressing_policy.hpp"
+#include "controllers/dressing_scheme.hpp"
 #include "controllers/knot_path_policy.hpp"
 #include "engine/episode/safety_metrics.hpp"
 #include "engine/io/errors.hpp"
