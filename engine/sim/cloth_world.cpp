@@ -50,6 +50,46 @@ constexpr int kArmProxyCount = 5;
 // metres of the origin) by far, below the contact margin by far [m].
 constexpr btScalar kClearSlack = btScalar(5e-5);
 
+// Why the cloth cannot take `P` as its arm, or null.
+const char* postureProblem(const ArmPosture& P) {
+  if (!P.p_s.allFinite() || !P.p_e.allFinite() || !P.p_h.allFinite())
+    return "non-finite arm posture";
+  if ((P.p_e - P.p_s).norm() < 1e-3 || (P.p_h - P.p_e).norm() < 1e-3)
+    return "degenerate arm posture (segment shorter than 1 mm)";
+  return nullptr;
+}
+
+// A kinematic proxy's exact shape (a capsule along x, or a sphere) and its static body.
+void makeKinematicProxy(std::unique_ptr<btCollisionShape>& shape,
+                        std::unique_ptr<btRigidBody>& body, bool capsule, double radius,
+                        double length) {
+  if (capsule) {
+    shape = std::make_unique<btCapsuleShapeX>(static_cast<btScalar>(radius),
+                                              static_cast<btScalar>(length));
+  } else {
+    shape = std::make_unique<btSphereShape>(static_cast<btScalar>(radius));
+  }
+  shape->setMargin(0);  // the cloth's margin keeps the gap; the shape is exact
+  btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, shape.get());
+  body = std::make_unique<btRigidBody>(info);
+  body->setCollisionFlags(body->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  body->setActivationState(DISABLE_DEACTIVATION);
+  body->setFriction(1);
+}
+
+btTransform proxyTransform(const Eigen::Matrix3d& R, const Eigen::Vector3d& centre) {
+  btTransform T;
+  T.setOrigin(toBt(centre));
+  btMatrix3x3 basis;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      basis[r][c] = static_cast<btScalar>(R(r, c));
+    }
+  }
+  T.setBasis(basis);
+  return T;
+}
+
 }  // namespace
 
 std::vector<ClothLink> orderLinksByColour(const std::vector<ClothLink>& links, int node_count) {
@@ -766,16 +806,11 @@ void ClothWorld::setArmPosture(const ArmPosture& W_posture) {
   if (failed_) {
     return;
   }
-  if (!W_posture.p_s.allFinite() || !W_posture.p_e.allFinite() || !W_posture.p_h.allFinite()) {
-    fail("non-finite arm posture");
+  if (const char* problem = postureProblem(W_posture)) {
+    fail(problem);
     return;
   }
-  const double l_upper = (W_posture.p_e - W_posture.p_s).norm();
   const double l_fore = (W_posture.p_h - W_posture.p_e).norm();
-  if (l_upper < 1e-3 || l_fore < 1e-3) {
-    fail("degenerate arm posture (segment shorter than 1 mm)");
-    return;
-  }
   Bullet& b = *bt_;
   const Eigen::Vector3d f = (W_posture.p_h - W_posture.p_e) / l_fore;
   const Eigen::Vector3d p_hand = W_posture.p_h + radii_.hand_offset * f;
@@ -809,19 +844,7 @@ void ClothWorld::setArmPosture(const ArmPosture& W_posture) {
         }
         wi.m_sparsesdf.RemoveReferences(p.shape.get());
       }
-      if (capsule) {
-        p.shape = std::make_unique<btCapsuleShapeX>(static_cast<btScalar>(tg.radius),
-                                                    static_cast<btScalar>(length));
-      } else {
-        p.shape = std::make_unique<btSphereShape>(static_cast<btScalar>(tg.radius));
-      }
-      p.shape->setMargin(0);  // the cloth's margin keeps the gap; the shape is exact
-      btRigidBody::btRigidBodyConstructionInfo info(0, nullptr, p.shape.get());
-      p.body = std::make_unique<btRigidBody>(info);
-      p.body->setCollisionFlags(p.body->getCollisionFlags() |
-                                btCollisionObject::CF_KINEMATIC_OBJECT);
-      p.body->setActivationState(DISABLE_DEACTIVATION);
-      p.body->setFriction(1);
+      makeKinematicProxy(p.shape, p.body, capsule, tg.radius, length);
       p.radius = tg.radius;
       p.length = length;
     }
@@ -834,15 +857,7 @@ void ClothWorld::setArmPosture(const ArmPosture& W_posture) {
     }
     p.a = tg.a;
     p.b = tg.c;
-    btTransform T;
-    T.setOrigin(toBt(0.5 * (tg.a + tg.c)));
-    btMatrix3x3 basis;
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        basis[r][c] = static_cast<btScalar>(p.R(r, c));
-      }
-    }
-    T.setBasis(basis);
+    const btTransform T = proxyTransform(p.R, 0.5 * (tg.a + tg.c));
     p.body->setWorldTransform(T);
     // First placement (or a rebuilt body) starts at rest; Bullet derives the kinematic
     // velocity from the interpolation transform (the previous pose) in saveKinematicState.
