@@ -198,10 +198,11 @@ TEST(ContactBroadPhase, StillClearNeverSkipsAContact) {
 }
 
 TEST(ContactBroadPhase, RejectsABadSkin) {
-  EXPECT_THROW(ContactBroadPhase(0.0), std::invalid_argument);
-  EXPECT_THROW(ContactBroadPhase(-0.01), std::invalid_argument);
-  EXPECT_THROW(ContactBroadPhase(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
-  EXPECT_THROW(ContactBroadPhase(std::numeric_limits<double>::infinity()), std::invalid_argument);
+  // braces: a parenthesised temporary of a qualified name would parse as a declaration
+  EXPECT_THROW(ContactBroadPhase{0.0}, std::invalid_argument);
+  EXPECT_THROW(ContactBroadPhase{-0.01}, std::invalid_argument);
+  EXPECT_THROW(ContactBroadPhase{std::numeric_limits<double>::quiet_NaN()}, std::invalid_argument);
+  EXPECT_THROW(ContactBroadPhase{std::numeric_limits<double>::infinity()}, std::invalid_argument);
 }
 
 }  // namespace
