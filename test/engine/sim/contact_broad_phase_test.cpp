@@ -154,7 +154,8 @@ TEST(ContactBroadPhase, RebuildsWhenTheSkinIsUsedUpOrTheNodesChange) {
   bp.update(nodes, shapes);
   EXPECT_EQ(bp.candidates(0).size(), 2u);
   // More nodes: rebuilt for them.
-  nodes.push_back(nodes[0]);
+  const btSoftBody::Node copy = nodes[0];  // Bullet's push_back reads its argument after growing
+  nodes.push_back(copy);
   bp.update(nodes, shapes);
   EXPECT_EQ(bp.candidates(0).size(), 3u);
   // A shape switched on after the build.
