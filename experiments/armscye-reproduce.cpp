@@ -1,5 +1,6 @@
-// armscye-reproduce: runs the four experiments (armscye-elbow-angle, armscye-posture,
-// armscye-interactive, armscye-tpgmm, found beside this program) one after the other, each with
+// armscye-reproduce: runs the experiments (armscye-elbow-angle, armscye-posture,
+// armscye-interactive, armscye-tpgmm, and beyond the paper armscye-coordination, found beside
+// this program) one after the other, each with
 // its episodes side by side on --jobs cores, and writes one report that sets every table and
 // figure next to the paper's, with the wall time of each experiment.
 //   --quick: few trials, 750-node sleeves, short limits (the CI check that every experiment
@@ -146,7 +147,11 @@ std::vector<Experiment> experiments(const ReproduceConfig& c) {
            {"--demos", c.demos}},
           {"armscye-posture", "posture", "Table II, Fig. 11", {}},
           {"armscye-interactive", "interactive", "Fig. 15", {"--policy", c.dc}},
-          {"armscye-tpgmm", "tpgmm", "Table IV", {"--policy", c.dc, "--tpgmm", c.tp}}};
+          {"armscye-tpgmm", "tpgmm", "Table IV", {"--policy", c.dc, "--tpgmm", c.tp}},
+          {"armscye-coordination",
+           "coordination",
+           "beyond the paper: the boundary elbow angle and the coordination gate",
+           {"--policy", c.dc}}};
 }
 
 std::vector<std::string> programArgs(const ReproduceConfig& c, const Experiment& e,
@@ -301,7 +306,7 @@ int run(const ReproduceConfig& c) {
 // CLI11 set-up throws only on programming errors (an option added twice); runCli() maps
 // every failure of a run to an exit status.
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape)
-  CLI::App app("All four experiments and one report", "armscye-reproduce");
+  CLI::App app("Every experiment and one report", "armscye-reproduce");
   ReproduceConfig c;
   addOptions(app, c);
   return runCli(app, argc, argv, [&]() -> int { return run(c); });

@@ -90,12 +90,16 @@ if(ARMSCYE_BUILD_ENGINE)
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(experiments.geometry_numpy PROPERTIES LABELS "experiments;no_sanitize"
                        SKIP_RETURN_CODE 77)
-  # The paper's four experiments in quick mode: each must produce its outputs (<= 3 min).
+  # The paper's four experiments and the coordination study in quick mode: each must produce its outputs (<= 3 min).
   add_test(NAME experiments.reproduce_quick
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/reproduce_quick_test.sh
                    $<TARGET_FILE:armscye-reproduce> ${PROJECT_BINARY_DIR}/test-tmp/reproduce_quick)
   set_tests_properties(experiments.reproduce_quick PROPERTIES
                        LABELS "experiments;no_sanitize" TIMEOUT 600 RUN_SERIAL TRUE)
+  add_test(NAME experiments.coordination_input
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/coordination_input_test.sh
+                   $<TARGET_FILE:armscye-coordination>)
+  set_tests_properties(experiments.coordination_input PROPERTIES LABELS "experiments")
   # The convergence study's smoke test: outputs, determinism, bad input, a joint grid (10 s).
   add_test(NAME experiments.convergence_quick
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/convergence_quick_test.sh

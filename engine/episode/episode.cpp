@@ -106,6 +106,7 @@ bool Episode::control() {
   // what the scheme did: start, halt, convergence
   if (last_cmd_.started_now) {
     judgeStart(judge_, scene_->time());
+    t_dressing_start_ = scene_->time();
     event("dressing_start", "policy " + scheme_->policy().name() + " starts");
     result_.W_planned = guard_->planned();
   }
@@ -127,10 +128,12 @@ bool Episode::control() {
                : why == GateOpened::stretch_settled ? "the stretch settled"
                                                     : "the wait timed out"),
           last_cmd_.gate_wait_s, "s");
+    result_.metrics.gate_wait_s = last_cmd_.gate_wait_s;
   }
   if (last_cmd_.converged_now) {
     converged_ = true;
     t_converged_ = scene_->time();
+    result_.metrics.time_to_converge_s = t_converged_ - t_dressing_start_;
     recorder_.markConverged(t_converged_);
     event("policy_converged", "the policy reached its goal, s = " + fixedText(last_cmd_.target.s),
           last_cmd_.target.s, "1");

@@ -85,6 +85,7 @@ class Episode {
   SchemeCommand last_cmd_;
   bool converged_ = false;
   double t_converged_ = 0.0;
+  double t_dressing_start_ = 0.0;
   int grasped0_ = 0;
   std::size_t slips_seen_ = 0;
   ElbowArcProgress arc0_;

@@ -112,6 +112,12 @@ struct EpisodeMetrics {
   /// From convergence to the start of the quiet window that ended the episode at rest [s];
   /// Empty (JSON null): the label was not read at rest.
   std::optional<double> time_to_rest_s;
+  /// From the dressing start to the policy's convergence: the time to dress [s]. Empty (JSON
+  /// null): the policy never reached its goal.
+  std::optional<double> time_to_converge_s;
+  /// D's wait at the coordination gate before the elbow [s] (coordination.psi_open_deg); empty
+  /// (JSON null): no gate, or D never reached it.
+  std::optional<double> gate_wait_s;
   /// The label was read from a cloth still moving: the wait for rest hit settle_max_s or the
   /// time limit.
   bool not_at_rest = false;

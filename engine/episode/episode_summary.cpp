@@ -50,11 +50,13 @@ constexpr std::array<MetricField, 28> kMetricFields = {{
 // The metrics that may be missing (no elbow passage, no rest, no convergence): JSON null, an
 // empty CSV cell, never a number that could pass for a measurement.
 using OptionalField = std::pair<const char*, std::optional<double> EpisodeMetrics::*>;
-constexpr std::array<OptionalField, 4> kOptionalMetricFields = {{
+constexpr std::array<OptionalField, 6> kOptionalMetricFields = {{
     {"psi_at_elbow_passage_deg", &EpisodeMetrics::psi_at_elbow_passage_deg},
     {"time_to_rest_s", &EpisodeMetrics::time_to_rest_s},
     {"gripper_path_end_gap_m", &EpisodeMetrics::gripper_path_end_gap_m},
     {"path_end_shift_m", &EpisodeMetrics::path_end_shift_m},
+    {"time_to_converge_s", &EpisodeMetrics::time_to_converge_s},
+    {"gate_wait_s", &EpisodeMetrics::gate_wait_s},
 }};
 using FlagField = std::pair<const char*, bool EpisodeMetrics::*>;
 constexpr std::array<FlagField, 2> kMetricFlags = {{

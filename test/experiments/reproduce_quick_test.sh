@@ -13,7 +13,7 @@ start=$(date +%s)
 "$bin" --quick --out "$out" "$@"
 echo "armscye-reproduce --quick took $(($(date +%s) - start)) s"
 status=0
-for e in elbow-angle posture interactive tpgmm; do
+for e in elbow-angle posture interactive tpgmm coordination; do
   for f in results.json report.md; do
     if [[ ! -s "$out/$e/$f" ]]; then
       echo "missing $out/$e/$f"
@@ -45,6 +45,7 @@ header_is "$out/elbow-angle/strategies.csv" "psi_deg,strategy,"
 header_is "$out/interactive/cells.csv" "human_mode,garment,arm,"
 header_is "$out/tpgmm/methods.csv" "method,"
 header_is "$out/tpgmm/cells.csv" "psi_deg,arm,method,"
+header_is "$out/coordination/cells.csv" "garment,arm,psi_deg,condition,"
 if grep -q -- "-999\|_index" "$out"/*/*.csv; then
   echo "an index column or a -999 sentinel in: $(grep -l -- "-999\|_index" "$out"/*/*.csv)"
   status=1
@@ -54,7 +55,7 @@ if ! grep -q "^[0-9.]*,inner," "$out/elbow-angle/strategies.csv"; then
   status=1
 fi
 # Every experiment that runs episodes reports the peak forces on the person, per condition.
-for e in elbow-angle interactive tpgmm; do
+for e in elbow-angle interactive tpgmm coordination; do
   if [[ -s "$out/$e/report.md" ]] && ! grep -q "peak forces on the person" "$out/$e/report.md"; then
     echo "$out/$e/report.md has no safety section"
     status=1

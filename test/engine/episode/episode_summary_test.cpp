@@ -44,6 +44,7 @@ EpisodeResult knownResult() {
   m.after_converged[0] = {10.0, true, 0.5, 0.75, 0.125, 0.03125, -1.0};
   m.after_converged[1] = {11.0, true, 0.75, 0.875, 0.0625, 0.001, -1.0};
   m.time_to_rest_s = 1.5;
+  m.time_to_converge_s = 7.25;
   m.penetration_max_m = 0.002;
   m.penetration_p99_m = 0.001;
   m.gripper_path_end_gap_m = 0.015625;
@@ -76,7 +77,8 @@ TEST(EpisodeSummary, KnownSummaryGivesTheExactLine) {
       R"("seam_gap_m":0.0625,"t_s":11.0,"upper_arm_ratio":0.75,"whole_arm_ratio":0.875,)"
       R"("winding":-1.0}],"cloth_steps":48000,"elbow_torque_time_above_s":0.0625,)"
       R"("encircles_final":true,)"
-      R"("estimator_error_avg_m":0.015625,"estimator_error_max_m":0.03125,"grasp_lag_max_m":0.0078125,)"
+      R"("estimator_error_avg_m":0.015625,"estimator_error_max_m":0.03125,"gate_wait_s":null,)"
+      R"("grasp_lag_max_m":0.0078125,)"
       R"("gripper_path_end_gap_m":0.015625,"min_clearance_m":0.0625,"not_at_rest":false,)"
       R"("path_end_shift_m":0.046875,"path_length_m":0.875,"peak_elbow_torque_Nm":1.75,)"
       R"("peak_force_on_arm_N":2.25,"peak_pull_N":4.5,"peak_shoulder_torque_Nm":3.25,)"
@@ -87,7 +89,7 @@ TEST(EpisodeSummary, KnownSummaryGivesTheExactLine) {
       R"("pull_time_above_s":0.25,)"
       R"("ring_speed_final_mps":0.001,"seam_gap_final_m":0.0625,)"
       R"("shoulder_torque_time_above_s":0.5,"sim_time_s":12.0,)"
-      R"("time_to_rest_s":1.5,"upper_arm_ratio_final":0.75,"whole_arm_ratio_final":0.875,)"
+      R"("time_to_converge_s":7.25,"time_to_rest_s":1.5,"upper_arm_ratio_final":0.75,"whole_arm_ratio_final":0.875,)"
       R"("winding_final":1.0,"wrist_force_time_above_s":0.125},)"
       R"("name":"psi90_inner","outcome":"stuck_at_elbow",)"
       R"("params":{"psi_deg":90.0,"strategy":"inner"},"s_elbow_begin":0.375,"s_elbow_end":0.5,)"
@@ -122,6 +124,8 @@ TEST(EpisodeSummary, RoundTripIsExact) {
   // a missing measurement stays missing (null), a present one keeps its value
   EXPECT_FALSE(back.metrics().psi_at_elbow_passage_deg.has_value());
   EXPECT_EQ(back.metrics().time_to_rest_s, std::optional<double>(1.5));
+  EXPECT_EQ(back.metrics().time_to_converge_s, std::optional<double>(7.25));
+  EXPECT_FALSE(back.metrics().gate_wait_s.has_value());
   EXPECT_EQ(back.metrics().wall_time_s, 3.5);
   EXPECT_EQ(back.metrics().cloth_steps, 48000);
   EXPECT_EQ(back.run->events, s.run->events);
