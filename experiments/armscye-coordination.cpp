@@ -57,6 +57,7 @@ struct CoordinationConfig {
   std::vector<std::string> arms = {"mannequin"};
   /// The gate's psi* [deg]; 0: the psi* part 1 measures for the first garment and arm.
   double gate_psi_deg = 0.0;
+  bool no_gate = false;  ///< part 1 only
   int trials() const { return o.trialsOr(10, 1); }
   std::vector<std::string> activeGarments() const {
     return o.quick ? std::vector<std::string>{garments.front()} : garments;
@@ -117,6 +118,7 @@ void addOptions(CLI::App& app, CoordinationConfig& c) {
   app.add_option("--gate-psi", c.gate_psi_deg,
                  "the gate's psi* [deg]; 0: the psi* measured for the first garment and arm")
       ->capture_default_str();
+  app.add_flag("--no-gate", c.no_gate, "part 1 only: psi*, no gated episodes");
 }
 
 void validate(const CoordinationConfig& c) {
@@ -330,6 +332,10 @@ void analyseGate(const CoordinationConfig& c, const std::vector<Trial>& trials,
 // The gate's psi*: --gate-psi, else part 1's for the first garment and arm; 0 when there is
 // none (part 2 is then not run, and the note says why).
 double gatePsi(const CoordinationConfig& c, const Analysis& a, std::string& note) {
+  if (c.no_gate) {
+    note = "--no-gate";
+    return 0.0;
+  }
   if (c.gate_psi_deg > 0.0)
     return c.gate_psi_deg;
   const BoundaryAngle& b = a.boundary.front().psi_star;
