@@ -37,7 +37,8 @@ stderr_has() { grep -q -- "$1" "$tmp/err" || { cat "$tmp/err"; fail "stderr lack
 
 programs="armscye-calibrate armscye-coords armscye-estimate armscye-gmm armscye-mesh armscye-sweep
 armscye-train armscye-demos armscye-dress armscye-elbow-angle armscye-interactive
-armscye-posture-demo armscye-posture armscye-reproduce armscye-tpgmm armscye-convergence"
+armscye-posture-demo armscye-posture armscye-reproduce armscye-tpgmm armscye-convergence
+armscye-coordination"
 for p in $programs; do
   run 0 "$p" --help
   grep -q "Usage: " "$tmp/out" || fail "$p --help printed no usage"
@@ -109,7 +110,7 @@ grep -q "error_max_mm" "$tmp/out" || fail "armscye-estimate printed no error on 
 # A runner given bad input exits 2 and writes nothing: no empty --out folder, and an earlier
 # run's results in a used one are left as they were.
 printf 'format_version: 1\nno_such_key: 1\n' >"$tmp/badkey.yaml"
-for p in armscye-elbow-angle armscye-interactive armscye-posture armscye-tpgmm; do
+for p in armscye-elbow-angle armscye-interactive armscye-posture armscye-tpgmm armscye-coordination; do
   run 2 "$p" --scenario "$tmp/badkey.yaml" --out "$tmp/runner_$p"
   error_prefix "$p"
   [ ! -e "$tmp/runner_$p" ] || fail "$p left an --out folder on bad input"
