@@ -11,38 +11,15 @@
 #include <gtest/gtest.h>
 
 #include "engine/sim/dressing_scene.hpp"
+#include "test/engine/sim/material_test_support.hpp"
 
 namespace armscye {
 namespace {
 
-// A coarse short sleeve and short holds and loads: quick, and still far from the responses' noise.
-GarmentMesh smallSleeve() {
-  SleeveParams params = sleeveParams(GarmentPreset::short_rigid_sleeve);
-  params.target_nodes = 300;
-  return makeSleeve(params, "short_rigid_sleeve");
-}
-
-MaterialResponseConfig quick() {
-  MaterialResponseConfig c;
-  c.hold_s = 1.0;
-  c.drape_s = 0.5;
-  c.drag_s = 0.6;
-  return c;
-}
-
-FabricTestConfig quickFabric() {
-  FabricTestConfig c;
-  c.line_loads = {3.0, 30.0};
-  c.ramp_s = 0.3;
-  c.hold_s = 0.7;
-  c.cantilever_hold_s = 1.0;
-  c.bisections = 5;
-  return c;
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using material_test::quick;
+using material_test::quickFabric;
+using material_test::secondsSince;
+using material_test::smallSleeve;
 
 TEST(MaterialCalibration, FindsAMaterialBackFromItsResponse) {
   const GarmentMesh mesh = smallSleeve();
