@@ -64,7 +64,26 @@ find_package(urdfdom REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 
 armscye_add_layer(report EXPORT armscyeEngineTargets
-                  LIBS armscye::io armscye::controllers ${OpenCV_LIBS})
+                  LIBS armscye::io armscye::controllers opencv_core opencv_imgproc ${CMAKE_DL_LIBS})
+# OpenCV's encoders (imgcodecs, videoio) in a module of their own, opened by the report layer the
+# first time it writes a picture (report/image_codecs.hpp): they link some 220 libraries whose
+# loading costs every program about 0.2 s of CPU at start-up, a sweep's short episode more than
+# its own run. Built into the build tree's lib/armscye as installed, so programs find it alike.
+set(armscye_codecs_dir ${CMAKE_INSTALL_LIBDIR}/armscye)
+add_library(armscye_codecs MODULE report/codecs/image_codecs_module.cpp)
+target_include_directories(armscye_codecs PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(armscye_codecs PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
+armscye_target_defaults(armscye_codecs)
+set_target_properties(armscye_codecs PROPERTIES PREFIX "lib" SUFFIX ".so"
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${armscye_codecs_dir})
+install(TARGETS armscye_codecs LIBRARY DESTINATION ${armscye_codecs_dir})
+add_dependencies(armscye_report armscye_codecs)  # whatever links the layer gets the module built
+file(RELATIVE_PATH armscye_codecs_from_bin ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/armscye)
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/report/image_codecs.cpp APPEND PROPERTY
+  COMPILE_DEFINITIONS ARMSCYE_CODECS_FROM_BIN="${armscye_codecs_from_bin}"
+  ARMSCYE_INSTALL_CODECS_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/armscye"
+  ARMSCYE_BUILD_CODECS_DIR="${PROJECT_BINARY_DIR}/${armscye_codecs_dir}")
 armscye_add_layer(sim EXPORT armscyeEngineTargets
                   LIBS armscye::io armscye::controllers PkgConfig::BULLET
                   assimp::assimp fcl ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} yaml-cpp)

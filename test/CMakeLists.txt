@@ -56,9 +56,12 @@ armscye_add_tests(controllers LIBS armscye::controllers)
 armscye_add_tests(engine/io LIBS armscye::io)
 armscye_add_tests(engine/batch LIBS armscye::batch)
 if(ARMSCYE_BUILD_ENGINE)
-  armscye_add_tests(engine/report LIBS armscye::report)
+  # The report and episode tests read images back (the programs encode them through the
+  # report layer's codec module and link no encoder themselves).
+  find_package(OpenCV REQUIRED COMPONENTS imgcodecs)
+  armscye_add_tests(engine/report LIBS armscye::report opencv_imgcodecs)
   armscye_add_tests(engine/sim LIBS armscye::sim)
-  armscye_add_tests(engine/episode LIBS armscye::episode)
+  armscye_add_tests(engine/episode LIBS armscye::episode opencv_imgcodecs)
   armscye_add_tests(engine/studies LIBS armscye::studies)
   armscye_add_tests(tools LIBS armscye::engine armscye::io)
   armscye_add_tests(experiments LIBS armscye::engine armscye::io)
@@ -68,6 +71,11 @@ if(ARMSCYE_BUILD_ENGINE)
                    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(experiments.determinism PROPERTIES LABELS "experiments;no_sanitize"
                        TIMEOUT 600)
+  # No image or video encoder loaded at start-up; pictures still written (through the module).
+  add_test(NAME experiments.startup_libraries
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/startup_libraries_test.sh
+                   ${PROJECT_BINARY_DIR})
+  set_tests_properties(experiments.startup_libraries PROPERTIES LABELS "experiments")
   # Exit 2 for a scenario that does not validate, 3 for one whose scene cannot be built.
   add_test(NAME experiments.exit_status
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/exit_status_test.sh

@@ -2,8 +2,9 @@
 # Checks that every include of the project runs downwards between its layers:
 #   controllers < io < {batch, report} < sim < episode < studies < programs (tools/cli,
 #   experiments); sim and episode do not use batch (only studies and the programs run children)
-# and that controllers/ includes no simulator, mesh, image or file library, and report/ no
-# physics. Prints each offending include as FILE:LINE: and exits 1 if there is one.
+# and that controllers/ includes no simulator, mesh, image or file library, and report/ (its codec
+# module in report/codecs/ too) no physics. Prints each offending include as FILE:LINE: and exits
+# 1 if there is one.
 #   tools/check_layers.sh [ROOT]    ROOT: the tree to check (default: this checkout)
 set -euo pipefail
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
@@ -15,6 +16,7 @@ declare -A allowed=(
   [engine/io]="controllers engine/io"
   [engine/batch]="controllers engine/io engine/batch"
   [engine/report]="controllers engine/io engine/report"
+  [engine/report/codecs]="controllers engine/io engine/report"
   [engine/sim]="controllers engine/io engine/sim"
   [engine/episode]="controllers engine/io engine/report engine/sim engine/episode"
   [engine/studies]="controllers engine/io engine/batch engine/report engine/sim engine/episode engine/studies"
@@ -28,6 +30,7 @@ declare -A forbidden=(
   [engine/io]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|opencv2/|fcl/|kdl/|urdf)'
   [engine/batch]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|opencv2/|fcl/|kdl/|urdf)'
   [engine/report]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|fcl/|kdl/|urdf)'
+  [engine/report/codecs]='^(bt|Bullet|BulletSoftBody/|LinearMath/|assimp/|fcl/|kdl/|urdf)'
 )
 
 bad=0

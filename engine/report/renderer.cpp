@@ -9,11 +9,10 @@
 #include <numbers>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "engine/io/csv_table.hpp"
+#include "engine/report/image_codecs.hpp"
 
 namespace armscye {
 namespace {
@@ -833,14 +832,10 @@ void writeImageAtomic(const std::string& path, const cv::Mat& image) {
   if (ext.empty())
     throw std::runtime_error("writeImageAtomic: no file extension in " + path);
   std::vector<uchar> buffer;
-  bool ok = false;
-  try {
-    ok = cv::imencode(ext, image, buffer);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error("writeImageAtomic: cannot encode " + path + ": " + e.what());
-  }
-  if (!ok)
-    throw std::runtime_error("writeImageAtomic: cannot encode " + path + " as " + ext);
+  std::string error;
+  if (!codecs().encode(ext, image, buffer, error))
+    throw std::runtime_error("writeImageAtomic: cannot encode " + path + " as " + ext + ": " +
+                             error);
   // Images go only into folders that exist (a typo in --out should not grow a tree of them).
   std::error_code ec;
   if (target.has_parent_path() && !fs::is_directory(target.parent_path(), ec))
@@ -900,7 +895,7 @@ cv::Mat makeFilmstrip(const std::vector<cv::Mat>& frames, const std::vector<std:
 }
 
 struct VideoRecorder::Impl {
-  cv::VideoWriter writer;
+  void* writer = nullptr;  ///< the codec module's (image_codecs.hpp)
 };
 
 VideoRecorder::VideoRecorder(const std::string& path, double fps, cv::Size frame_size)
@@ -917,13 +912,8 @@ VideoRecorder::VideoRecorder(const std::string& path, double fps, cv::Size frame
   tmp_path_ = (target.parent_path() /
                ("." + target.stem().string() + ".part" + target.extension().string()))
                   .string();
-  const int fourcc = cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  impl_->writer.open(tmp_path_, cv::CAP_ANY, fourcc, fps, frame_size, true);
-  if (!impl_->writer.isOpened()) {
-    // OpenCV's built-in MJPEG/AVI writer needs no external codec library.
-    impl_->writer.open(tmp_path_, cv::CAP_OPENCV_MJPEG, fourcc, fps, frame_size, true);
-  }
-  if (!impl_->writer.isOpened()) {
+  impl_->writer = codecs().openMjpeg(tmp_path_, fps, frame_size);
+  if (!impl_->writer) {
     throw std::runtime_error("VideoRecorder: cannot open an MJPG video writer for " + path +
                              " (this OpenCV build has no backend for the codec or container; "
                              "use an .avi file name or record snapshots instead)");
@@ -947,7 +937,7 @@ void VideoRecorder::write(const cv::Mat& frame) {
                                 ", got " + std::to_string(frame.cols) + "x" +
                                 std::to_string(frame.rows));
   }
-  impl_->writer.write(frame);
+  codecs().writeFrame(impl_->writer, frame);
   ++frames_;
 }
 
@@ -955,7 +945,8 @@ void VideoRecorder::close() {
   if (closed_)
     return;
   closed_ = true;
-  impl_->writer.release();
+  codecs().closeWriter(impl_->writer);
+  impl_->writer = nullptr;
   std::error_code ec;
   std::filesystem::rename(tmp_path_, path_, ec);
   if (ec)
