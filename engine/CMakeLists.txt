@@ -80,10 +80,12 @@ install(TARGETS armscye_codecs LIBRARY DESTINATION ${armscye_codecs_dir})
 add_dependencies(armscye_report armscye_codecs)  # whatever links the layer gets the module built
 file(RELATIVE_PATH armscye_codecs_from_bin ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR}/armscye)
+file(RELATIVE_PATH armscye_codecs_from_assets ${CMAKE_INSTALL_FULL_DATADIR}/armscye/assets
+     ${CMAKE_INSTALL_FULL_LIBDIR}/armscye)
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/report/image_codecs.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS ARMSCYE_CODECS_FROM_BIN="${armscye_codecs_from_bin}"
-  ARMSCYE_INSTALL_CODECS_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/armscye"
-  ARMSCYE_BUILD_CODECS_DIR="${PROJECT_BINARY_DIR}/${armscye_codecs_dir}")
+  ARMSCYE_CODECS_FROM_ASSETS="${armscye_codecs_from_assets}"
+  ARMSCYE_INSTALL_CODECS_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/armscye")
 armscye_add_layer(sim EXPORT armscyeEngineTargets
                   LIBS armscye::io armscye::controllers PkgConfig::BULLET
                   assimp::assimp fcl ${orocos_kdl_LIBRARIES} ${urdfdom_LIBRARIES} yaml-cpp)

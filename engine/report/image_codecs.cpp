@@ -7,17 +7,19 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "engine/io/asset_dir.hpp"
+#include "engine/io/errors.hpp"
+
 // Set by engine/CMakeLists.txt: the module's folder in the install layout relative to its bin/
-// folder, in the configured install prefix, and in the build tree (tests, benchmarks and the
-// Python module of the build tree, which do not sit one folder below it).
+// folder and to its asset folder, and in the configured install prefix (the last resort).
 #ifndef ARMSCYE_CODECS_FROM_BIN
 #define ARMSCYE_CODECS_FROM_BIN "../lib/armscye"
 #endif
+#ifndef ARMSCYE_CODECS_FROM_ASSETS
+#define ARMSCYE_CODECS_FROM_ASSETS "../../../lib/armscye"
+#endif
 #ifndef ARMSCYE_INSTALL_CODECS_DIR
 #define ARMSCYE_INSTALL_CODECS_DIR "/usr/local/lib/armscye"
-#endif
-#ifndef ARMSCYE_BUILD_CODECS_DIR
-#define ARMSCYE_BUILD_CODECS_DIR ""
 #endif
 
 namespace armscye {
@@ -43,9 +45,14 @@ std::vector<fs::path> candidates() {
   if (::dladdr(reinterpret_cast<void*>(&codecs), &info) != 0 && info.dli_fname &&
       fs::path(info.dli_fname).is_absolute())
     add(fs::path(info.dli_fname).parent_path() / ARMSCYE_CODECS_FROM_BIN);
+  // Beside the installation's assets: what a program outside it (built against the package)
+  // finds with setAssetDir(ARMSCYE_ASSET_DIR), wherever the prefix moved.
+  try {
+    add(assetDir() / ARMSCYE_CODECS_FROM_ASSETS);
+  } catch (const InputError&) {
+    // no asset folder: the other places only
+  }
   add(ARMSCYE_INSTALL_CODECS_DIR);
-  if (*ARMSCYE_BUILD_CODECS_DIR)
-    add(ARMSCYE_BUILD_CODECS_DIR);
   return dirs;
 }
 

@@ -34,10 +34,11 @@ inline constexpr int kCodecAbi = 1;
 /// The module's exported entry point (C linkage: dlsym finds it by this name).
 inline constexpr const char* kCodecEntry = "armscye_codec_api";
 
-/// The loaded module: opened once per process, on the first call. Looked for beside the program
-/// and beside the object this code is linked into (the install layout's lib/armscye relative to
-/// bin/), in the configured install prefix, then in the build tree. Throws std::runtime_error
-/// listing where it looked when no module loads.
+/// The loaded module: opened once per process, on the first call. Looked for as the asset folder
+/// is (engine/io/asset_dir.hpp), in lib/armscye of the install layout: beside the running program
+/// and the object this code is linked into (bin/../lib/armscye; the build tree has the same
+/// layout), beside the asset folder (share/armscye/assets/../../../lib/armscye), then in the
+/// configured install prefix. Throws std::runtime_error listing where it looked when none loads.
 const CodecApi& codecs();
 
 }  // namespace armscye
