@@ -80,7 +80,10 @@ ArmAngles shoulderStep(const HandJacobian& J, const EstimatorConfig& config,
     dy *= config.max_shoulder_step / n;
   if (dy.allFinite())
     state.o_shoulder += dy;
-  // The smallest singular value of J Q^-1/2 stays the rank diagnostic of the joints' part.
+  // The smallest singular value of J Q^-1/2 stays the rank diagnostic of the joints' part. The
+  // LDLT above cannot give it (the prior's diagonal shifts and, unless isotropic, turns the
+  // spectrum of J Q^-1 J^T), and that Gram matrix's eigenvalues give it only to ~eps sigma_max^2 /
+  // sigma_min, the least accurate near rank loss, where it is read; hence its own SVD.
   const HandJacobian J_w = J * config.Q_diag.cwiseSqrt().cwiseInverse().asDiagonal();
   state.min_singular_value = Eigen::JacobiSVD<HandJacobian>(J_w).singularValues()[2];
   return Q_inv.cwiseProduct(J.transpose() * mu);
