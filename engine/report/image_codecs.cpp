@@ -74,8 +74,8 @@ const CodecApi* load(std::string& tried) {
     using Entry = const CodecApi* (*)();
     const auto entry = reinterpret_cast<Entry>(::dlsym(handle, kCodecEntry));
     const CodecApi* api = entry ? entry() : nullptr;
-    if (api && api->abi == kCodecAbi && api->encode && api->openMjpeg && api->writeFrame &&
-        api->closeWriter)
+    if (api && api->abi == kCodecAbi && api->encode && api->open_mjpeg && api->write_frame &&
+        api->close_writer)
       return api;
     tried += "\n  " + file.string() + " (not a module of this build)";
     ::dlclose(handle);

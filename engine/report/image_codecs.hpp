@@ -22,17 +22,17 @@ struct CodecApi {
   bool (*encode)(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>& out,
                  std::string& error) = nullptr;
   /// An open MJPG writer of `path` (any backend, else OpenCV's own MJPEG/AVI writer), or nullptr.
-  void* (*openMjpeg)(const std::string& path, double fps, cv::Size frame_size) = nullptr;
-  void (*writeFrame)(void* writer, const cv::Mat& frame) = nullptr;
+  void* (*open_mjpeg)(const std::string& path, double fps, cv::Size frame_size) = nullptr;
+  void (*write_frame)(void* writer, const cv::Mat& frame) = nullptr;
   /// Finishes the file and frees the writer.
-  void (*closeWriter)(void* writer) = nullptr;
+  void (*close_writer)(void* writer) = nullptr;
 };
 
 /// Bumped whenever CodecApi changes.
 inline constexpr int kCodecAbi = 1;
 
 /// The module's exported entry point (C linkage: dlsym finds it by this name).
-inline constexpr const char* kCodecEntry = "armscye_codec_api";
+inline constexpr const char* kCodecEntry = "armscyeCodecApi";
 
 /// The loaded module: opened once per process, on the first call. Looked for as the asset folder
 /// is (engine/io/asset_dir.hpp), in lib/armscye of the install layout: beside the running program

@@ -912,7 +912,7 @@ VideoRecorder::VideoRecorder(const std::string& path, double fps, cv::Size frame
   tmp_path_ = (target.parent_path() /
                ("." + target.stem().string() + ".part" + target.extension().string()))
                   .string();
-  impl_->writer = codecs().openMjpeg(tmp_path_, fps, frame_size);
+  impl_->writer = codecs().open_mjpeg(tmp_path_, fps, frame_size);
   if (!impl_->writer) {
     throw std::runtime_error("VideoRecorder: cannot open an MJPG video writer for " + path +
                              " (this OpenCV build has no backend for the codec or container; "
@@ -937,7 +937,7 @@ void VideoRecorder::write(const cv::Mat& frame) {
                                 ", got " + std::to_string(frame.cols) + "x" +
                                 std::to_string(frame.rows));
   }
-  codecs().writeFrame(impl_->writer, frame);
+  codecs().write_frame(impl_->writer, frame);
   ++frames_;
 }
 
@@ -945,7 +945,7 @@ void VideoRecorder::close() {
   if (closed_)
     return;
   closed_ = true;
-  codecs().closeWriter(impl_->writer);
+  codecs().close_writer(impl_->writer);
   impl_->writer = nullptr;
   std::error_code ec;
   std::filesystem::rename(tmp_path_, path_, ec);

@@ -54,6 +54,6 @@ const CodecApi kApi{kCodecAbi, &encode, &openMjpeg, &writeFrame, &closeWriter};
 }  // namespace
 }  // namespace armscye
 
-extern "C" __attribute__((visibility("default"))) const armscye::CodecApi* armscye_codec_api() {
+extern "C" __attribute__((visibility("default"))) const armscye::CodecApi* armscyeCodecApi() {
   return &armscye::kApi;
 }
