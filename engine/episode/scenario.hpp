@@ -101,6 +101,13 @@ struct Scenario {
   PolicySpec policy;
   PostureSource posture_source = PostureSource::estimated;
   QWeights q_weights = QWeights::paper;
+  /// The estimator's free shoulder (beyond the paper): applied as EstimatorConfig::Q_shoulder by
+  /// the scheme's set-up; false: the paper's fixed shoulder.
+  bool free_shoulder = false;
+  /// Its step weights [1/m^2]: 2e5, the scale fitShoulderQ gives a 6 cm forward drift in the
+  /// estimator's synthetic drift test, rescaled by the paper's Q over that test's fitted Q (about
+  /// 0.15); isotropic, as the drift's direction is not known in advance.
+  Eigen::Vector3d shoulder_weights_per_m2 = Eigen::Vector3d::Constant(2e5);
   double hand_position_noise = 0.0;  ///< std dev added to I's measured TCP position [m]
   /// D's force limit on its own external-force estimate (DressingSchemeConfig) [N]; 0 = none.
   double force_limit_N = 0.0;

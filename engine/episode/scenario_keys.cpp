@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <initializer_list>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -133,6 +134,42 @@ void visitPosture(V& v, DressingSceneConfig& c) {
   v.vec3("shoulder_m", c.W_p_shoulder, "m", "the shoulder joint, world frame");
 }
 
+// A person who moves (beyond the paper; engine/sim/human_motion.hpp). The defaults: no motion.
+// Vectors as one key per world axis (x forward from the person, y to the left, z up), so that a
+// sweep, whose values are scalars, can set them.
+template <class V>
+void visitShoulderMotion(V& v, ShoulderMotionConfig& m) {
+  const Range d{-0.3, 0.3};
+  v.number("ramp_x_m", m.W_ramp.x(), d, "m",
+           "the shoulder's displacement at the ramp's end, world x: a person who leans "
+           "(minimum-jerk ramp); the trunk moves with it");
+  v.number("ramp_y_m", m.W_ramp.y(), d, "m", "the same, world y");
+  v.number("ramp_z_m", m.W_ramp.z(), d, "m", "the same, world z");
+  v.number("ramp_start_s", m.ramp_start_s, {0.0, 600.0}, "s", "when the ramp starts");
+  v.number("ramp_duration_s", m.ramp_duration_s, {0.01, 600.0}, "s", "how long the ramp takes");
+  v.number("sway_x_m", m.W_sway_amplitude.x(), d, "m",
+           "amplitude of a sinusoidal sway of the shoulder (added to the ramp), world x");
+  v.number("sway_y_m", m.W_sway_amplitude.y(), d, "m", "the same, world y");
+  v.number("sway_z_m", m.W_sway_amplitude.z(), d, "m", "the same, world z");
+  v.number("sway_period_s", m.sway_period_s, {0.1, 600.0}, "s", "the sway's period");
+  v.number("sway_start_s", m.sway_start_s, {0.0, 600.0}, "s",
+           "when the sway starts (at its peak speed)");
+}
+
+template <class V>
+void visitElbowTorque(V& v, ElbowTorqueConfig& e) {
+  v.number("torque_Nm", e.torque_Nm, {-50.0, 50.0}, "N m",
+           "the person's own torque about the elbow's flexion joint: + flexes (resists robot I's "
+           "stretch), - extends (not in the static mode)");
+  v.number("start_s", e.start_s, {0.0, 600.0}, "s", "when it starts to rise");
+  v.number("ramp_s", e.ramp_s, {0.01, 60.0}, "s", "rise time from 0 (and fall time back to 0)");
+  std::optional<double> hold;
+  if (std::isfinite(e.hold_s))
+    hold = e.hold_s;
+  v.number("hold_s", hold, {0.0, 600.0}, "s", "how long it is held; none: to the end");
+  e.hold_s = hold.value_or(std::numeric_limits<double>::infinity());
+}
+
 template <class V>
 void visitHuman(V& v, HumanBehaviourConfig& h) {
   v.choice("mode", h.mode,
@@ -154,6 +191,14 @@ void visitHuman(V& v, HumanBehaviourConfig& h) {
         (h.push_to_target || h.W_push_force.squaredNorm() > 0.0))
       s.fail("mode", "push_force_N / push_target_m need mode: non_compliant");
   });
+  v.section("shoulder_motion",
+            "A shoulder that drifts or sways (beyond the paper): prescribed, the arm's joints "
+            "keep their angles relative to it and feel its acceleration.",
+            [&](auto& s) { visitShoulderMotion(s, h.shoulder_motion); });
+  v.section("elbow_torque",
+            "A person who flexes or resists at the elbow (beyond the paper): a torque profile "
+            "added to the arm's muscle torque.",
+            [&](auto& s) { visitElbowTorque(s, h.elbow_torque); });
 }
 
 // A robot base: position and yaw about world z (its default: the base's current placement).
@@ -311,6 +356,18 @@ void visitEstimator(V& v, Scenario& sc) {
                  "identity, fitted, or 4 numbers");
   v.flag("feedback", sc.controller.estimator.feedback,
          "the estimate's hand stays on the measured hand; false: the paper's recursion (10)");
+  EstimatorConfig& e = sc.controller.estimator;
+  v.flag("free_shoulder", sc.free_shoulder,
+         "the shoulder's displacement as 3 more unknowns of the estimate, tied to its start by a "
+         "prior (beyond the paper, posture_estimator.hpp); false: the paper's fixed shoulder");
+  v.vec3("shoulder_weights_per_m2", sc.shoulder_weights_per_m2, "1/m^2",
+         "the free shoulder's step weight per axis of D's base frame (larger: it moves less)");
+  v.number("shoulder_return_s", e.shoulder_return_s, {0.01, 1e4}, "s",
+           "the free shoulder's prior: an offset the joints can explain returns over this time");
+  v.onRead([&](YamlSection& s) {
+    if (!(sc.shoulder_weights_per_m2.array() > 0.0).all())
+      s.fail("shoulder_weights_per_m2", "expected 3 positive weights");
+  });
 }
 
 template <class V>

@@ -961,6 +961,26 @@ void ClothWorld::setTorso(const TorsoProxy& W_torso) {
   girdle->b = gb;
   girdle->R = W_T_girdle.linear();
   b.torso_in_world = true;
+  W_torso0_ = W_torso;
+}
+
+void ClothWorld::moveTorso(const Eigen::Vector3d& W_offset) {
+  if (failed_ || !bt_->torso_in_world)
+    return;
+  if (!W_offset.allFinite()) {
+    fail("non-finite torso offset");
+    return;
+  }
+  const auto move = [&](ProxyId id, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    Bullet::Proxy& p = bt_->proxies[static_cast<std::size_t>(id)];
+    p.a = a + W_offset;
+    p.b = b + W_offset;
+    // not the interpolation transform: Bullet derives the velocity from the last pose
+    p.body->setWorldTransform(proxyTransform(p.R, 0.5 * (p.a + p.b)));
+  };
+  const Eigen::Vector3d c = W_torso0_.W_T_trunk.translation();
+  move(ProxyId::trunk, c, c);
+  move(ProxyId::girdle, W_torso0_.W_p_girdle_a, W_torso0_.W_p_girdle_b);
 }
 
 void ClothWorld::setGripperPose(const Eigen::Isometry3d& W_T_grip) {

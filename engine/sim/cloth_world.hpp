@@ -222,6 +222,10 @@ class ClothWorld {
   /// Places the trunk and girdle proxies (static). Throws std::invalid_argument on a
   /// non-finite or non-positive size.
   void setTorso(const TorsoProxy& W_torso);
+  /// The torso set by setTorso translated by W_offset [m] at the end of the next step (a person
+  /// who leans: the trunk carries the shoulder); its velocity is the difference to the last
+  /// offset, as the arm's. No torso: nothing. A non-finite offset flags a physics failure.
+  void moveTorso(const Eigen::Vector3d& W_offset);
 
   /// Moves every free node that lies inside a body proxy (arm or torso, their true shapes, less
   /// than the collision margin from the surface) out along the surface normal to the margin, at
@@ -300,6 +304,7 @@ class ClothWorld {
   std::vector<Eigen::Vector3d> W_f_loads_;  // their forces [N]
   ArmPosture W_posture_;
   bool arm_set_ = false;
+  TorsoProxy W_torso0_;  // as setTorso placed it (moveTorso's reference)
   Eigen::Isometry3d W_T_grip_ = Eigen::Isometry3d::Identity();
   double pull_filtered_ = 0.0;
   double total_mass_ = 0.0;

@@ -411,6 +411,7 @@ SceneTickReport DressingScene::step(const SceneCommand& command) {
   // Interaction forces from the sensed state (soft hand now, cloth pull held)
   const Eigen::Isometry3d W_T_EE_D_prev = robot_D_->tcpPoseW();
   const ArmPosture posture_prev = human_.posture;
+  const Eigen::Vector3d W_d_shoulder_prev = human_.W_d_shoulder;
   rep.soft_hand = softHandForce(c.soft_hand, robot_I_->tcpPoseW(), robot_I_->tcpTwistW(),
                                 human_.posture.p_h, human_.W_v_h);
   if (!rep.soft_hand.finite) {
@@ -452,6 +453,8 @@ SceneTickReport DressingScene::step(const SceneCommand& command) {
       const double t_c = static_cast<double>(cloth_steps_ + 1) * dt_c;
       const double s = std::clamp((t_c - t_prev) / c.dt, 0.0, 1.0);
       cloth_->setArmPosture(lerp(posture_prev, human_.posture, s));
+      if (model_.arm.shoulder_moves)  // the trunk carries the shoulder
+        cloth_->moveTorso(W_d_shoulder_prev + s * (human_.W_d_shoulder - W_d_shoulder_prev));
       cloth_->setGripperPose(lerp(W_T_EE_D_prev, W_T_EE_D, s));
       rep.cloth = cloth_->step();
       ++cloth_steps_;

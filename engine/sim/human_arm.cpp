@@ -136,6 +136,32 @@ void stopAtJointLimits(const ArmJointLimits& limits, Eigen::Vector4d& q, Eigen::
   }
 }
 
+// -sum J_com^T m a_s with the workspace's q set: the forearm and hand share one body, so their
+// d'Alembert forces act at their joint centre of mass. Points in the chain's (unshifted) frame.
+Eigen::Vector4d baseTorque(const HumanArmModel& model, HumanArmWorkspace& ws, const ArmAngles& q,
+                           const Eigen::Vector3d& W_a_s) {
+  const ArmPosture p = forwardKinematics(model.kinematics, q);
+  const ArmComPositions com = comPositions(model, q);
+  const double m_u = model.body.upper_arm.mass;
+  const double m_f = model.body.forearm.mass;
+  const double m_h = model.body.hand.mass;
+  PointForce upper{ArmSegment::upper_arm, com.upper_arm, -m_u * W_a_s};
+  PointForce fore{ArmSegment::forearm, (m_f * com.forearm + m_h * com.hand) / (m_f + m_h),
+                  -(m_f + m_h) * W_a_s};
+  return pointForceTorque(ws, kUpperArmTip, p.p_e, upper) +
+         pointForceTorque(ws, static_cast<int>(ws.chain.getNrOfSegments()), p.p_h, fore);
+}
+
+// The shoulder at the end of the tick: the posture the chain gives, carried by the shoulder.
+void placeOnShoulder(HumanArmState& s, const ShoulderKinematics& sk) {
+  s.W_d_shoulder = sk.W_d;
+  s.W_v_shoulder = sk.W_v;
+  s.posture.p_s += sk.W_d;
+  s.posture.p_e += sk.W_d;
+  s.posture.p_h += sk.W_d;
+  s.W_v_h += sk.W_v;
+}
+
 }  // namespace
 
 HumanMode humanModeFromName(std::string_view name) {
@@ -166,6 +192,8 @@ HumanArmState::HumanArmState(const HumanArmState& o)
       tau_ext(o.tau_ext),
       tau_human(o.tau_human),
       W_f_push(o.W_f_push),
+      W_d_shoulder(o.W_d_shoulder),
+      W_v_shoulder(o.W_v_shoulder),
       workspace(o.workspace
                     ? std::make_unique<HumanArmWorkspace>(o.workspace->chain, o.workspace->gravity)
                     : nullptr) {}
@@ -226,6 +254,12 @@ HumanArmModel makeHumanArmModel(const ArmModel& kinematics, const ArmAngles& q_r
     throw std::invalid_argument("HumanArmConfig: limits.q_min exceeds limits.q_max");
   }
   requireWithinLimits(config.limits, q_rest, "makeHumanArmModel: q_rest");
+  try {
+    validateShoulderMotion(b.shoulder_motion);
+    validateElbowTorque(b.elbow_torque);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("HumanArmConfig: behaviour.") + e.what());
+  }
 
   HumanArmModel m;
   m.kinematics = kinematics;
@@ -236,6 +270,7 @@ HumanArmModel makeHumanArmModel(const ArmModel& kinematics, const ArmAngles& q_r
   m.W_gravity = config.W_gravity;
   m.dt = config.dt;
   m.max_joint_speed = config.max_joint_speed;
+  m.shoulder_moves = shoulderMoves(b.shoulder_motion);
   m.chain = buildChain(kinematics, m.body);
   return m;
 }
@@ -250,23 +285,18 @@ HumanArmState makeHumanArmState(const HumanArmModel& model, const ArmAngles& q) 
   s.q = q;
   s.posture = forwardKinematics(model.kinematics, q);
   s.workspace = std::make_unique<HumanArmWorkspace>(model.chain, toKdl(model.W_gravity));
+  if (model.shoulder_moves)
+    placeOnShoulder(s, shoulderKinematics(model.behaviour.shoulder_motion, 0.0));
   return s;
 }
 
 // ---- step ----
 
-void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmInput& in) {
-  if (s.physics_failure || !s.workspace)
-    return;
-  HumanArmWorkspace& ws = *s.workspace;
-  const double dt = model.dt;
-  setJnt(ws.q, s.q);
-  setJnt(ws.dq, s.dq);
+namespace {
 
-  // external torques: the hand force, then point forces on each body
-  ws.jac_solver.JntToJac(ws.q, ws.J);
-  const Eigen::Matrix<double, 6, 4> J_h = toEigen(ws.J);
-  const Eigen::Matrix<double, 3, 4> J_v_h = J_h.topRows<3>();
+// External joint torques of one tick: the hand force, then point forces on each body.
+Eigen::Vector4d externalTorque(HumanArmWorkspace& ws, const HumanArmState& s,
+                               const Eigen::Matrix<double, 3, 4>& J_v_h, const HumanArmInput& in) {
   Eigen::Vector4d tau_ext = J_v_h.transpose() * in.W_f_hand;
   for (const PointForce& pf : in.segment_forces) {
     tau_ext +=
@@ -274,7 +304,47 @@ void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmIn
             ? pointForceTorque(ws, kUpperArmTip, s.posture.p_e, pf)
             : pointForceTorque(ws, static_cast<int>(ws.chain.getNrOfSegments()), s.posture.p_h, pf);
   }
-  s.tau_ext = tau_ext;
+  return tau_ext;
+}
+
+// The person's muscle torque without damping (damping goes into the implicit solve), and the
+// non-compliant push it includes.
+Eigen::Vector4d muscleTorque(const HumanArmModel& model, const HumanArmState& s,
+                             const Eigen::Vector4d& g, const Eigen::Matrix<double, 3, 4>& J_v_h,
+                             double t_new, Eigen::Vector3d& f_push) {
+  const HumanBehaviourConfig& b = model.behaviour;
+  Eigen::Vector4d tau_h = -b.stiffness.cwiseProduct(s.q - model.q_rest) + b.support_fraction * g;
+  f_push.setZero();
+  if (b.mode == HumanMode::non_compliant) {
+    f_push = b.push_to_target
+                 ? Eigen::Vector3d(b.target_stiffness * (b.W_target_p_h - s.posture.p_h) -
+                                   b.target_damping * s.W_v_h)
+                 : b.W_push_force;
+    f_push = clampNorm(f_push, b.max_push_force);
+    tau_h += J_v_h.transpose() * f_push;
+  }
+  if (elbowTorqueActs(b.elbow_torque))
+    tau_h[2] += elbowTorque(b.elbow_torque, t_new);
+  return tau_h;
+}
+
+}  // namespace
+
+void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmInput& in) {
+  if (s.physics_failure || !s.workspace)
+    return;
+  HumanArmWorkspace& ws = *s.workspace;
+  const double dt = model.dt;
+  const double t_new = s.t + dt;
+  setJnt(ws.q, s.q);
+  setJnt(ws.dq, s.dq);
+  ShoulderKinematics sk;
+  if (model.shoulder_moves)
+    sk = shoulderKinematics(model.behaviour.shoulder_motion, t_new);
+
+  ws.jac_solver.JntToJac(ws.q, ws.J);
+  const Eigen::Matrix<double, 3, 4> J_v_h = toEigen(ws.J).topRows<3>();
+  s.tau_ext = externalTorque(ws, s, J_v_h, in);
 
   if (model.behaviour.mode == HumanMode::static_arm) {
     // the ablation: the person holds the posture whatever the load
@@ -282,7 +352,11 @@ void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmIn
     s.W_v_h.setZero();
     s.tau_human.setZero();
     s.W_f_push.setZero();
-    s.t += dt;
+    if (model.shoulder_moves) {
+      s.posture = forwardKinematics(model.kinematics, s.q);
+      placeOnShoulder(s, sk);
+    }
+    s.t = t_new;
     return;
   }
 
@@ -292,24 +366,19 @@ void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmIn
   const Eigen::Matrix4d M = ws.M.data;
   const Eigen::Vector4d c = getJnt(ws.c);
   const Eigen::Vector4d g = getJnt(ws.g);
+  Eigen::Vector3d f_push;
+  const Eigen::Vector4d tau_h = muscleTorque(model, s, g, J_v_h, t_new, f_push);
+  Eigen::Vector4d tau_inertial = Eigen::Vector4d::Zero();
+  if (model.shoulder_moves)
+    tau_inertial = baseTorque(model, ws, s.q, sk.W_a);
 
-  // muscle torque without damping (damping goes into the implicit solve)
-  const HumanBehaviourConfig& b = model.behaviour;
-  Eigen::Vector4d tau_h = -b.stiffness.cwiseProduct(s.q - model.q_rest) + b.support_fraction * g;
-  Eigen::Vector3d f_push = Eigen::Vector3d::Zero();
-  if (b.mode == HumanMode::non_compliant) {
-    f_push = b.push_to_target
-                 ? Eigen::Vector3d(b.target_stiffness * (b.W_target_p_h - s.posture.p_h) -
-                                   b.target_damping * s.W_v_h)
-                 : b.W_push_force;
-    f_push = clampNorm(f_push, b.max_push_force);
-    tau_h += J_v_h.transpose() * f_push;
-  }
-
-  // (M + dt D) dq' = M dq + dt (tau_h + tau_ext - c - g)
-  const Eigen::Matrix4d D = b.damping.asDiagonal();
+  // (M + dt D) dq' = M dq + dt (tau_h + tau_ext + tau_inertial - c - g)
+  const Eigen::Matrix4d D = model.behaviour.damping.asDiagonal();
   const Eigen::Matrix4d A = M + dt * D;
-  const Eigen::Vector4d rhs = M * s.dq + dt * (tau_h + tau_ext - c - g);
+  const Eigen::Vector4d rhs =
+      model.shoulder_moves
+          ? Eigen::Vector4d(M * s.dq + dt * (tau_h + s.tau_ext + tau_inertial - c - g))
+          : Eigen::Vector4d(M * s.dq + dt * (tau_h + s.tau_ext - c - g));
   Eigen::Vector4d dq_new = A.ldlt().solve(rhs);
   Eigen::Vector4d q_new = s.q + dt * dq_new;
 
@@ -326,7 +395,16 @@ void stepHumanArm(const HumanArmModel& model, HumanArmState& s, const HumanArmIn
   s.W_f_push = f_push;
   s.posture = forwardKinematics(model.kinematics, s.q);
   s.W_v_h = handJacobian(model.kinematics, s.q) * s.dq;
-  s.t += dt;
+  if (model.shoulder_moves)
+    placeOnShoulder(s, sk);
+  s.t = t_new;
+}
+
+Eigen::Vector4d baseAccelerationTorque(const HumanArmModel& model, const ArmAngles& q,
+                                       const Eigen::Vector3d& W_a_s) {
+  HumanArmWorkspace ws(model.chain, toKdl(model.W_gravity));
+  setJnt(ws.q, q);
+  return baseTorque(model, ws, q, W_a_s);
 }
 
 // ---- queries ----

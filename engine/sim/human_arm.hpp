@@ -1,6 +1,10 @@
 // The simulated person's arm: a rigid 4-DOF chain whose joints are exactly the angles
 // q = [alpha, beta, phi, gamma] of controllers/arm_model.hpp, so ground truth and the
-// estimator's q-hat live in one chart. Shoulder fixed in the world.
+// estimator's q-hat live in one chart. The shoulder stays where it starts unless the behaviour
+// prescribes its motion (human_motion.hpp): then q are the angles relative to the moving
+// shoulder, the posture is the chain's translated by the shoulder's displacement, and the
+// shoulder's acceleration a_s enters the dynamics as -J_com^T m a_s per segment (the arm in the
+// shoulder's translating frame, where gravity is g - a_s).
 //
 // Dynamics M(q) ddq + C(q, dq) dq + G(q) = tau_human + tau_ext come from Orocos KDL
 // (ChainDynParam) on a chain built to reproduce arm_model's forward kinematics: a fixed mount
@@ -13,7 +17,8 @@
 //                  follows a pull at the hand.
 //   non_compliant  as compliant, plus the person pushes the hand with a constant force or
 //                  towards a target (spring-damper, force-limited).
-//   static_arm     the ablation: q is held, nothing moves.
+//   static_arm     the ablation: q is held, nothing moves (a moving shoulder carries the arm).
+// Any mode but static_arm adds the person's own elbow torque (ElbowTorqueConfig) about phi.
 //
 // Integration: semi-implicit Euler at dt with the joint damping D taken implicitly,
 //   (M + dt D) dq' = M dq + dt (tau_human_without_damping + tau_ext - C dq - G),  q' = q + dt dq';
@@ -30,6 +35,7 @@
 
 #include "controllers/arm_model.hpp"
 #include "engine/sim/anthropometry.hpp"
+#include "engine/sim/human_motion.hpp"
 
 namespace armscye {
 
@@ -51,6 +57,9 @@ struct HumanBehaviourConfig {
   double target_stiffness = 150.0;                         ///< [N/m]
   double target_damping = 15.0;                            ///< [N s/m]
   double max_push_force = 15.0;  ///< the person's push is clipped to this norm [N]
+  // a person who moves (beyond the paper); the defaults: no motion
+  ShoulderMotionConfig shoulder_motion;  ///< prescribed shoulder drift and sway
+  ElbowTorqueConfig elbow_torque;        ///< the person's own torque about phi
 };
 
 /// Joint range [rad]. Defaults: swing +-120 deg about the reference, elevation and forearm
@@ -80,7 +89,8 @@ struct HumanArmModel {
   Eigen::Vector3d W_gravity{0.0, 0.0, -9.81};
   double dt = 1e-3;
   double max_joint_speed = 50.0;
-  KDL::Chain chain;  ///< mount, alpha, beta(+upper arm), phi, gamma(+forearm and hand)
+  bool shoulder_moves = false;  ///< behaviour.shoulder_motion is not the still default
+  KDL::Chain chain;             ///< mount, alpha, beta(+upper arm), phi, gamma(+forearm and hand)
 };
 
 /// Builds the model. Throws std::invalid_argument when the body lengths differ from the
@@ -126,6 +136,8 @@ class HumanArmState {
   Eigen::Vector4d tau_ext = Eigen::Vector4d::Zero();    ///< last external joint torque [N m]
   Eigen::Vector4d tau_human = Eigen::Vector4d::Zero();  ///< last muscle torque [N m]
   Eigen::Vector3d W_f_push = Eigen::Vector3d::Zero();   ///< last non-compliant push [N]
+  Eigen::Vector3d W_d_shoulder = Eigen::Vector3d::Zero();  ///< shoulder's displacement [m]
+  Eigen::Vector3d W_v_shoulder = Eigen::Vector3d::Zero();  ///< shoulder's velocity [m/s]
 
   std::unique_ptr<HumanArmWorkspace> workspace;
 };
@@ -145,6 +157,11 @@ struct ArmDynamicsTerms {
 };
 ArmDynamicsTerms armDynamics(const HumanArmModel& model, const ArmAngles& q,
                              const Eigen::Vector4d& dq);
+
+/// Joint torque of the shoulder's acceleration W_a_s [m/s^2] on the arm at q: the d'Alembert
+/// force -m a_s at each segment's centre of mass, -sum J_com^T m a_s [N m].
+Eigen::Vector4d baseAccelerationTorque(const HumanArmModel& model, const ArmAngles& q,
+                                       const Eigen::Vector3d& W_a_s);
 
 /// KDL forward kinematics of the chain (the contract: equals forwardKinematics()).
 ArmPosture kdlForwardKinematics(const HumanArmModel& model, const ArmAngles& q);

@@ -213,7 +213,7 @@ TEST(SweepSpec, ShippedSweepsLoadAndHaveTheirDocumentedSizes) {
       EXPECT_TRUE(std::filesystem::path(s["policy"]["file"].Scalar()).is_absolute());
     }
   }
-  EXPECT_EQ(n_specs, 14);
+  EXPECT_EQ(n_specs, 15);
 }
 
 TEST(SweepSpec, JobSeedsStartFromTheBaseScenarioUnlessTheSpecGivesOne) {

@@ -388,5 +388,138 @@ TEST(HumanArm, RejectsBadConfiguration) {
   EXPECT_THROW(humanModeFromName("stiff"), std::invalid_argument);
 }
 
+// ---- a person who moves (human_motion.hpp)
+
+// The still default, and a motion that starts after the run, give the same bits: the moving
+// path adds exact zeros.
+TEST(HumanArm, AShoulderThatHasNotMovedYetIsBitIdentical) {
+  const Fixture still = makeFixture();
+  HumanArmConfig later;
+  later.behaviour.shoulder_motion.W_ramp = {0.05, 0.0, 0.0};
+  later.behaviour.shoulder_motion.ramp_start_s = 100.0;
+  const Fixture fx = makeFixture(later);
+  ASSERT_TRUE(fx.model.shoulder_moves);
+  EXPECT_FALSE(still.model.shoulder_moves);
+  HumanArmState a = makeHumanArmState(still.model);
+  HumanArmState b = makeHumanArmState(fx.model);
+  HumanArmInput in;
+  in.W_f_hand = {3.0, -1.0, 2.0};
+  run(still.model, a, in, 0.5);
+  run(fx.model, b, in, 0.5);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.dq, b.dq);
+  EXPECT_EQ(a.posture.p_h, b.posture.p_h);
+}
+
+// The shoulder follows its profile exactly; the arm keeps its lengths; the static arm keeps its
+// angles and is carried rigidly.
+TEST(HumanArm, TheShoulderFollowsItsProfile) {
+  for (HumanMode mode : {HumanMode::compliant, HumanMode::static_arm}) {
+    HumanArmConfig config;
+    config.behaviour.mode = mode;
+    ShoulderMotionConfig& m = config.behaviour.shoulder_motion;
+    m.W_ramp = {0.06, 0.0, 0.0};
+    m.ramp_start_s = 0.2;
+    m.ramp_duration_s = 1.0;
+    m.W_sway_amplitude = {0.0, 0.02, 0.0};
+    m.sway_period_s = 0.8;
+    const Fixture fx = makeFixture(config);
+    HumanArmState s = makeHumanArmState(fx.model);
+    const Eigen::Vector3d p_s0 = initialPosture().p_s;
+    for (int i = 0; i < 1500; ++i) {
+      stepHumanArm(fx.model, s, {});
+      const ShoulderKinematics k = shoulderKinematics(m, s.t);
+      ASSERT_NEAR((s.posture.p_s - (p_s0 + k.W_d)).norm(), 0.0, 1e-12) << s.t;
+      ASSERT_NEAR((s.W_v_shoulder - k.W_v).norm(), 0.0, 1e-12);
+    }
+    ASSERT_FALSE(s.physics_failure);
+    EXPECT_NEAR(upperArmLength(s.posture), 0.253, 1e-9);
+    EXPECT_NEAR(forearmLength(s.posture), 0.264, 1e-9);
+    if (mode == HumanMode::static_arm) {
+      EXPECT_EQ(s.q, fx.q0);
+      const ArmPosture p0 = initialPosture();
+      EXPECT_NEAR((s.posture.p_h - p0.p_h - s.W_d_shoulder).norm(), 0.0, 1e-12);
+      EXPECT_EQ(s.W_v_h, s.W_v_shoulder);
+    }
+  }
+}
+
+// The shoulder's acceleration acts on the arm as gravity would with g = a_s (the arm in the
+// shoulder's translating frame feels g - a_s): the same joint torque KDL gives for that gravity.
+TEST(HumanArm, BaseAccelerationActsAsGravityInTheShouldersFrame) {
+  const Fixture fx = makeFixture();
+  const Eigen::Vector3d a(1.5, -0.7, 2.0);
+  HumanArmConfig with_a;
+  with_a.W_gravity = a;
+  const Fixture fa = makeFixture(with_a);
+  for (const ArmAngles& q : {fx.q0, ArmAngles(0.3, -0.2, 0.9, 0.1)}) {
+    const Eigen::Vector4d tau = baseAccelerationTorque(fx.model, q, a);
+    const Eigen::Vector4d g_a = armDynamics(fa.model, q, Eigen::Vector4d::Zero()).g;
+    EXPECT_NEAR((tau - g_a).norm(), 0.0, 1e-10 * (1.0 + g_a.norm())) << tau.transpose();
+    EXPECT_GT(tau.norm(), 0.05);
+  }
+}
+
+// A relaxed arm whose shoulder lunges forward lags behind (its joints turn while the shoulder
+// accelerates) and, its shoulder at rest again, returns to its rest posture.
+TEST(HumanArm, ALungingShoulderSwingsTheArmWhichThenSettles) {
+  HumanArmConfig config;
+  config.behaviour.support_fraction = 1.0;  // weightless: it rests at q_rest
+  config.behaviour.shoulder_motion.W_ramp = {0.1, 0.0, 0.0};
+  config.behaviour.shoulder_motion.ramp_duration_s = 0.4;
+  const Fixture fx = makeFixture(config);
+  HumanArmState s = makeHumanArmState(fx.model);
+  double largest = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    stepHumanArm(fx.model, s, {});
+    largest = std::max(largest, (s.q - fx.q0).norm());
+  }
+  EXPECT_GT(largest, 0.5 * kDeg);  // it felt the lunge
+  run(fx.model, s, {}, 8.0);
+  ASSERT_FALSE(s.physics_failure);
+  EXPECT_LT((s.q - fx.q0).norm(), 0.05 * largest);
+  EXPECT_NEAR(
+      (s.posture.p_s - initialPosture().p_s - config.behaviour.shoulder_motion.W_ramp).norm(), 0.0,
+      1e-12);
+}
+
+// The person's own elbow torque: + flexes (psi falls), - extends; the static ablation holds q.
+TEST(HumanArm, AnElbowTorqueFlexesOrExtendsTheArm) {
+  const auto psiAfter = [](double torque, HumanMode mode) {
+    HumanArmConfig config;
+    config.behaviour.mode = mode;
+    config.behaviour.elbow_torque.torque_Nm = torque;
+    config.behaviour.elbow_torque.ramp_s = 0.2;
+    const Fixture fx = makeFixture(config);
+    HumanArmState s = makeHumanArmState(fx.model);
+    run(fx.model, s, {}, 2.0);
+    EXPECT_FALSE(s.physics_failure);
+    return elbowAngle(s.posture);
+  };
+  const double psi_none = psiAfter(0.0, HumanMode::compliant);
+  const double psi_flex = psiAfter(2.0, HumanMode::compliant);
+  const double psi_extend = psiAfter(-2.0, HumanMode::compliant);
+  EXPECT_LT(psi_flex, psi_none - 10 * kDeg) << psi_flex / kDeg << " vs " << psi_none / kDeg;
+  EXPECT_GT(psi_extend, psi_none + 10 * kDeg);
+  // (2 N m against the elbow's 4 N m/rad: about 0.5 rad)
+  EXPECT_NEAR(psiAfter(2.0, HumanMode::static_arm), elbowAngle(initialPosture()), 1e-12);
+}
+
+TEST(HumanArm, RejectsABadMotion) {
+  HumanArmConfig config;
+  config.behaviour.shoulder_motion.sway_period_s = 0.0;
+  EXPECT_THROW(makeFixture(config), std::invalid_argument);
+  config = {};
+  config.behaviour.elbow_torque.torque_Nm = std::numeric_limits<double>::infinity();
+  try {
+    makeFixture(config);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("behaviour.ElbowTorqueConfig: torque_Nm"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace armscye
