@@ -104,10 +104,10 @@ struct Scenario {
   /// The estimator's free shoulder (beyond the paper): applied as EstimatorConfig::Q_shoulder by
   /// the scheme's set-up; false: the paper's fixed shoulder.
   bool free_shoulder = false;
-  /// Its step weights [1/m^2]: 2e5, the scale fitShoulderQ gives a 6 cm forward drift in the
-  /// estimator's synthetic drift test, rescaled by the paper's Q over that test's fitted Q (about
-  /// 0.15); isotropic, as the drift's direction is not known in advance.
-  Eigen::Vector3d shoulder_weights_per_m2 = Eigen::Vector3d::Constant(2e5);
+  /// Its step weight [1/m^2], the same on each axis (the drift's direction is not known in
+  /// advance): 2e5, the scale fitShoulderQ gives a 6 cm forward drift in the estimator's synthetic
+  /// drift test, rescaled by the paper's Q over that test's fitted Q (about 0.15).
+  double shoulder_weight_per_m2 = 2e5;
   double hand_position_noise = 0.0;  ///< std dev added to I's measured TCP position [m]
   /// D's force limit on its own external-force estimate (DressingSchemeConfig) [N]; 0 = none.
   double force_limit_N = 0.0;

@@ -360,14 +360,10 @@ void visitEstimator(V& v, Scenario& sc) {
   v.flag("free_shoulder", sc.free_shoulder,
          "the shoulder's displacement as 3 more unknowns of the estimate, tied to its start by a "
          "prior (beyond the paper, posture_estimator.hpp); false: the paper's fixed shoulder");
-  v.vec3("shoulder_weights_per_m2", sc.shoulder_weights_per_m2, "1/m^2",
-         "the free shoulder's step weight per axis of D's base frame (larger: it moves less)");
+  v.number("shoulder_weight_per_m2", sc.shoulder_weight_per_m2, {1.0, 1e9}, "1/m^2",
+           "the free shoulder's step weight, the same on each axis (larger: it moves less)");
   v.number("shoulder_return_s", e.shoulder_return_s, {0.01, 1e4}, "s",
            "the free shoulder's prior: an offset the joints can explain returns over this time");
-  v.onRead([&](YamlSection& s) {
-    if (!(sc.shoulder_weights_per_m2.array() > 0.0).all())
-      s.fail("shoulder_weights_per_m2", "expected 3 positive weights");
-  });
 }
 
 template <class V>

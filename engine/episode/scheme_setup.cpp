@@ -32,7 +32,7 @@ DressingSchemeConfig makeDressingSchemeConfig(const Scenario& scenario, const Sc
   c.bimanual.calibration = model.calibration;
   c.bimanual.estimator.Q_diag = estimatorWeights(scenario, model);
   if (scenario.free_shoulder) {
-    c.bimanual.estimator.Q_shoulder = scenario.shoulder_weights_per_m2;
+    c.bimanual.estimator.Q_shoulder.setConstant(scenario.shoulder_weight_per_m2);
     c.bimanual.estimator.tick_s = scenario.scene.dt;  // its prior's time constant, per tick
   }
   c.start_delay_s = scenario.limits.start_delay_s;

@@ -100,8 +100,6 @@ std::string valueFor(const ScenarioKeyInfo& k) {
     return k.choices.back();
   if (k.type == "true/false")
     return k.default_text == "true" ? "false" : "true";
-  if (k.key == "estimator.shoulder_weights_per_m2")
-    return "[2e4, 1e4, 3e4]";  // positive weights
   if (k.type == "[x, y, z]")
     return k.key == "dressing.base_m" ? "[0.3, -0.4, 0.7]" : "[0.25, -0.125, 1.5]";
   if (k.type == "4 numbers")
@@ -334,8 +332,7 @@ TEST(ScenarioKeys, APersonWhoMovesReadsItsKeysAndNamesBadOnes) {
       "human:\n"
       "  shoulder_motion: {ramp_x_m: 0.05, ramp_start_s: 1, ramp_duration_s: 3, sway_y_m: 0.02}\n"
       "  elbow_torque: {torque_Nm: 4, start_s: 2, hold_s: 5}\n"
-      "estimator: {free_shoulder: true, shoulder_weights_per_m2: [1e4, 2e4, 3e4],\n"
-      "            shoulder_return_s: 8}\n");
+      "estimator: {free_shoulder: true, shoulder_weight_per_m2: 3e4, shoulder_return_s: 8}\n");
   const HumanBehaviourConfig& b = moving.scene.behaviour;
   EXPECT_EQ(b.shoulder_motion.W_ramp, Eigen::Vector3d(0.05, 0, 0));
   EXPECT_EQ(b.shoulder_motion.W_sway_amplitude, Eigen::Vector3d(0, 0.02, 0));
@@ -344,7 +341,7 @@ TEST(ScenarioKeys, APersonWhoMovesReadsItsKeysAndNamesBadOnes) {
   EXPECT_EQ(b.elbow_torque.torque_Nm, 4.0);
   EXPECT_EQ(b.elbow_torque.hold_s, 5.0);
   EXPECT_TRUE(moving.free_shoulder);
-  EXPECT_EQ(moving.shoulder_weights_per_m2, Eigen::Vector3d(1e4, 2e4, 3e4));
+  EXPECT_EQ(moving.shoulder_weight_per_m2, 3e4);
   EXPECT_EQ(moving.controller.estimator.shoulder_return_s, 8.0);
   EXPECT_EQ(errorOf("human: {shoulder_motion: {ramp_x_m: 0.5}}\n"),
             "test.yaml:1:37: human.shoulder_motion.ramp_x_m: expected a number in [-0.3, 0.3], "
@@ -355,8 +352,8 @@ TEST(ScenarioKeys, APersonWhoMovesReadsItsKeysAndNamesBadOnes) {
   EXPECT_NE(errorOf("human: {elbow_torque: {torque_Nm: 80}}\n")
                 .find("human.elbow_torque.torque_Nm: expected a number in [-50, 50], got 80"),
             std::string::npos);
-  EXPECT_NE(errorOf("estimator: {shoulder_weights_per_m2: [1, 0, 1]}\n")
-                .find("estimator.shoulder_weights_per_m2: expected 3 positive weights"),
+  EXPECT_NE(errorOf("estimator: {shoulder_weight_per_m2: 0}\n")
+                .find("estimator.shoulder_weight_per_m2: expected a number in [1, "),
             std::string::npos);
   EXPECT_NE(errorOf("human: {shoulder_motion: {ramp_n: 1}}\n")
                 .find("human.shoulder_motion.ramp_n: unknown key"),
