@@ -728,6 +728,43 @@ TEST(ClothWorld, NodePenetrationsReadTheBodysTrueShapes) {
   EXPECT_NEAR(world.maxTorsoPenetration(), 0.2, 1e-6);
 }
 
+// The torso translated with a leaning person's shoulder: the box 5 cm further along x leaves the
+// patch's middle node 5 cm less deep; back at offset 0 it is where setTorso put it.
+TEST(ClothWorld, MoveTorsoTranslatesTheTrunkAndGirdle) {
+  const Incline s = incline(0.0);
+  Eigen::Isometry3d W_T_inside = s.W_T_patch;
+  W_T_inside.translation().z() = 0.2;
+  ClothWorld world(clothPatch(), patchMaterial(), W_T_inside, ClothWorldConfig{}, s.radii);
+  world.moveTorso(Eigen::Vector3d(0.05, 0.0, 0.0));  // no torso yet: nothing
+  EXPECT_FALSE(world.failed());
+  EXPECT_EQ(world.maxTorsoPenetration(), 0.0);
+  TorsoProxy torso;
+  torso.W_T_trunk.translation() = Eigen::Vector3d(0.6, 0.0, 0.2);
+  torso.trunk_half_extents = Eigen::Vector3d(0.2, 0.2, 0.3);
+  torso.W_p_girdle_a = Eigen::Vector3d(0.0, 0.0, 2.0);
+  torso.W_p_girdle_b = Eigen::Vector3d(0.1, 0.0, 2.0);
+  torso.girdle_radius = 0.05;
+  world.setTorso(torso);
+  std::vector<double> depth;
+  world.nodePenetrations(depth);
+  const std::size_t centre = depth.size() / 2;
+  const double x_centre = world.nodePositions()[centre].x();
+  world.moveTorso(Eigen::Vector3d(0.05, 0.0, 0.0));
+  world.nodePenetrations(depth);
+  EXPECT_NEAR(depth[centre], std::min(0.2, 0.2 - std::abs(x_centre - 0.65)), 1e-6);
+  EXPECT_LT(depth[centre], 0.2 - 1e-3);
+  // the girdle (radius 5 cm) brought down through the middle node, the box away above
+  const Eigen::Vector3d& x = world.nodePositions()[centre];
+  world.moveTorso(Eigen::Vector3d(x.x() - 0.05, x.y(), x.z() - 2.0));
+  world.nodePenetrations(depth);
+  EXPECT_NEAR(depth[centre], 0.05, 1e-6);
+  world.moveTorso(Eigen::Vector3d::Zero());
+  world.nodePenetrations(depth);
+  EXPECT_NEAR(depth[centre], 0.2, 1e-6);
+  world.moveTorso(Eigen::Vector3d(std::nan(""), 0.0, 0.0));
+  EXPECT_TRUE(world.failed());
+}
+
 TEST(ClothFriction, SledDragOverNormalLoadIsTheKineticCoefficient) {
   const Incline s = incline(0.0);
   const GarmentMaterial m = patchMaterial();

@@ -192,6 +192,40 @@ TEST(DressingScene, StretchOpensElbowWhenCompliantNotWhenStatic) {
   EXPECT_LT(std::abs(still), 1e-9);
 }
 
+// A person who leans forward 3 cm while both robots hold still: the true shoulder follows the
+// profile, the cloth (and its torso) keep up, and the soft hand, held in place, holds the hand
+// back (a rigidly carried arm would move it the full 3 cm): the compliant arm's joints take up
+// part of the lean, with a larger force at the hand.
+TEST(DressingScene, ALeaningPersonCarriesTheArmAndTheSoftHandHoldsTheHand) {
+  struct Run {
+    double force_N;
+    Eigen::Vector3d p_h;
+  };
+  const auto run = [](double lean_m) {
+    DressingSceneConfig c = quickConfig(true);
+    c.behaviour.shoulder_motion.W_ramp = {lean_m, 0.0, 0.0};
+    c.behaviour.shoulder_motion.ramp_start_s = 0.05;
+    c.behaviour.shoulder_motion.ramp_duration_s = 0.3;
+    DressingScene scene(c);
+    HoldBoth hold(scene);
+    for (int i = 0; i < 500; ++i) {
+      EXPECT_TRUE(scene.tick(std::ref(hold)).ok) << scene.failureReason();
+      const ShoulderKinematics k = shoulderKinematics(c.behaviour.shoulder_motion, scene.time());
+      EXPECT_NEAR((scene.groundTruth().p_s - (c.W_p_shoulder + k.W_d)).norm(), 0.0, 1e-12);
+    }
+    return Run{scene.lastReport().soft_hand.W_f_on_hand.norm(), scene.groundTruth().p_h};
+  };
+  const Run still = run(0.0);
+  const Run leaning = run(0.03);
+  const double hand_m = (leaning.p_h - still.p_h).norm();  // what the lean moved the hand
+  std::printf(
+      "after 0.5 s: soft-hand force still %.2f N, leaning %.2f N; the lean moved the hand "
+      "%.1f mm\n",
+      still.force_N, leaning.force_N, 1e3 * hand_m);
+  EXPECT_GT(leaning.force_N, still.force_N);
+  EXPECT_LT(hand_m, 0.03 - 0.005);  // at least 5 mm held back (16 mm moved, measured)
+}
+
 struct GripRun {
   std::size_t slips = 0;
   std::size_t grasped_start = 0;
