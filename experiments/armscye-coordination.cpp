@@ -17,6 +17,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -58,6 +60,10 @@ struct CoordinationConfig {
   /// The gate's psi* [deg]; 0: the psi* part 1 measures for the first garment and arm.
   double gate_psi_deg = 0.0;
   bool no_gate = false;  ///< part 1 only
+  /// An earlier run's folder: its episodes whose name and parameters match a job's are taken
+  /// from its results.json instead of being run again (the same build and base scenario are the
+  /// caller's to ensure); empty: run every episode.
+  std::string reuse;
   int trials() const { return o.trialsOr(10, 1); }
   std::vector<std::string> activeGarments() const {
     return o.quick ? std::vector<std::string>{garments.front()} : garments;
@@ -119,6 +125,9 @@ void addOptions(CLI::App& app, CoordinationConfig& c) {
                  "the gate's psi* [deg]; 0: the psi* measured for the first garment and arm")
       ->capture_default_str();
   app.add_flag("--no-gate", c.no_gate, "part 1 only: psi*, no gated episodes");
+  app.add_option("--reuse", c.reuse,
+                 "earlier run's folder: take its episodes with the same name and parameters "
+                 "from its results.json (same build and scenario) instead of running them");
 }
 
 void validate(const CoordinationConfig& c) {
@@ -132,6 +141,11 @@ void validate(const CoordinationConfig& c) {
     throw InputError("--psi-cap: expected an angle in (0, 180) deg");
   if (!(c.gate_psi_deg >= 0.0 && c.gate_psi_deg <= 180.0))
     throw InputError("--gate-psi: expected 0 (measure it) or an angle in (0, 180] deg");
+  if (!c.reuse.empty() &&
+      std::filesystem::weakly_canonical(c.reuse) == std::filesystem::weakly_canonical(c.o.out))
+    throw InputError(
+        "--reuse: expected an earlier run's folder other than --out (the run "
+        "clears --out, and the reused episodes' own files stay where they are)");
   if (c.garments.empty() || c.arms.empty())
     throw InputError("--garments/--arms: expected at least one preset");
   try {
@@ -423,10 +437,10 @@ std::string reportMarkdown(const CoordinationConfig& c, const Scenario& base, st
       "stretch off, arm held. Trial k has the same draw in every cell.\n\n";
   md += "## psi*: from which elbow angle the static arm is dressed as reliably\n\n";
   md +=
-      "psi* is the smallest grid angle psi_k such that, for every psi_j >= psi_k, the static "
-      "arm's successes pooled over the angles from psi_j up are at least the stretched "
-      "arm's; its interval resamples the trial pairs within each angle (2000 resamples, "
-      "seed 1); no interval when fewer than half of the resamples reach it.\n\n";
+      "psi* is the smallest grid angle psi_k such that at every grid angle psi_j >= psi_k the "
+      "static arm has at least as many successes as the stretched one; its interval resamples "
+      "the trial pairs within each angle (2000 resamples, seed 1); no interval when fewer than "
+      "half of the resamples reach it.\n\n";
   md += boundaryTable(c, a) + "\n![success](coordination_success.png)\n\n";
   md += "## Per angle\n\n" + angleTable(c, a);
   md += "\nMcNemar: exact two-sided test on the pairs where one condition succeeds.\n\n";
@@ -592,6 +606,7 @@ nlohmann::json resultsJson(const CoordinationConfig& c, const Scenario& base, co
   r["psi_cap_deg"] = c.psi_cap_deg;
   r["garments"] = c.activeGarments();
   r["arms"] = c.arms;
+  r["reused_from"] = c.reuse;
   r["overall"] = tallyJson(a.all);
   for (const BoundaryRow& b : a.boundary)
     r["psi_star"].push_back({{"garment", c.activeGarments()[b.garment]},
@@ -615,17 +630,59 @@ nlohmann::json resultsJson(const CoordinationConfig& c, const Scenario& base, co
   return r;
 }
 
+// The episodes of an earlier run (--reuse), by name; empty without --reuse.
+using Reused = std::map<std::string, EpisodeSummary>;
+
+Reused loadReused(const CoordinationConfig& c) {
+  Reused reused;
+  if (c.reuse.empty())
+    return reused;
+  const std::filesystem::path file = std::filesystem::path(c.reuse) / "results.json";
+  std::ifstream in(file);
+  if (!in)
+    throw InputError(file.string() + ": cannot read (--reuse expects an earlier run's folder)");
+  nlohmann::json j;
+  try {
+    in >> j;
+    for (const nlohmann::json& e : j.at("episodes")) {
+      EpisodeSummary s = episodeSummaryFromJson(e);
+      reused.emplace(s.name, std::move(s));
+    }
+  } catch (const std::exception& e) {
+    throw InputError(file.string() + ": not an armscye-coordination results.json (" +
+                     std::string(e.what()) + ")");
+  }
+  return reused;
+}
+
+// Runs the trials' episodes, taking those of `reused` whose name and parameters match.
 std::vector<EpisodeSummary> runJobs(const CoordinationConfig& c, const Scenario& base,
                                     const std::vector<Trial>& trials, double gate_psi_deg,
-                                    const std::filesystem::path& out) {
+                                    const std::filesystem::path& out, const Reused& reused) {
   std::vector<EpisodeJob> jobs;
-  jobs.reserve(trials.size());
-  for (const Trial& t : trials)
-    jobs.push_back(makeJob(c, base, t, gate_psi_deg));
+  std::vector<std::optional<EpisodeSummary>> found;
+  for (const Trial& t : trials) {
+    EpisodeJob job = makeJob(c, base, t, gate_psi_deg);
+    const auto it = reused.find(job.name);
+    if (it != reused.end() && it->second.params == job.params) {
+      found.emplace_back(it->second);
+    } else {
+      found.emplace_back();
+      jobs.push_back(std::move(job));
+    }
+  }
+  if (!reused.empty())
+    std::printf("armscye-coordination: %zu of %zu episodes taken from %s\n",
+                trials.size() - jobs.size(), trials.size(), c.reuse.c_str());
   EpisodeRunConfig rc;
   rc.workers = c.o.jobs;
   rc.episodes_dir = (out / "episodes").string();
-  return runEpisodes(jobs, rc);
+  std::vector<EpisodeSummary> ran = runEpisodes(jobs, rc);
+  std::vector<EpisodeSummary> all;
+  std::size_t k = 0;
+  for (std::optional<EpisodeSummary>& f : found)
+    all.push_back(f ? std::move(*f) : std::move(ran[k++]));
+  return all;
 }
 
 int run(const CoordinationConfig& c) {
@@ -636,6 +693,7 @@ int run(const CoordinationConfig& c) {
   const std::filesystem::path out(c.o.out);
   Scenario base = loadScenario(c.scenario_path, {"dressing-coordinate", c.policy_path});
   applyEpisodeSizeOptions(c.size, c.o.quick, base);
+  const Reused reused = loadReused(c);
   clearOwnOutputs(out.string(),
                   {"results.json", "report.md", "cells.csv", "coordination_*.png", "episodes/"});
   std::filesystem::create_directories(out);
@@ -643,7 +701,7 @@ int run(const CoordinationConfig& c) {
   std::vector<Trial> trials = partOneTrials(c);
   std::printf("armscye-coordination: part 1, %zu episodes (%d per cell)\n", trials.size(),
               c.trials());
-  std::vector<EpisodeSummary> summaries = runJobs(c, base, trials, 0.0, out);
+  std::vector<EpisodeSummary> summaries = runJobs(c, base, trials, 0.0, out, reused);
   Analysis a;
   analysePartOne(c, trials, summaries, a);
   a.gate_psi_deg = gatePsi(c, a, a.gate_note);
@@ -651,7 +709,7 @@ int run(const CoordinationConfig& c) {
     const std::vector<Trial> gated = gateTrials(c);
     std::printf("armscye-coordination: part 2, %zu gated episodes at psi* %.0f deg\n", gated.size(),
                 a.gate_psi_deg);
-    const std::vector<EpisodeSummary> more = runJobs(c, base, gated, a.gate_psi_deg, out);
+    const std::vector<EpisodeSummary> more = runJobs(c, base, gated, a.gate_psi_deg, out, reused);
     trials.insert(trials.end(), gated.begin(), gated.end());
     summaries.insert(summaries.end(), more.begin(), more.end());
     analyseGate(c, trials, summaries, a);

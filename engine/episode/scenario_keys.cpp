@@ -683,14 +683,22 @@ class KeyReader {
 
 // --- The lister: one ScenarioKeyInfo per key, its default the field's value.
 
+// The text of x that reads back as exactly x (results.json's `keys` must load to the same
+// episode, bit for bit): 15 significant digits where they do, which keeps the reference's
+// defaults tidy, else 16 or 17.
 std::string numberText(double x) {
   if (x == 0.0)
     return "0";  // and not "-0"
   char buf[40];
-  if (x == std::floor(x) && std::fabs(x) < 1e16)
+  if (x == std::floor(x) && std::fabs(x) < 1e16) {
     std::snprintf(buf, sizeof buf, "%.0f", x);
-  else
-    std::snprintf(buf, sizeof buf, "%.15g", x);
+  } else {
+    for (int digits = 15; digits <= 17; ++digits) {
+      std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+      if (std::strtod(buf, nullptr) == x)
+        break;
+    }
+  }
   std::string s = buf;
   const std::size_t e = s.find("e-0");  // 1e-06 -> 1e-6
   if (e != std::string::npos)
@@ -698,11 +706,34 @@ std::string numberText(double x) {
   return s;
 }
 
+// The text of a value stored as text x scale (an angle in degrees of a field in radians): one
+// whose number times `scale` is exactly x where one lies within a few ulps of x / scale, the
+// tidy 15-digit form first; else x / scale's own.
+std::string scaledText(double x, double scale) {
+  if (scale == 1.0)
+    return numberText(x);
+  const double v = x / scale;
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  std::vector<double> candidates = {std::strtod(buf, nullptr), v};
+  double up = v, down = v;
+  for (int k = 0; k < 8; ++k) {
+    up = std::nextafter(up, std::numeric_limits<double>::infinity());
+    down = std::nextafter(down, -std::numeric_limits<double>::infinity());
+    candidates.push_back(up);
+    candidates.push_back(down);
+  }
+  for (double c : candidates)
+    if (c * scale == x)
+      return numberText(c);
+  return numberText(v);
+}
+
 template <class It>
 std::string listText(It begin, It end, double scale = 1.0) {
   std::string s = "[";
   for (It i = begin; i != end; ++i)
-    s += (i == begin ? "" : ", ") + numberText(*i / scale);
+    s += (i == begin ? "" : ", ") + scaledText(*i, scale);
   return s + "]";
 }
 
@@ -770,7 +801,7 @@ class KeyLister {
     ranged(add(key, "number", unit, field ? numberText(*field) : "none", doc), r);
   }
   void angle(const char* key, double& radians, Range degrees, const char* doc) {
-    ranged(add(key, "number", "deg", numberText(radians / kDeg), doc), degrees);
+    ranged(add(key, "number", "deg", scaledText(radians, kDeg), doc), degrees);
   }
   void integer(const char* key, int& field, int lo, int hi, const char* doc) {
     ranged(add(key, "integer", "", std::to_string(field), doc), {double(lo), double(hi)});

@@ -32,13 +32,10 @@ struct Counts {
 };
 
 std::optional<std::size_t> indexOf(const Counts& c) {
-  // Walk the tails from the top: psi* is just above the last (largest) tail that fails.
-  int st = 0, un = 0;
+  // Walk down from the largest angle: psi* is just above the largest angle that fails.
   std::optional<std::size_t> first_ok;
   for (std::size_t k = c.st.size(); k-- > 0;) {
-    st += c.st[k];
-    un += c.un[k];
-    if (un < st)
+    if (c.un[k] < c.st[k])
       return first_ok;
     first_ok = k;
   }

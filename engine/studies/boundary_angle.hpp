@@ -3,13 +3,15 @@
 // analysis over elbow angles"); armscye-coordination measures it and the coordination gate
 // (CoordinationGate::psi_open_deg) can use it.
 //
-// Definition (fixed before any run): the trials of both conditions are paired by draw at every
-// grid angle. psi* is the smallest grid angle psi_k such that for every j >= k the unstretched
-// arm's successes pooled over the angles psi_j ... psi_max are at least the stretched arm's
-// pooled over the same angles ("above psi_j the static arm does as well"). Pooling the tail lets
-// one unlucky trial at a large angle be weighed against the others above it instead of moving
-// psi* by itself. When even the largest angle alone fails, psi* is not reached in the range.
-// Its uncertainty: a percentile bootstrap that resamples the trial pairs within every angle.
+// Definition: the trials of both conditions are paired by draw at every grid angle. psi* is the
+// smallest grid angle psi_k such that at every grid angle psi_j >= psi_k the unstretched arm has
+// at least as many successes as the stretched one ("from here up the static arm does as well").
+// When even the largest angle fails, psi* is not reached in the range. A first version pooled
+// the successes over each tail of angles; it let the static arm's wins at one angle hide a clear
+// loss at a smaller one (6 of 10 stretched against 0 of 10 static at 60 deg came out as psi* at
+// or below 60), so each angle now stands on its own, and one unlucky trial at a large angle can
+// move psi* up: its uncertainty is a percentile bootstrap that resamples the trial pairs within
+// every angle, and the share of resamples in which psi* is reached at all.
 #pragma once
 
 #include <cstdint>

@@ -26,4 +26,7 @@ expect "--gate-psi" --gate-psi -3
 expect "unknown garment preset 'silk'" --garments long_rigid_sleeve,silk
 expect "unknown arm preset 'giant'" --arms giant
 expect "--trials" --trials -1
+expect "--reuse: expected an earlier run's folder other than --out" --reuse "$tmp/out"
+mkdir -p "$tmp/empty"
+expect "results.json: cannot read" --reuse "$tmp/empty"
 echo "coordination_input_test: passed"

@@ -320,6 +320,23 @@ TEST(ScenarioKeys, TheKeyTreeLoadsToTheSameSettings) {
   EXPECT_NE(changed, keys);
 }
 
+// Values an experiment computes (a perturbed friction, a heading in radians plus a drawn offset)
+// are not short decimals: the key tree must still load to the same doubles, bit for bit.
+TEST(ScenarioKeys, TheKeyTreeKeepsComputedValuesExactly) {
+  const std::string path = std::string(ARMSCYE_SOURCE_DIR) + "/assets/scenarios/default.yaml";
+  Scenario sc = loadScenario(path);
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  sc.scene.material.mu_kinetic *= 1.0 + 0.1 * (0.1 + 0.2);  // 17 digits to be exact
+  sc.scene.upper_arm_yaw += 3.7 * kDeg;
+  sc.scene.elbow_angle = 0.1 + 0.2 + sc.scene.elbow_angle;
+  const Scenario again = parseScenario(scenarioKeysJson(sc).dump(), "keys.json", ".");
+  EXPECT_EQ(again.scene.material.mu_kinetic, sc.scene.material.mu_kinetic);
+  EXPECT_EQ(again.scene.upper_arm_yaw, sc.scene.upper_arm_yaw);
+  EXPECT_EQ(again.scene.elbow_angle, sc.scene.elbow_angle);
+  // and the shipped defaults keep their tidy text
+  EXPECT_EQ(scenarioKeysJson(loadScenario(path))["posture"]["upper_arm_yaw_deg"], -30);
+}
+
 // A person who moves: the keys land in the behaviour and the estimator; bad values are named.
 TEST(ScenarioKeys, APersonWhoMovesReadsItsKeysAndNamesBadOnes) {
   const Scenario still = parse("format_version: 1\n");

@@ -33,11 +33,14 @@ TEST(BoundaryAngle, IsWhereTheStaticArmCatchesUp) {
   EXPECT_GT(b.share_reached, 0.5);
 }
 
-TEST(BoundaryAngle, OneUnluckyTrialAboveIsWeighedAgainstTheTail) {
-  // 90 alone loses one trial, but pooled over 90..110 the static arm is ahead
-  const std::vector<AngleTrials> a = {angle(70, 8, 2), angle(80, 9, 9), angle(90, 10, 9),
-                                      angle(100, 9, 10), angle(110, 9, 10)};
+TEST(BoundaryAngle, EachAngleStandsOnItsOwn) {
+  // the static arm's wins at 80-100 do not hide its loss at 60 (a pooled tail would say <= 60)
+  const std::vector<AngleTrials> a = {angle(60, 6, 0), angle(80, 1, 10), angle(100, 9, 10)};
   EXPECT_EQ(boundaryAngle(a).psi_deg, std::optional<double>(80.0));
+  // one unlucky trial at 90 moves psi* above it
+  const std::vector<AngleTrials> b = {angle(70, 8, 2), angle(80, 9, 9), angle(90, 10, 9),
+                                      angle(100, 9, 10)};
+  EXPECT_EQ(boundaryAngle(b).psi_deg, std::optional<double>(100.0));
 }
 
 TEST(BoundaryAngle, NotReachedWhenTheLargestAngleFails) {
