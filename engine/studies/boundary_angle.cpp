@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/studies/outcome_statistics.hpp"
+
 namespace armscye {
 
 namespace {
@@ -51,13 +53,6 @@ Counts countsOf(const std::vector<AngleTrials>& angles) {
   return c;
 }
 
-double quantile(const std::vector<double>& sorted, double q) {
-  const double pos = q * static_cast<double>(sorted.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(sorted.size() - 1, lo + 1);
-  return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
 }  // namespace
 
 std::optional<std::size_t> boundaryAngleIndex(const std::vector<AngleTrials>& angles) {
@@ -98,9 +93,8 @@ BoundaryAngle boundaryAngle(const std::vector<AngleTrials>& angles,
   b.share_reached = static_cast<double>(reached.size()) / static_cast<double>(config.resamples);
   b.low_deg = b.high_deg = std::numeric_limits<double>::quiet_NaN();
   if (!angles.empty() && b.share_reached >= 0.5) {
-    std::sort(reached.begin(), reached.end());
-    b.low_deg = quantile(reached, 0.5 * (1.0 - config.level));
-    b.high_deg = quantile(reached, 0.5 * (1.0 + config.level));
+    b.low_deg = linearQuantile(reached, 0.5 * (1.0 - config.level));
+    b.high_deg = linearQuantile(reached, 0.5 * (1.0 + config.level));
   }
   return b;
 }

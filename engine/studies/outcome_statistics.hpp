@@ -50,6 +50,10 @@ struct MeanInterval {
   IntervalMethod method = IntervalMethod::student_t;
 };
 
+/// The q-quantile (q in [0, 1]) with linear interpolation between order statistics (the
+/// sample quantile of type 7: q (n - 1) counts from the smallest); NaN for an empty sample.
+double linearQuantile(std::vector<double> values, double q);
+
 /// Mean with the Student t interval mean +- t_{(1+level)/2, n-1} sd / sqrt(n).
 MeanInterval meanWithTInterval(const std::vector<double>& values, double level = kConfidence95);
 

@@ -27,18 +27,6 @@ const std::array<SafetyQuantity, kSafetyQuantities>& safetyQuantities() {
   return q;
 }
 
-double linearQuantile(std::vector<double> values, double q) {
-  if (values.empty())
-    return std::numeric_limits<double>::quiet_NaN();
-  if (!(q >= 0.0 && q <= 1.0))
-    throw std::invalid_argument("linearQuantile: q must lie in [0, 1]");
-  std::sort(values.begin(), values.end());
-  const double h = q * static_cast<double>(values.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, values.size() - 1);
-  return values[lo] + (h - static_cast<double>(lo)) * (values[hi] - values[lo]);
-}
-
 SafetyDistribution safetyDistribution(const std::vector<const EpisodeMetrics*>& runs,
                                       const SafetyThresholds& thresholds) {
   SafetyDistribution d{};

@@ -15,6 +15,7 @@
 #include "engine/episode/episode_summary.hpp"
 #include "engine/episode/safety_metrics.hpp"
 #include "engine/io/sweep_summary.hpp"
+#include "engine/studies/outcome_statistics.hpp"
 
 namespace armscye {
 
@@ -40,10 +41,6 @@ struct PeakDistribution {
   WilsonInterval above_95;  ///< of above / n
 };
 using SafetyDistribution = std::array<PeakDistribution, kSafetyQuantities>;
-
-/// The q-quantile (q in [0, 1]) with linear interpolation between order statistics (the
-/// sample quantile of type 7: q (n - 1) counts from the smallest); NaN for an empty sample.
-double linearQuantile(std::vector<double> values, double q);
 
 /// The distribution over the runs' metrics.
 SafetyDistribution safetyDistribution(const std::vector<const EpisodeMetrics*>& runs,

@@ -13,6 +13,17 @@
 namespace armscye {
 namespace {
 
+TEST(OutcomeStatistics, LinearQuantileInterpolatesBetweenOrderStatistics) {
+  EXPECT_TRUE(std::isnan(linearQuantile({}, 0.5)));
+  EXPECT_EQ(linearQuantile({7.0}, 0.9), 7.0);
+  // sorted 1 2 3 4: the median halfway between 2 and 3; p90 at 0.9 * 3 = 2.7 -> 3.7
+  EXPECT_DOUBLE_EQ(linearQuantile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(linearQuantile({4.0, 1.0, 3.0, 2.0}, 0.9), 3.7);
+  EXPECT_EQ(linearQuantile({4.0, 1.0, 3.0, 2.0}, 0.0), 1.0);
+  EXPECT_EQ(linearQuantile({4.0, 1.0, 3.0, 2.0}, 1.0), 4.0);
+  EXPECT_THROW(linearQuantile({1.0}, 1.5), std::invalid_argument);
+}
+
 TEST(OutcomeStatistics, StudentTQuantilesMatchTheTables) {
   // two-sided 95% critical values t_{0.975, df}
   EXPECT_NEAR(studentTQuantile(0.975, 1), 12.706204736, 1e-7);
